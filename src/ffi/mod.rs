@@ -1,0 +1,1 @@
+//! C ABI (filled in by src/ffi/).

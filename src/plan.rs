@@ -1,0 +1,151 @@
+//! One plan: options, their validation, and the flow robot + path -> constraints ->
+//! torque-limited baseline -> trajectory.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::constraints::{Limits, PathConstraints};
+use crate::error::{Error, Result};
+use crate::trajectory::PlanTiming;
+use crate::{Path, Robot, Trajectory, topp, validate};
+
+/// Default number of grid points.
+pub const DEFAULT_GRID_POINTS: usize = 500;
+
+/// Which planner to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Torque (and velocity/acceleration) limits only: TOPP-RA, bang-bang profile.
+    Torque,
+    /// Torque and jerk limits (the paper's method); not in this build yet.
+    Jerk,
+}
+
+/// Options of one plan. `None` limits mean: the URDF's limit (torque, velocity) or
+/// unconstrained (acceleration, jerk). Each given array has one value per joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOptions {
+    pub method: Method,
+    /// Number of grid points N >= 2 along the path.
+    pub grid_points: usize,
+    /// Lower torque limits, N·m (default: -URDF effort).
+    pub tau_min: Option<Vec<f64>>,
+    /// Upper torque limits, N·m (default: URDF effort).
+    pub tau_max: Option<Vec<f64>>,
+    /// Joint velocity limits, rad/s (default: URDF velocity).
+    pub qd_max: Option<Vec<f64>>,
+    /// Joint acceleration limits, rad/s^2 (default: none).
+    pub qdd_max: Option<Vec<f64>>,
+    /// Joint jerk limits, rad/s^3 (used by [`Method::Jerk`]).
+    pub jerk_max: Option<Vec<f64>>,
+    /// Path velocity sdot at the start and at the end (0 = rest).
+    pub sdot_start: f64,
+    pub sdot_end: f64,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        PlanOptions {
+            method: Method::Torque,
+            grid_points: DEFAULT_GRID_POINTS,
+            tau_min: None,
+            tau_max: None,
+            qd_max: None,
+            qdd_max: None,
+            jerk_max: None,
+            sdot_start: 0.0,
+            sdot_end: 0.0,
+        }
+    }
+}
+
+impl PlanOptions {
+    /// The per-joint limits these options give on `robot`, checked: each array has n
+    /// finite values (except infinite defaults), maxima > 0, minima < 0.
+    pub fn limits(&self, robot: &Robot) -> Result<Limits> {
+        let n = robot.dof();
+        let urdf = robot.limits();
+        let given = |name: &str, v: &Option<Vec<f64>>, default: &dyn Fn(usize) -> f64| {
+            match v {
+                Some(v) => {
+                    validate::length(name, v, n)?;
+                    validate::finite(name, v)?;
+                    Ok(v.clone())
+                }
+                None => Ok((0..n).map(default).collect::<Vec<f64>>()),
+            }
+        };
+        let tau_max = given("tau_max", &self.tau_max, &|j| urdf[j].effort)?;
+        let tau_min = given("tau_min", &self.tau_min, &|j| -urdf[j].effort)?;
+        let qd_max = given("qd_max", &self.qd_max, &|j| urdf[j].velocity)?;
+        let qdd_max = given("qdd_max", &self.qdd_max, &|_| f64::INFINITY)?;
+        for (name, v) in [("tau_max", &tau_max), ("qd_max", &qd_max), ("qdd_max", &qdd_max)] {
+            if let Some(j) = v.iter().position(|&x| !(x > 0.0)) {
+                return Err(Error::invalid(
+                    format!("{name}[{j}]"),
+                    format!("must be > 0, got {}", v[j]),
+                ));
+            }
+        }
+        if let Some(j) = tau_min.iter().position(|&x| !(x < 0.0)) {
+            return Err(Error::invalid(
+                format!("tau_min[{j}]"),
+                format!("must be < 0, got {}", tau_min[j]),
+            ));
+        }
+        Ok(Limits {
+            tau_min,
+            tau_max,
+            qd_max,
+            qdd_max,
+        })
+    }
+
+    fn check_scalars(&self) -> Result<()> {
+        if self.grid_points < 2 {
+            return Err(Error::invalid(
+                "grid_points",
+                format!("must be >= 2, got {}", self.grid_points),
+            ));
+        }
+        for (name, v) in [("sdot_start", self.sdot_start), ("sdot_end", self.sdot_end)] {
+            if !v.is_finite() || v < 0.0 {
+                return Err(Error::invalid(name, format!("must be finite and >= 0, got {v}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Plans a trajectory of `robot` along `path` under `options`.
+pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Result<Trajectory> {
+    let started = Instant::now();
+    options.check_scalars()?;
+    if path.dof() != robot.dof() {
+        return Err(Error::invalid(
+            "path",
+            format!("has {} joints but the robot has {}", path.dof(), robot.dof()),
+        ));
+    }
+    let limits = options.limits(robot)?;
+    if options.method == Method::Jerk {
+        return Err(Error::Unsupported(
+            "method jerk (TPJ_METHOD_JERK) is not implemented in this build; use torque".into(),
+        ));
+    }
+    let constraints = PathConstraints::build(robot, path, &limits, options.grid_points)?;
+    let coefficients_done = Instant::now();
+    let profile = topp::reachability(
+        &constraints,
+        options.sdot_start * options.sdot_start,
+        options.sdot_end * options.sdot_end,
+    )?;
+    let passes_done = Instant::now();
+    let trajectory = Trajectory::from_profile(robot.clone(), path.clone(), &profile);
+    let timing = PlanTiming {
+        coefficients: (coefficients_done - started).as_secs_f64(),
+        passes: (passes_done - coefficients_done).as_secs_f64(),
+        total: started.elapsed().as_secs_f64(),
+    };
+    Ok(trajectory.with_timing(timing))
+}
