@@ -10,6 +10,8 @@
 pub mod constraints;
 pub mod error;
 pub mod ffi;
+pub mod io;
+pub mod metrics;
 pub mod path;
 pub mod plan;
 pub mod robot;

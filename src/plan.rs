@@ -61,33 +61,35 @@ impl Default for PlanOptions {
 
 impl PlanOptions {
     /// The per-joint limits these options give on `robot`, checked: each array has n
-    /// finite values (except infinite defaults), maxima > 0, minima < 0.
+    /// finite values (defaults from the URDF may be infinite), maxima > 0, minima < 0.
     pub fn limits(&self, robot: &Robot) -> Result<Limits> {
         let n = robot.dof();
         let urdf = robot.limits();
-        let given = |name: &str, v: &Option<Vec<f64>>, default: &dyn Fn(usize) -> f64| {
-            match v {
-                Some(v) => {
-                    validate::length(name, v, n)?;
-                    validate::finite(name, v)?;
-                    Ok(v.clone())
-                }
-                None => Ok((0..n).map(default).collect::<Vec<f64>>()),
+        let given = |name: &str, v: &Option<Vec<f64>>, default: &dyn Fn(usize) -> f64| match v {
+            Some(v) => {
+                validate::length(name, v, n)?;
+                validate::finite(name, v)?;
+                Ok(v.clone())
             }
+            None => Ok((0..n).map(default).collect::<Vec<f64>>()),
         };
         let tau_max = given("tau_max", &self.tau_max, &|j| urdf[j].effort)?;
         let tau_min = given("tau_min", &self.tau_min, &|j| -urdf[j].effort)?;
         let qd_max = given("qd_max", &self.qd_max, &|j| urdf[j].velocity)?;
         let qdd_max = given("qdd_max", &self.qdd_max, &|_| f64::INFINITY)?;
-        for (name, v) in [("tau_max", &tau_max), ("qd_max", &qd_max), ("qdd_max", &qdd_max)] {
-            if let Some(j) = v.iter().position(|&x| !(x > 0.0)) {
+        for (name, v) in [
+            ("tau_max", &tau_max),
+            ("qd_max", &qd_max),
+            ("qdd_max", &qdd_max),
+        ] {
+            if let Some(j) = v.iter().position(|&x| x <= 0.0) {
                 return Err(Error::invalid(
                     format!("{name}[{j}]"),
                     format!("must be > 0, got {}", v[j]),
                 ));
             }
         }
-        if let Some(j) = tau_min.iter().position(|&x| !(x < 0.0)) {
+        if let Some(j) = tau_min.iter().position(|&x| x >= 0.0) {
             return Err(Error::invalid(
                 format!("tau_min[{j}]"),
                 format!("must be < 0, got {}", tau_min[j]),
@@ -110,7 +112,10 @@ impl PlanOptions {
         }
         for (name, v) in [("sdot_start", self.sdot_start), ("sdot_end", self.sdot_end)] {
             if !v.is_finite() || v < 0.0 {
-                return Err(Error::invalid(name, format!("must be finite and >= 0, got {v}")));
+                return Err(Error::invalid(
+                    name,
+                    format!("must be finite and >= 0, got {v}"),
+                ));
             }
         }
         Ok(())
@@ -124,7 +129,11 @@ pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Resu
     if path.dof() != robot.dof() {
         return Err(Error::invalid(
             "path",
-            format!("has {} joints but the robot has {}", path.dof(), robot.dof()),
+            format!(
+                "has {} joints but the robot has {}",
+                path.dof(),
+                robot.dof()
+            ),
         ));
     }
     let limits = options.limits(robot)?;
@@ -141,7 +150,7 @@ pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Resu
         options.sdot_end * options.sdot_end,
     )?;
     let passes_done = Instant::now();
-    let trajectory = Trajectory::from_profile(robot.clone(), path.clone(), &profile);
+    let trajectory = Trajectory::try_from_profile(robot.clone(), path.clone(), &profile)?;
     let timing = PlanTiming {
         coefficients: (coefficients_done - started).as_secs_f64(),
         passes: (passes_done - coefficients_done).as_secs_f64(),

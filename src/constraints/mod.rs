@@ -1,7 +1,36 @@
 //! Per-grid-point constraint coefficients of the path-parameterization problem
 //! (Eq. 3-5 of the paper): torque, joint velocity and joint acceleration limits expressed
 //! on (u, x) = (sddot, sdot^2). CONTRACT signatures below are used by `plan` and `topp`.
+//!
+//! # Layout
+//!
+//! Every grid point carries the same `m` constraint *rows*, each of the form
+//!
+//! ```text
+//! lo_k <= a_k u + b_k x + c_k <= hi_k        (u = sddot, x = sdot^2, both 1/s^2)
+//! ```
+//!
+//! - rows `0..n` are the joint torques of Eq. (5): `a = M q'`, `b = M q'' + C(q, q') q'`,
+//!   `c = g + F sign(q')`, bounds `[tau_min_j, tau_max_j]` (N·m or N; a bound may be
+//!   infinite, in which case that side is simply absent);
+//! - then one row per joint with a finite acceleration limit, in joint order:
+//!   `a = q'_j`, `b = q''_j`, `c = 0`, bounds `[-qdd_max_j, qdd_max_j]` (rad/s^2);
+//! - the joint velocity limits become one upper bound per grid point,
+//!   `x <= x_max = min_j (qd_max_j / |q'_j|)^2` over joints with `q'_j != 0` and a finite
+//!   limit (`+inf` when no joint limits it), and the joint that sets it is remembered.
+//!
+//! Coefficients are stored flat and row-major: the coefficient of row `k` at grid point `i`
+//! is at index `i * m + k`. Each row knows its joint and [`LimitKind`], so an infeasible
+//! plan can say which limit of which joint could not be met.
+//!
+//! # Grid
+//!
+//! [`PathConstraints::build`] uses exactly `grid_points` points spread uniformly over
+//! `[s_start, s_end]` (both ends included). The path's breakpoints are *not* inserted: the
+//! waypoint splines are C^4, so nothing in q, q', q'' (hence in a, b, c) is singular at a
+//! breakpoint, and a uniform grid keeps N equal to what the caller asked for.
 
+use crate::error::{Error, LimitKind, Result};
 use crate::{Path, Robot};
 
 /// Per-joint limits used by a plan (length n each). `f64::INFINITY` = unconstrained
@@ -14,10 +43,58 @@ pub struct Limits {
     pub qdd_max: Vec<f64>,
 }
 
+/// What one constraint row limits: `lo <= a u + b x + c <= hi` at every grid point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstraintRow {
+    /// The joint the row belongs to (0-based, base to tip).
+    pub joint: usize,
+    /// [`LimitKind::Torque`] (N·m / N) or [`LimitKind::Acceleration`] (rad/s^2 / m/s^2).
+    pub kind: LimitKind,
+    /// Lower bound, possibly `-inf`.
+    pub lo: f64,
+    /// Upper bound, possibly `+inf`; `lo <= hi`.
+    pub hi: f64,
+}
+
+/// Precomputed per-grid-point path data, for planning without a [`Robot`] and a [`Path`]
+/// (tests, or a caller that has its own dynamics). Every array is `grid.len() x dof`,
+/// row-major (the values of grid point `i` are at `i * dof .. (i + 1) * dof`).
+#[derive(Debug, Clone, Copy)]
+pub struct PathCoefficients<'a> {
+    /// The grid s_0 < ... < s_{N-1}, N >= 2.
+    pub grid: &'a [f64],
+    /// Number of joints n >= 1.
+    pub dof: usize,
+    /// q'(s_i).
+    pub dq: &'a [f64],
+    /// q''(s_i).
+    pub ddq: &'a [f64],
+    /// Torque coefficient of sddot, `M q'` (N·m·s^2).
+    pub a: &'a [f64],
+    /// Torque coefficient of sdot^2, `M q'' + C(q, q') q'` (N·m·s^2).
+    pub b: &'a [f64],
+    /// Velocity-independent torque, `g + F sign(q')` (N·m).
+    pub c: &'a [f64],
+}
+
 /// The coefficients of every constraint at every grid point s_0 < ... < s_{N-1}.
+///
+/// Invariants: `grid` is finite and strictly increasing with N >= 2; every coefficient is
+/// finite; `x_max[i] > 0` (possibly `+inf`); every row has `lo <= hi` and at least one
+/// finite bound or is a torque row (torque rows are always present, one per joint).
 #[derive(Debug, Clone)]
 pub struct PathConstraints {
-    // internals owned by src/constraints/
+    grid: Vec<f64>,
+    dof: usize,
+    rows: Vec<ConstraintRow>,
+    /// N x m, row-major.
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    /// Upper bound on x from the joint velocity limits, per grid point (1/s^2).
+    x_max: Vec<f64>,
+    /// The joint setting `x_max[i]`, `None` when `x_max[i]` is infinite.
+    x_max_joint: Vec<Option<usize>>,
 }
 
 impl PathConstraints {
@@ -29,11 +106,268 @@ impl PathConstraints {
         limits: &Limits,
         grid_points: usize,
     ) -> crate::Result<PathConstraints> {
-        todo!()
+        let n = robot.dof();
+        if path.dof() != n {
+            return Err(Error::invalid(
+                "path",
+                format!("has {} joints but the robot has {n}", path.dof()),
+            ));
+        }
+        if grid_points < 2 {
+            return Err(Error::invalid(
+                "grid_points",
+                format!("must be >= 2, got {grid_points}"),
+            ));
+        }
+        let (s0, s1) = (path.s_start(), path.s_end());
+        if !(s0.is_finite() && s1.is_finite() && s1 > s0) {
+            return Err(Error::Path(format!(
+                "domain [{s0}, {s1}] is not a finite, non-empty interval"
+            )));
+        }
+        let last = (grid_points - 1) as f64;
+        let grid: Vec<f64> = (0..grid_points)
+            .map(|i| {
+                if i + 1 == grid_points {
+                    s1
+                } else {
+                    s0 + (s1 - s0) * (i as f64 / last)
+                }
+            })
+            .collect();
+        let mut pc = Self::allocate(grid, n, limits)?;
+        let m = pc.rows.len();
+        let mut q = vec![0.0; n];
+        let mut dq = vec![0.0; n];
+        let mut ddq = vec![0.0; n];
+        for i in 0..grid_points {
+            path.eval(
+                pc.grid[i],
+                Some(&mut q),
+                Some(&mut dq),
+                Some(&mut ddq),
+                None,
+            );
+            let base = i * m;
+            robot.path_dynamics(
+                &q,
+                &dq,
+                &ddq,
+                &mut pc.a[base..base + n],
+                &mut pc.b[base..base + n],
+                &mut pc.c[base..base + n],
+            );
+            pc.fill_kinematic(i, &dq, &ddq, limits);
+        }
+        pc.check_finite()?;
+        Ok(pc)
+    }
+
+    /// Builds the constraints from precomputed per-grid-point coefficients: the way to plan
+    /// on dynamics computed elsewhere, or on synthetic problems (a double integrator is
+    /// `dof = 1, dq = 1, ddq = 0, a = 1, b = 0, c = 0`). Rows are laid out as in
+    /// [`PathConstraints::build`].
+    pub fn from_coefficients(
+        coefficients: &PathCoefficients<'_>,
+        limits: &Limits,
+    ) -> Result<PathConstraints> {
+        let PathCoefficients {
+            grid,
+            dof,
+            dq,
+            ddq,
+            a,
+            b,
+            c,
+        } = *coefficients;
+        if dof == 0 {
+            return Err(Error::invalid("dof", "must be >= 1"));
+        }
+        if grid.len() < 2 {
+            return Err(Error::invalid(
+                "grid",
+                format!("needs >= 2 points, got {}", grid.len()),
+            ));
+        }
+        crate::validate::finite("grid", grid)?;
+        if let Some(i) = grid.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(Error::invalid(
+                format!("grid[{}]", i + 1),
+                format!("must be > grid[{i}] = {}, got {}", grid[i], grid[i + 1]),
+            ));
+        }
+        let len = grid.len() * dof;
+        for (name, v) in [("dq", dq), ("ddq", ddq), ("a", a), ("b", b), ("c", c)] {
+            crate::validate::length(name, v, len)?;
+            crate::validate::finite(name, v)?;
+        }
+        let mut pc = Self::allocate(grid.to_vec(), dof, limits)?;
+        let m = pc.rows.len();
+        for i in 0..grid.len() {
+            let (src, dst) = (i * dof..(i + 1) * dof, i * m..i * m + dof);
+            pc.a[dst.clone()].copy_from_slice(&a[src.clone()]);
+            pc.b[dst.clone()].copy_from_slice(&b[src.clone()]);
+            pc.c[dst].copy_from_slice(&c[src.clone()]);
+            pc.fill_kinematic(i, &dq[src.clone()], &ddq[src], limits);
+        }
+        Ok(pc)
+    }
+
+    /// Checks `limits` against `dof` and allocates every array (coefficients zeroed).
+    fn allocate(grid: Vec<f64>, dof: usize, limits: &Limits) -> Result<PathConstraints> {
+        for (name, v) in [
+            ("tau_min", &limits.tau_min),
+            ("tau_max", &limits.tau_max),
+            ("qd_max", &limits.qd_max),
+            ("qdd_max", &limits.qdd_max),
+        ] {
+            crate::validate::length(name, v, dof)?;
+            if let Some(j) = v.iter().position(|x| x.is_nan()) {
+                return Err(Error::invalid(format!("{name}[{j}]"), "must not be NaN"));
+            }
+        }
+        for j in 0..dof {
+            let (lo, hi) = (limits.tau_min[j], limits.tau_max[j]);
+            if lo > hi {
+                return Err(Error::invalid(
+                    format!("tau_min[{j}]"),
+                    format!("must be <= tau_max[{j}] = {hi}, got {lo}"),
+                ));
+            }
+            for (name, v) in [("qd_max", limits.qd_max[j]), ("qdd_max", limits.qdd_max[j])] {
+                if v <= 0.0 {
+                    return Err(Error::invalid(
+                        format!("{name}[{j}]"),
+                        format!("must be > 0, got {v}"),
+                    ));
+                }
+            }
+        }
+        let mut rows: Vec<ConstraintRow> = (0..dof)
+            .map(|j| ConstraintRow {
+                joint: j,
+                kind: LimitKind::Torque,
+                lo: limits.tau_min[j],
+                hi: limits.tau_max[j],
+            })
+            .collect();
+        rows.extend(
+            (0..dof)
+                .filter(|&j| limits.qdd_max[j].is_finite())
+                .map(|j| ConstraintRow {
+                    joint: j,
+                    kind: LimitKind::Acceleration,
+                    lo: -limits.qdd_max[j],
+                    hi: limits.qdd_max[j],
+                }),
+        );
+        let n_points = grid.len();
+        let len = n_points * rows.len();
+        Ok(PathConstraints {
+            grid,
+            dof,
+            rows,
+            a: vec![0.0; len],
+            b: vec![0.0; len],
+            c: vec![0.0; len],
+            x_max: vec![f64::INFINITY; n_points],
+            x_max_joint: vec![None; n_points],
+        })
+    }
+
+    /// Fills the acceleration rows and the velocity bound of grid point `i` from q', q''.
+    fn fill_kinematic(&mut self, i: usize, dq: &[f64], ddq: &[f64], limits: &Limits) {
+        let m = self.rows.len();
+        for k in self.dof..m {
+            let j = self.rows[k].joint;
+            self.a[i * m + k] = dq[j];
+            self.b[i * m + k] = ddq[j];
+            self.c[i * m + k] = 0.0;
+        }
+        let mut x_max = f64::INFINITY;
+        let mut joint = None;
+        for (j, (&qd, &dqj)) in limits.qd_max.iter().zip(dq).enumerate() {
+            if qd.is_finite() && dqj != 0.0 {
+                let v = (qd / dqj.abs()).powi(2);
+                if v < x_max {
+                    x_max = v;
+                    joint = Some(j);
+                }
+            }
+        }
+        self.x_max[i] = x_max;
+        self.x_max_joint[i] = joint;
+    }
+
+    /// Rejects non-finite dynamics coefficients, naming the grid point and joint.
+    fn check_finite(&self) -> Result<()> {
+        let m = self.rows.len();
+        for (name, v) in [("a", &self.a), ("b", &self.b), ("c", &self.c)] {
+            if let Some(idx) = v.iter().position(|x| !x.is_finite()) {
+                let (i, k) = (idx / m, idx % m);
+                return Err(Error::invalid(
+                    "path",
+                    format!(
+                        "{name} coefficient of joint {} {} is {} at grid point {i} (s = {})",
+                        self.rows[k].joint, self.rows[k].kind, v[idx], self.grid[i]
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The grid s_0 < ... < s_{N-1}.
     pub fn grid(&self) -> &[f64] {
-        todo!()
+        &self.grid
+    }
+
+    /// Number of grid points N.
+    pub fn num_points(&self) -> usize {
+        self.grid.len()
+    }
+
+    /// Number of joints n.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// Number of constraint rows m per grid point (n torque rows, then the acceleration rows).
+    pub fn num_rows(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// What each row limits, length m.
+    pub fn rows(&self) -> &[ConstraintRow] {
+        &self.rows
+    }
+
+    /// Coefficients `a_k` (of u) of every row at grid point `i`, length m.
+    pub fn a(&self, i: usize) -> &[f64] {
+        let m = self.rows.len();
+        &self.a[i * m..(i + 1) * m]
+    }
+
+    /// Coefficients `b_k` (of x) of every row at grid point `i`, length m.
+    pub fn b(&self, i: usize) -> &[f64] {
+        let m = self.rows.len();
+        &self.b[i * m..(i + 1) * m]
+    }
+
+    /// Constant terms `c_k` of every row at grid point `i`, length m.
+    pub fn c(&self, i: usize) -> &[f64] {
+        let m = self.rows.len();
+        &self.c[i * m..(i + 1) * m]
+    }
+
+    /// Upper bound on x = sdot^2 at grid point `i` from the joint velocity limits
+    /// (1/s^2, `+inf` when unconstrained).
+    pub fn x_max(&self, i: usize) -> f64 {
+        self.x_max[i]
+    }
+
+    /// The joint whose velocity limit sets [`PathConstraints::x_max`] at grid point `i`.
+    pub fn x_max_joint(&self, i: usize) -> Option<usize> {
+        self.x_max_joint[i]
     }
 }

@@ -1,49 +1,141 @@
 //! Joint-space paths q(s): a piecewise polynomial with analytic derivatives, built from
 //! joint waypoints (interpolating quintic spline, C^4) or given directly in scipy `PPoly`
 //! layout. CONTRACT signatures below are used by the rest of the crate.
+//!
+//! - [`ppoly`]: storage of the pieces and their evaluation (q, q', q'', q''').
+//! - [`quintic`]: the C^4 quintic spline through waypoints, chord-length parameterized.
+//! - [`banded`]: the small banded SPD solver the spline uses.
+
+mod banded;
+mod ppoly;
+mod quintic;
+
+use crate::error::{Error, Result};
+use crate::robot::MAX_DOF;
+use crate::validate;
+
+pub use ppoly::MAX_DEGREE;
 
 /// A joint path q(s), s in [s_start, s_end]. Immutable, `Send + Sync`.
+///
+/// Internally a piecewise polynomial of one degree (<= [`MAX_DEGREE`]) on every segment
+/// [s_k, s_{k+1}] and joint, stored with the coefficients of q, q', q'', q''' precomputed
+/// so that [`Path::eval`] is a binary search plus Horner evaluations, without allocation.
 #[derive(Debug, Clone)]
 pub struct Path {
-    // internals owned by src/path/
+    pieces: ppoly::Pieces,
 }
 
 impl Path {
     /// Interpolating spline through `waypoints` (row-major, `n_waypoints x dof`),
     /// q'(s) = q''(s) = 0 at both ends.
-    pub fn from_waypoints(waypoints: &[f64], n_waypoints: usize, dof: usize) -> crate::Result<Path> {
-        todo!()
+    ///
+    /// The spline is a quintic on every segment between consecutive waypoints, C^4 on the
+    /// whole domain (q, q', q'', q''' and q'''' are continuous at the waypoints), with
+    /// q' = q'' = 0 at the first and the last waypoint (rest, and zero path acceleration
+    /// of the joints, at both ends). With two waypoints it is the single quintic
+    /// "smoothstep" q(s) = w_0 + (w_1 - w_0) (10 r^3 - 15 r^4 + 6 r^5), r = s / s_end.
+    ///
+    /// **Domain of s:** s is the cumulative Euclidean chord length in joint space, in rad
+    /// (m for prismatic joints): s_0 = 0 at the first waypoint and
+    /// s_k = s_{k-1} + |w_k - w_{k-1}|_2, so [`Path::s_end`] is the length of the joint-space
+    /// polygon through the waypoints and [`Path::breaks`] are the s of the waypoints.
+    ///
+    /// Errors: `n_waypoints < 2` ([`Error::InvalidArgument`] naming `n_waypoints`),
+    /// `dof` not in 1..=[`MAX_DOF`] (naming `dof`), a length other than
+    /// `n_waypoints * dof` (naming `waypoints`), a non-finite value (naming
+    /// `waypoints[i][j]`), and a waypoint that repeats its predecessor, i.e. whose chord is
+    /// below 1e-12 rad or below 1e-9 of the total length ([`Error::Path`] with both indices).
+    pub fn from_waypoints(
+        waypoints: &[f64],
+        n_waypoints: usize,
+        dof: usize,
+    ) -> crate::Result<Path> {
+        quintic::interpolate(waypoints, n_waypoints, dof).map(|pieces| Path { pieces })
     }
 
     /// A given piecewise polynomial, scipy `PPoly` layout: `breaks` s_0 < ... < s_K,
     /// `coeffs` of shape (degree+1) x K x dof flattened in C order, highest power first,
     /// in powers of (s - s_k).
-    pub fn from_ppoly(breaks: &[f64], coeffs: &[f64], degree: usize, dof: usize) -> crate::Result<Path> {
-        todo!()
+    ///
+    /// That is, on segment k (s in [s_k, s_{k+1}]) joint j is
+    /// q_j(s) = sum_{m=0}^{degree} coeffs[(m * K + k) * dof + j] (s - s_k)^(degree - m),
+    /// exactly what `scipy.interpolate.PPoly(c, x)` evaluates for `c.shape ==
+    /// (degree + 1, K, dof)` and `x == breaks`. The domain of s is [s_0, s_K].
+    ///
+    /// Errors: `dof` not in 1..=[`MAX_DOF`], `degree` > [`MAX_DEGREE`], fewer than two or
+    /// non-finite `breaks` ([`Error::InvalidArgument`]); breaks that do not strictly
+    /// increase ([`Error::Path`] naming the index); a `coeffs` length other than
+    /// (degree + 1) K dof, or a non-finite coefficient ([`Error::InvalidArgument`]).
+    pub fn from_ppoly(
+        breaks: &[f64],
+        coeffs: &[f64],
+        degree: usize,
+        dof: usize,
+    ) -> crate::Result<Path> {
+        check_dof(dof)?;
+        if degree > MAX_DEGREE {
+            return Err(Error::invalid(
+                "degree",
+                format!("must be <= {MAX_DEGREE}, got {degree}"),
+            ));
+        }
+        if breaks.len() < 2 {
+            return Err(Error::invalid(
+                "breaks",
+                format!("needs at least 2 values, got {}", breaks.len()),
+            ));
+        }
+        validate::finite("breaks", breaks)?;
+        if let Some(k) = (1..breaks.len()).find(|&k| breaks[k] <= breaks[k - 1]) {
+            return Err(Error::Path(format!(
+                "breaks[{k}] = {} is not greater than breaks[{}] = {}",
+                breaks[k],
+                k - 1,
+                breaks[k - 1]
+            )));
+        }
+        let segments = breaks.len() - 1;
+        validate::length("coeffs", coeffs, (degree + 1) * segments * dof)?;
+        validate::finite("coeffs", coeffs)?;
+        let pieces = ppoly::Pieces::new(breaks.to_vec(), degree, dof, |k, j, p| {
+            coeffs[((degree - p) * segments + k) * dof + j]
+        });
+        Ok(Path { pieces })
     }
 
     /// Number of joints.
     pub fn dof(&self) -> usize {
-        todo!()
+        self.pieces.dof()
     }
 
     /// First path coordinate s_0.
     pub fn s_start(&self) -> f64 {
-        todo!()
+        self.pieces.breaks()[0]
     }
 
     /// Last path coordinate s_K.
     pub fn s_end(&self) -> f64 {
-        todo!()
+        *self.pieces.breaks().last().expect("at least two breaks")
     }
 
     /// Breakpoints s_0 < ... < s_K.
     pub fn breaks(&self) -> &[f64] {
-        todo!()
+        self.pieces.breaks()
+    }
+
+    /// Polynomial degree of every piece (5 for [`Path::from_waypoints`]).
+    pub fn degree(&self) -> usize {
+        self.pieces.degree()
     }
 
     /// q(s), q'(s), q''(s), q'''(s) into the slices given (each `dof` long). s outside the
     /// domain is clamped to it. Never allocates.
+    ///
+    /// At a breakpoint s_k the segment to its right is used (the last segment at s_K), so
+    /// derivatives that jump there (only possible for [`Path::from_ppoly`] input) take their
+    /// right-hand value. Each output slice must hold at least `dof` values; only the first
+    /// `dof` are written. A NaN `s` gives NaN outputs.
     pub fn eval(
         &self,
         s: f64,
@@ -52,6 +144,18 @@ impl Path {
         ddq: Option<&mut [f64]>,
         dddq: Option<&mut [f64]>,
     ) {
-        todo!()
+        self.pieces.eval(s, [q, dq, ddq, dddq]);
+    }
+}
+
+/// `dof` is in 1..=MAX_DOF.
+fn check_dof(dof: usize) -> Result<()> {
+    if (1..=MAX_DOF).contains(&dof) {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            "dof",
+            format!("must be in 1..={MAX_DOF}, got {dof}"),
+        ))
     }
 }

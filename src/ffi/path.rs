@@ -1,0 +1,183 @@
+//! `TpjPath`: a joint path q(s).
+
+use std::sync::Arc;
+
+use super::TpjStatus;
+use super::boundary::{
+    Failure, call, free_handle, input, new_handle, optional_output, reference, reference_mut,
+};
+use crate::Path;
+use crate::error::Error;
+
+/// Opaque path handle: q(s) for s in [s_start, s_end] with analytic derivatives.
+pub struct TpjPath {
+    pub(crate) path: Arc<Path>,
+}
+
+fn make(
+    out: *mut *mut TpjPath,
+    build: impl FnOnce() -> crate::Result<Path>,
+) -> Result<TpjStatus, Failure> {
+    // SAFETY: checked for NULL; the caller gives a writable pointer.
+    let out = unsafe { reference_mut(out, "path") }?;
+    *out = std::ptr::null_mut();
+    let path = build()?;
+    Ok(new_handle(
+        out,
+        TpjPath {
+            path: Arc::new(path),
+        },
+    ))
+}
+
+fn count(name: &str, a: usize, b: usize) -> Result<usize, Failure> {
+    a.checked_mul(b)
+        .ok_or_else(|| Error::invalid(name, "size overflows").into())
+}
+
+/// A quintic spline (C^4) through `n_waypoints` joint waypoints, row-major
+/// (`waypoints[i * dof + j]` is joint j at waypoint i, rad or m), with q'(s) = q''(s) = 0
+/// at both ends. s runs from 0 to the total Euclidean chord length between consecutive
+/// waypoints in joint space. Repeated waypoints are rejected with their index.
+///
+/// # Safety
+/// `waypoints` is NULL or points to `n_waypoints * dof` readable doubles; `path` is NULL or
+/// writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_path_from_waypoints(
+    waypoints: *const f64,
+    n_waypoints: usize,
+    dof: usize,
+    path: *mut *mut TpjPath,
+) -> TpjStatus {
+    call("tpj_path_from_waypoints", || {
+        let len = count("n_waypoints * dof", n_waypoints, dof)?;
+        // SAFETY: checked for NULL; `len` readable doubles by the caller's contract.
+        let w = unsafe { input(waypoints, len, "waypoints") }?;
+        make(path, || Path::from_waypoints(w, n_waypoints, dof))
+    })
+}
+
+/// A given piecewise polynomial, planned on exactly. `breaks` holds s_0 < ... < s_K
+/// (`n_breaks = K + 1`); `coeffs` holds `(degree + 1) * K * dof` doubles in the layout of
+/// scipy's `PPoly.c` for a vector-valued spline: `coeffs[(m * K + k) * dof + j]` is the
+/// coefficient of `(s - s_k)^(degree - m)` of joint j on segment k (highest power first).
+/// `degree` is at most 7.
+///
+/// # Safety
+/// `breaks` is NULL or `n_breaks` readable doubles; `coeffs` is NULL or
+/// `(degree + 1) * (n_breaks - 1) * dof` readable doubles; `path` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_path_from_ppoly(
+    breaks: *const f64,
+    n_breaks: usize,
+    coeffs: *const f64,
+    degree: usize,
+    dof: usize,
+    path: *mut *mut TpjPath,
+) -> TpjStatus {
+    call("tpj_path_from_ppoly", || {
+        // SAFETY: checked for NULL; `n_breaks` readable doubles by the caller's contract.
+        let b = unsafe { input(breaks, n_breaks, "breaks") }?;
+        if n_breaks < 2 {
+            return Err(Error::invalid("n_breaks", format!("must be >= 2, got {n_breaks}")).into());
+        }
+        let len = count(
+            "coeffs",
+            count("coeffs", degree.saturating_add(1), n_breaks - 1)?,
+            dof,
+        )?;
+        // SAFETY: checked for NULL; `len` readable doubles by the caller's contract.
+        let c = unsafe { input(coeffs, len, "coeffs") }?;
+        make(path, || Path::from_ppoly(b, c, degree, dof))
+    })
+}
+
+/// Writes the number of joints of the path to `*dof`.
+///
+/// # Safety
+/// `path` is NULL or a live handle; `dof` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_path_dof(path: *const TpjPath, dof: *mut usize) -> TpjStatus {
+    call("tpj_path_dof", || {
+        // SAFETY: checked for NULL; live by the caller's contract.
+        let (path, dof) = unsafe { (reference(path, "path")?, reference_mut(dof, "dof")?) };
+        *dof = path.path.dof();
+        Ok(TpjStatus::TPJ_OK)
+    })
+}
+
+/// Writes the domain [s_start, s_end] of the path parameter.
+///
+/// # Safety
+/// `path` is NULL or a live handle; `s_start`, `s_end` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_path_domain(
+    path: *const TpjPath,
+    s_start: *mut f64,
+    s_end: *mut f64,
+) -> TpjStatus {
+    call("tpj_path_domain", || {
+        // SAFETY: checked for NULL; live and writable by the caller's contract.
+        let (path, a, b) = unsafe {
+            (
+                reference(path, "path")?,
+                reference_mut(s_start, "s_start")?,
+                reference_mut(s_end, "s_end")?,
+            )
+        };
+        *a = path.path.s_start();
+        *b = path.path.s_end();
+        Ok(TpjStatus::TPJ_OK)
+    })
+}
+
+/// Evaluates q(s), q'(s), q''(s), q'''(s) (arrays of `dof` doubles; any may be NULL).
+/// s outside the domain is clamped to it and `TPJ_CLAMPED` is returned.
+///
+/// # Safety
+/// `path` is NULL or a live handle; each non-NULL array has `dof` writable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_path_eval(
+    path: *const TpjPath,
+    s: f64,
+    q: *mut f64,
+    dq: *mut f64,
+    ddq: *mut f64,
+    dddq: *mut f64,
+) -> TpjStatus {
+    call("tpj_path_eval", || {
+        // SAFETY: checked for NULL; live by the caller's contract.
+        let path = unsafe { reference(path, "path") }?;
+        let p = &path.path;
+        if s.is_nan() {
+            return Err(Error::invalid("s", "is NaN").into());
+        }
+        let n = p.dof();
+        // SAFETY: NULL or `dof` writable doubles by the caller's contract.
+        let outs = unsafe {
+            (
+                optional_output(q, n),
+                optional_output(dq, n),
+                optional_output(ddq, n),
+                optional_output(dddq, n),
+            )
+        };
+        p.eval(s, outs.0, outs.1, outs.2, outs.3);
+        Ok(if s < p.s_start() || s > p.s_end() {
+            TpjStatus::TPJ_CLAMPED
+        } else {
+            TpjStatus::TPJ_OK
+        })
+    })
+}
+
+/// Frees a path handle; NULL is a no-op. Trajectories planned on it stay valid.
+///
+/// # Safety
+/// `path` is NULL or a live handle, not used after this call.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_path_free(path: *mut TpjPath) {
+    // SAFETY: forwarded to the caller.
+    unsafe { free_handle(path) }
+}

@@ -1,0 +1,155 @@
+//! `TpjPlanOptions` and `tpj_plan`.
+
+use super::TpjStatus;
+use super::boundary::{Failure, call, new_handle, optional_input, reference, reference_mut};
+use super::path::TpjPath;
+use super::robot::TpjRobot;
+use super::trajectory::TpjTrajectory;
+use crate::error::Error;
+use crate::plan::{DEFAULT_GRID_POINTS, Method, PlanOptions};
+
+/// Torque-limited time-optimal baseline (TOPP-RA with Seidel LPs): bang-bang torque.
+pub const TPJ_METHOD_TORQUE: i32 = 0;
+/// Torque- and jerk-limited near-time-optimal planning (the paper's method).
+pub const TPJ_METHOD_JERK: i32 = 1;
+
+/// Options of `tpj_plan`. Fill with `tpj_plan_options_default`, then change fields.
+/// Every limit array is NULL (the default) or holds one value per joint:
+/// NULL torque limits mean +-(URDF effort), NULL `qd_max` the URDF velocity limit,
+/// NULL `qdd_max` and `jerk_max` no limit. Arrays are read during `tpj_plan` only.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct TpjPlanOptions {
+    /// `sizeof(TpjPlanOptions)` as the caller knows it; set by the default function.
+    pub struct_size: u32,
+    /// `TPJ_METHOD_TORQUE` or `TPJ_METHOD_JERK`.
+    pub method: i32,
+    /// Number of grid points along the path, >= 2 (default 500).
+    pub grid_points: u32,
+    /// Lower torque limits, N*m, each < 0.
+    pub tau_min: *const f64,
+    /// Upper torque limits, N*m, each > 0.
+    pub tau_max: *const f64,
+    /// Joint velocity limits, rad/s, each > 0.
+    pub qd_max: *const f64,
+    /// Joint acceleration limits, rad/s^2, each > 0.
+    pub qdd_max: *const f64,
+    /// Joint jerk limits, rad/s^3, each > 0 (`TPJ_METHOD_JERK`).
+    pub jerk_max: *const f64,
+    /// Path velocity ds/dt at the start, >= 0 (default 0: start at rest).
+    pub sdot_start: f64,
+    /// Path velocity ds/dt at the end, >= 0 (default 0: stop at rest).
+    pub sdot_end: f64,
+}
+
+impl TpjPlanOptions {
+    fn default_value() -> TpjPlanOptions {
+        TpjPlanOptions {
+            struct_size: std::mem::size_of::<TpjPlanOptions>() as u32,
+            method: TPJ_METHOD_TORQUE,
+            grid_points: DEFAULT_GRID_POINTS as u32,
+            tau_min: std::ptr::null(),
+            tau_max: std::ptr::null(),
+            qd_max: std::ptr::null(),
+            qdd_max: std::ptr::null(),
+            jerk_max: std::ptr::null(),
+            sdot_start: 0.0,
+            sdot_end: 0.0,
+        }
+    }
+
+    /// The Rust options these C options stand for, on a robot with `dof` joints.
+    ///
+    /// # Safety
+    /// Every non-NULL array has `dof` readable doubles.
+    unsafe fn to_options(self, dof: usize) -> Result<PlanOptions, Failure> {
+        let expected = std::mem::size_of::<TpjPlanOptions>();
+        if self.struct_size as usize != expected {
+            return Err(Error::invalid(
+                "options->struct_size",
+                format!(
+                    "is {} but this libtpj expects {expected}: fill the options with \
+                     tpj_plan_options_default() from the tpj.h this library ships",
+                    self.struct_size
+                ),
+            )
+            .into());
+        }
+        let method = match self.method {
+            TPJ_METHOD_TORQUE => Method::Torque,
+            TPJ_METHOD_JERK => Method::Jerk,
+            other => {
+                return Err(Error::invalid(
+                    "options->method",
+                    format!("unknown method {other} (TPJ_METHOD_TORQUE = 0, TPJ_METHOD_JERK = 1)"),
+                )
+                .into());
+            }
+        };
+        // SAFETY: NULL or `dof` readable doubles by the caller's contract.
+        let array = |p: *const f64| unsafe { optional_input(p, dof) }.map(<[f64]>::to_vec);
+        Ok(PlanOptions {
+            method,
+            grid_points: self.grid_points as usize,
+            tau_min: array(self.tau_min),
+            tau_max: array(self.tau_max),
+            qd_max: array(self.qd_max),
+            qdd_max: array(self.qdd_max),
+            jerk_max: array(self.jerk_max),
+            sdot_start: self.sdot_start,
+            sdot_end: self.sdot_end,
+        })
+    }
+}
+
+/// Fills `*options` with the defaults (torque method, 500 grid points, URDF limits,
+/// rest to rest) and its `struct_size`.
+///
+/// # Safety
+/// `options` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_plan_options_default(options: *mut TpjPlanOptions) -> TpjStatus {
+    call("tpj_plan_options_default", || {
+        // SAFETY: checked for NULL; writable by the caller's contract.
+        *unsafe { reference_mut(options, "options") }? = TpjPlanOptions::default_value();
+        Ok(TpjStatus::TPJ_OK)
+    })
+}
+
+/// Plans a trajectory of `robot` along `path` (`options` NULL = defaults). On success
+/// `*trajectory` is a new handle to free with `tpj_trajectory_free`; on failure it is NULL
+/// and `tpj_last_error` says why (for `TPJ_ERR_INFEASIBLE`: which grid point and joint).
+///
+/// # Safety
+/// `robot`, `path` are NULL or live handles; `options` is NULL or a filled struct whose
+/// arrays hold `dof` doubles; `trajectory` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_plan(
+    robot: *const TpjRobot,
+    path: *const TpjPath,
+    options: *const TpjPlanOptions,
+    trajectory: *mut *mut TpjTrajectory,
+) -> TpjStatus {
+    call("tpj_plan", || {
+        // SAFETY: checked for NULL; live and writable by the caller's contract.
+        let out = unsafe { reference_mut(trajectory, "trajectory") }?;
+        *out = std::ptr::null_mut();
+        // SAFETY: as above.
+        let (robot, path) = unsafe { (reference(robot, "robot")?, reference(path, "path")?) };
+        let c_options = if options.is_null() {
+            TpjPlanOptions::default_value()
+        } else {
+            // SAFETY: non-NULL, readable by the caller's contract.
+            unsafe { *options }
+        };
+        // SAFETY: arrays hold `dof` doubles by the caller's contract.
+        let options = unsafe { c_options.to_options(robot.robot.dof()) }?;
+        let planned = crate::plan(&robot.robot, &path.path, &options)?;
+        Ok(new_handle(
+            out,
+            TpjTrajectory {
+                trajectory: planned,
+            },
+        ))
+    })
+}

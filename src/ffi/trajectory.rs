@@ -1,0 +1,138 @@
+//! `TpjTrajectory`: the planned trajectory, sampled from real-time loops.
+
+use super::TpjStatus;
+use super::boundary::{
+    Failure, call, free_handle, optional_output, output, reference, reference_mut,
+};
+use crate::Trajectory;
+use crate::error::Error;
+
+/// Opaque trajectory handle. Immutable: may be sampled from several threads at once.
+pub struct TpjTrajectory {
+    pub(crate) trajectory: Trajectory,
+}
+
+fn clamped_status(clamped: bool) -> TpjStatus {
+    if clamped {
+        TpjStatus::TPJ_CLAMPED
+    } else {
+        TpjStatus::TPJ_OK
+    }
+}
+
+fn check_time(t: f64) -> Result<(), Failure> {
+    if t.is_nan() {
+        return Err(Error::invalid("t", "is NaN").into());
+    }
+    Ok(())
+}
+
+/// Writes the duration T of the trajectory, s.
+///
+/// # Safety
+/// `trajectory` is NULL or a live handle; `duration` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_trajectory_duration(
+    trajectory: *const TpjTrajectory,
+    duration: *mut f64,
+) -> TpjStatus {
+    call("tpj_trajectory_duration", || {
+        // SAFETY: checked for NULL; live and writable by the caller's contract.
+        let (t, d) = unsafe {
+            (
+                reference(trajectory, "trajectory")?,
+                reference_mut(duration, "duration")?,
+            )
+        };
+        *d = t.trajectory.duration();
+        Ok(TpjStatus::TPJ_OK)
+    })
+}
+
+/// Writes the number of joints of the trajectory.
+///
+/// # Safety
+/// `trajectory` is NULL or a live handle; `dof` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_trajectory_dof(
+    trajectory: *const TpjTrajectory,
+    dof: *mut usize,
+) -> TpjStatus {
+    call("tpj_trajectory_dof", || {
+        // SAFETY: checked for NULL; live and writable by the caller's contract.
+        let (t, d) = unsafe {
+            (
+                reference(trajectory, "trajectory")?,
+                reference_mut(dof, "dof")?,
+            )
+        };
+        *d = t.trajectory.dof();
+        Ok(TpjStatus::TPJ_OK)
+    })
+}
+
+/// Joint position, velocity, acceleration and jerk at time `t` (s), each `dof` doubles;
+/// any output may be NULL. `t` outside [0, T] is clamped and `TPJ_CLAMPED` returned.
+/// Real-time safe: no allocation, lock or I/O on success; O(log n) in the trajectory
+/// length. Safe to call from several threads on one handle.
+///
+/// # Safety
+/// `trajectory` is NULL or a live handle; each non-NULL array has `dof` writable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_trajectory_sample(
+    trajectory: *const TpjTrajectory,
+    t: f64,
+    q: *mut f64,
+    qd: *mut f64,
+    qdd: *mut f64,
+    qddd: *mut f64,
+) -> TpjStatus {
+    call("tpj_trajectory_sample", || {
+        // SAFETY: checked for NULL; live by the caller's contract.
+        let traj = &unsafe { reference(trajectory, "trajectory") }?.trajectory;
+        check_time(t)?;
+        let n = traj.dof();
+        // SAFETY: NULL or `dof` writable doubles by the caller's contract.
+        let (q, qd, qdd, qddd) = unsafe {
+            (
+                optional_output(q, n),
+                optional_output(qd, n),
+                optional_output(qdd, n),
+                optional_output(qddd, n),
+            )
+        };
+        Ok(clamped_status(traj.sample(t, q, qd, qdd, qddd)))
+    })
+}
+
+/// Joint torques at time `t` (s), N*m, by RNEA on the planned robot (gravity and Coulomb
+/// friction included); `dof` doubles. Clamping as in `tpj_trajectory_sample`. Real-time
+/// safe.
+///
+/// # Safety
+/// `trajectory` is NULL or a live handle; `tau` is NULL or `dof` writable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_trajectory_torque(
+    trajectory: *const TpjTrajectory,
+    t: f64,
+    tau: *mut f64,
+) -> TpjStatus {
+    call("tpj_trajectory_torque", || {
+        // SAFETY: checked for NULL; live by the caller's contract.
+        let traj = &unsafe { reference(trajectory, "trajectory") }?.trajectory;
+        check_time(t)?;
+        // SAFETY: checked for NULL; `dof` writable doubles by the caller's contract.
+        let tau = unsafe { output(tau, traj.dof(), "tau") }?;
+        Ok(clamped_status(traj.torque(t, tau)))
+    })
+}
+
+/// Frees a trajectory handle; NULL is a no-op.
+///
+/// # Safety
+/// `trajectory` is NULL or a live handle, not used by any thread after this call.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_trajectory_free(trajectory: *mut TpjTrajectory) {
+    // SAFETY: forwarded to the caller.
+    unsafe { free_handle(trajectory) }
+}

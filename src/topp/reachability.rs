@@ -1,0 +1,585 @@
+//! TOPP-RA (Pham & Pham 2018) on the first-order *interpolation* discretization.
+//!
+//! On segment i (from s_i to s_{i+1}, length Δ_i) the path acceleration u_i is constant and
+//! x_{i+1} = x_i + 2 Δ_i u_i. Every constraint row holds at *both* ends of the segment with
+//! the acceleration actually used there:
+//!
+//! ```text
+//! at s_i:      lo <= a_i u_i + b_i x_i + c_i                          <= hi
+//! at s_{i+1}:  lo <= (a_{i+1} + 2 Δ_i b_{i+1}) u_i + b_{i+1} x_i + c_{i+1} <= hi
+//! ```
+//!
+//! together with 0 <= x_i <= x_max_i (joint velocities). So a grid point s_i (0 < i < N-1)
+//! is checked with both u_{i-1} and u_i, i.e. on both sides of the acceleration step there.
+//!
+//! The backward pass computes the controllable sets K_i = [lo_i, hi_i] (the x_i from which
+//! x_end can be reached at s_{N-1} within every limit), from K_{N-1} = {x_end}, by two
+//! 2-variable LPs per stage (max and min x over the stage's half-planes plus
+//! x + 2 Δ u in K_{i+1}; see [`super::seidel`]). The forward pass starts at x_start and picks
+//! at every stage the largest u that keeps the rows and x_{i+1} in K_{i+1}, which is a 1-D
+//! problem since x_i is known. Both passes run on buffers allocated once per call.
+//!
+//! Bounds that keep every LP finite (they do not change the solution):
+//! - x <= [`X_CAP`] (or 10 max(x_start, x_end) if that is larger) where no velocity limit
+//!   applies; a profile reaching it is unconstrained there (sdot up to 1e6 per unit of s);
+//! - u in [(lo_{i+1} - x_hi)/(2Δ_i), (hi_{i+1} - x_lo)/(2Δ_i)], which x_i in [x_lo, x_hi]
+//!   and x_{i+1} in K_{i+1} imply anyway.
+//!
+//! Degenerate rows: a row whose coefficients (of u and x) both vanish (relative to
+//! [`DEG_TOL`] times its bound and constant) is a pure feasibility check on its constant
+//! (a torque of a joint that does not move, e.g. at the ends of a waypoint path, where
+//! q' = q'' = 0); a row whose u-coefficient is below [`DEG_TOL`] times its x-coefficient
+//! is a bound on x and tightens the box instead of entering the LP.
+
+use crate::constraints::{ConstraintRow, PathConstraints};
+use crate::error::{Error, LimitKind, Result};
+
+use super::Profile;
+use super::seidel::{Bounds, FEAS_TOL, HalfPlane, Lp2, NONE, Outcome};
+
+/// Upper bound on x (1/s^2) where no velocity limit bounds it (see the module docs).
+pub const X_CAP: f64 = 1e12;
+
+/// Relative size below which a row coefficient counts as zero (see the module docs).
+pub const DEG_TOL: f64 = 1e-12;
+
+/// Relative amount by which each upper end hi_i of a controllable set is lowered. Where
+/// hi_i lies on the maximum-velocity curve the feasible u interval shrinks to a point, and
+/// an x_i a rounding error above it makes the interval empty by ~1e-8 relative (steep
+/// rows amplify it); aiming 1e-12 below keeps the greedy pass on feasible ground for a
+/// time cost of the same 1e-12.
+pub const K_MARGIN: f64 = 1e-12;
+
+/// How a row (at one end of a segment) constrains (u, x).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Shape {
+    /// Neither u nor x: `lo <= c <= hi` must simply hold.
+    Constant,
+    /// Only x.
+    XOnly,
+    /// Both (or only u).
+    General,
+}
+
+/// The largest finite |bound| of a row (0 if none).
+fn bound_scale(row: &ConstraintRow) -> f64 {
+    [row.lo, row.hi]
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold(0.0_f64, |m, v| m.max(v.abs()))
+}
+
+fn shape(alpha: f64, beta: f64, c: f64, row: &ConstraintRow) -> Shape {
+    let t = DEG_TOL * (bound_scale(row) + c.abs());
+    if alpha * alpha + beta * beta <= t * t {
+        Shape::Constant
+    } else if alpha.abs() <= DEG_TOL * beta.abs() {
+        Shape::XOnly
+    } else {
+        Shape::General
+    }
+}
+
+/// Whether a row with these coefficients involves neither u nor x (see the module docs).
+pub(crate) fn is_constant(alpha: f64, beta: f64, c: f64, row: &ConstraintRow) -> bool {
+    shape(alpha, beta, c, row) == Shape::Constant
+}
+
+/// Slot layout of one stage's LP: row k has slots 4k + 2 end + side (end 0 = s_i,
+/// 1 = s_{i+1}; side 0 = upper bound, 1 = lower bound), then the two K_{i+1} slots.
+fn slot(k: usize, end: usize, side: usize) -> usize {
+    4 * k + 2 * end + side
+}
+
+/// What emptied a stage: an LP slot, or the velocity bound x <= x_max_i.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Culprit {
+    Slot(usize),
+    Velocity,
+}
+
+/// The per-call workspace: the LP and its box.
+struct Stage {
+    lp: Lp2,
+    bounds: Bounds,
+    m: usize,
+}
+
+impl Stage {
+    fn new(m: usize) -> Stage {
+        Stage {
+            lp: Lp2::new(4 * m + 2),
+            bounds: Bounds::default(),
+            m,
+        }
+    }
+
+    /// Loads stage i: rows (all, or only `only`) at both ends of segment i, the box, and
+    /// x + 2 Δ u in `next` = [lo, hi]. Errs when a constant row fails or the box is empty.
+    fn load(
+        &mut self,
+        pc: &PathConstraints,
+        i: usize,
+        next: (f64, f64),
+        x_cap: f64,
+        only: Option<usize>,
+    ) -> std::result::Result<(), Culprit> {
+        let grid = pc.grid();
+        let two = 2.0 * (grid[i + 1] - grid[i]);
+        let mut x_lo = 0.0;
+        let mut x_hi = pc.x_max(i).min(x_cap);
+        let (mut lo_src, mut hi_src) = (Culprit::Velocity, Culprit::Velocity);
+        self.lp.on.fill(false);
+        for (k, row) in pc.rows().iter().enumerate() {
+            if only.is_some_and(|o| o != k) {
+                continue;
+            }
+            for end in 0..2 {
+                let p = i + end;
+                let (a, b, c) = (pc.a(p)[k], pc.b(p)[k], pc.c(p)[k]);
+                let alpha = if end == 0 { a } else { a + two * b };
+                let sh = shape(alpha, b, c, row);
+                for side in 0..2 {
+                    let (bound, sign) = if side == 0 {
+                        (row.hi, 1.0)
+                    } else {
+                        (row.lo, -1.0)
+                    };
+                    if !bound.is_finite() {
+                        continue;
+                    }
+                    let s = slot(k, end, side);
+                    let hp = HalfPlane {
+                        alpha: sign * alpha,
+                        beta: sign * b,
+                        gamma: sign * (bound - c),
+                    };
+                    match sh {
+                        Shape::Constant => {
+                            if hp.gamma < -FEAS_TOL * (bound.abs() + c.abs()) {
+                                return Err(Culprit::Slot(s));
+                            }
+                        }
+                        Shape::XOnly => {
+                            let v = hp.gamma / hp.beta;
+                            if hp.beta > 0.0 && v < x_hi {
+                                x_hi = v;
+                                hi_src = Culprit::Slot(s);
+                            } else if hp.beta < 0.0 && v > x_lo {
+                                x_lo = v;
+                                lo_src = Culprit::Slot(s);
+                            }
+                        }
+                        Shape::General => {
+                            self.lp.set(s, hp);
+                        }
+                    }
+                }
+            }
+        }
+        if x_lo > x_hi {
+            if x_lo - x_hi > FEAS_TOL * (x_lo.abs() + x_hi.abs()) {
+                return Err(if hi_src == Culprit::Velocity {
+                    lo_src
+                } else {
+                    hi_src
+                });
+            }
+            let mid = 0.5 * (x_lo + x_hi);
+            x_lo = mid;
+            x_hi = mid;
+        }
+        let ks = 4 * self.m;
+        self.lp.set(
+            ks,
+            HalfPlane {
+                alpha: two,
+                beta: 1.0,
+                gamma: next.1,
+            },
+        );
+        self.lp.set(
+            ks + 1,
+            HalfPlane {
+                alpha: -two,
+                beta: -1.0,
+                gamma: -next.0,
+            },
+        );
+        self.bounds = Bounds {
+            u_lo: (next.0 - x_hi) / two,
+            u_hi: (next.1 - x_lo) / two,
+            x_lo,
+            x_hi,
+        };
+        Ok(())
+    }
+
+    /// Max (`dir = 1`) or min (`dir = -1`) of x over the loaded stage.
+    fn extreme_x(&mut self, dir: f64, warm: [usize; 2]) -> Outcome {
+        let bounds = self.bounds;
+        self.lp.maximize([0.0, dir], &bounds, warm)
+    }
+}
+
+/// The u interval allowed by every row at grid point `p` when x_i = `x`, for a row
+/// coefficient of u of `a + shift b` (shift = 0 at s_i, 2 Δ_i at s_{i+1}). Rows that do
+/// not involve u are skipped: they are conditions on x_i, which K_i already enforces.
+fn u_interval(
+    pc: &PathConstraints,
+    p: usize,
+    shift: f64,
+    x: f64,
+    mut lo: f64,
+    mut hi: f64,
+) -> (f64, f64) {
+    let (a, b, c) = (pc.a(p), pc.b(p), pc.c(p));
+    for (k, row) in pc.rows().iter().enumerate() {
+        let alpha = a[k] + shift * b[k];
+        if shape(alpha, b[k], c[k], row) != Shape::General {
+            continue;
+        }
+        let rest = b[k] * x + c[k];
+        let (l, h) = ((row.lo - rest) / alpha, (row.hi - rest) / alpha);
+        let (l, h) = if alpha > 0.0 { (l, h) } else { (h, l) };
+        lo = lo.max(l);
+        hi = hi.min(h);
+    }
+    (lo, hi)
+}
+
+/// Rejects a negative or non-finite squared path velocity.
+pub(crate) fn check_x(name: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            name,
+            format!("must be finite and >= 0, got {v}"),
+        ))
+    }
+}
+
+/// The x cap used for a plan with these end values.
+fn x_cap(x_start: f64, x_end: f64) -> f64 {
+    X_CAP.max(10.0 * x_start.max(x_end))
+}
+
+/// Controllable sets and the active half-planes of the last (stage 0) max-x LP.
+struct Backward {
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    active0: [usize; 2],
+}
+
+/// The backward pass: K_i = [lo_i, hi_i] from K_{N-1} = {x_end}.
+fn backward(pc: &PathConstraints, x_end: f64, x_cap: f64) -> Result<Backward> {
+    let n = pc.num_points();
+    check_end(pc, x_end)?;
+    let mut k_lo = vec![0.0; n];
+    let mut k_hi = vec![0.0; n];
+    k_lo[n - 1] = x_end;
+    k_hi[n - 1] = x_end;
+    let mut stage = Stage::new(pc.num_rows());
+    let (mut warm_max, mut warm_min) = ([NONE; 2], [NONE; 2]);
+    for i in (0..n - 1).rev() {
+        let next = (k_lo[i + 1], k_hi[i + 1]);
+        if let Err(c) = stage.load(pc, i, next, x_cap, None) {
+            return Err(diagnose(pc, i, next, x_cap, c));
+        }
+        let hi = match stage.extreme_x(1.0, warm_max) {
+            Outcome::Optimal { x, active, .. } => {
+                warm_max = active;
+                x
+            }
+            Outcome::Infeasible { culprit } => {
+                return Err(diagnose(pc, i, next, x_cap, Culprit::Slot(culprit)));
+            }
+        };
+        let lo = match stage.extreme_x(-1.0, warm_min) {
+            Outcome::Optimal { x, active, .. } => {
+                warm_min = active;
+                x
+            }
+            Outcome::Infeasible { culprit } => {
+                return Err(diagnose(pc, i, next, x_cap, Culprit::Slot(culprit)));
+            }
+        };
+        let b = stage.bounds;
+        // K_MARGIN keeps the forward pass strictly inside the feasible set (see its docs).
+        let (mut lo, mut hi) = (lo.max(b.x_lo), (hi * (1.0 - K_MARGIN)).min(b.x_hi));
+        if lo > hi {
+            let mid = 0.5 * (lo + hi);
+            lo = mid;
+            hi = mid;
+        }
+        k_lo[i] = lo;
+        k_hi[i] = hi;
+    }
+    Ok(Backward {
+        lo: k_lo,
+        hi: k_hi,
+        active0: warm_max,
+    })
+}
+
+/// See [`super::controllable_sets`].
+pub(crate) fn controllable_sets(pc: &PathConstraints, x_end: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+    check_x("x_end", x_end)?;
+    let k = backward(pc, x_end, x_cap(0.0, x_end))?;
+    Ok((k.lo, k.hi))
+}
+
+/// See [`super::reachability`].
+pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Profile> {
+    check_x("x_start", x_start)?;
+    check_x("x_end", x_end)?;
+    let n = pc.num_points();
+    let grid = pc.grid();
+    let k = backward(pc, x_end, x_cap(x_start, x_end))?;
+    check_start(pc, x_start, k.lo[0], k.hi[0], k.active0)?;
+    let k_hi = k.hi;
+
+    // Forward pass: greedy largest u.
+    let mut x = vec![0.0; n];
+    let mut u = vec![0.0; n - 1];
+    x[0] = x_start;
+    for i in 0..n - 1 {
+        let two = 2.0 * (grid[i + 1] - grid[i]);
+        let xi = x[i];
+        let (ui, next) = if i + 2 == n {
+            ((x_end - xi) / two, x_end)
+        } else {
+            let (r_lo, r_hi) = u_interval(pc, i, 0.0, xi, f64::NEG_INFINITY, f64::INFINITY);
+            let (r_lo, r_hi) = u_interval(pc, i + 1, two, xi, r_lo, r_hi);
+            // Rows are hard; membership of K_{i+1} is kept up to rounding. An interval
+            // empty by rounding (x_i on the maximum-velocity curve) splits the excess.
+            let ui = if r_lo > r_hi {
+                0.5 * (r_lo + r_hi)
+            } else {
+                r_hi.min((k_hi[i + 1] - xi) / two).max(r_lo)
+            };
+            let next = xi + two * ui;
+            if next < 0.0 {
+                (-xi / two, 0.0)
+            } else {
+                (ui, next)
+            }
+        };
+        u[i] = ui;
+        x[i + 1] = next;
+    }
+    Ok(Profile {
+        s: grid.to_vec(),
+        x,
+        u,
+    })
+}
+
+/// Checks K_{N-1} = {x_end}: x_end within the velocity bound, and some u meets every row
+/// at s_{N-1}.
+fn check_end(pc: &PathConstraints, x_end: f64) -> Result<()> {
+    let n = pc.num_points();
+    let s = pc.grid()[n - 1];
+    let x_max = pc.x_max(n - 1);
+    if x_end > x_max * (1.0 + FEAS_TOL) {
+        return Err(Error::Infeasible {
+            grid_point: n - 1,
+            s,
+            joint: pc.x_max_joint(n - 1),
+            limit: Some(LimitKind::Velocity),
+            detail: format!(
+                "sdot_end = {:.6} 1/s exceeds the joint velocity limit there (at most {:.6} 1/s)",
+                x_end.sqrt(),
+                x_max.sqrt()
+            ),
+        });
+    }
+    let (a, b, c) = (pc.a(n - 1), pc.b(n - 1), pc.c(n - 1));
+    for (k, row) in pc.rows().iter().enumerate() {
+        // A row involving u can always be met by some u; only the others can fail here.
+        if shape(a[k], b[k], c[k], row) == Shape::General {
+            continue;
+        }
+        let v = b[k] * x_end + c[k];
+        let tol = FEAS_TOL * (v.abs() + bound_scale(row));
+        if v < row.lo - tol || v > row.hi + tol {
+            return Err(row_error(pc, n - 1, k, x_end, RowContext::Alone));
+        }
+    }
+    Ok(())
+}
+
+/// Checks x_start in K_0.
+fn check_start(
+    pc: &PathConstraints,
+    x_start: f64,
+    lo: f64,
+    hi: f64,
+    active: [usize; 2],
+) -> Result<()> {
+    let s = pc.grid()[0];
+    // Relative to the size of K_0 (its lower end may be a rounding error above 0).
+    let tol = 1e-9 * hi.max(x_start);
+    if x_start > hi + tol {
+        let (joint, limit) = if x_start > pc.x_max(0) {
+            (pc.x_max_joint(0), Some(LimitKind::Velocity))
+        } else {
+            match active.iter().find(|&&a| a < 4 * pc.num_rows()) {
+                Some(&a) => {
+                    let row = pc.rows()[a / 4];
+                    (Some(row.joint), Some(row.kind))
+                }
+                None => (None, None),
+            }
+        };
+        return Err(Error::Infeasible {
+            grid_point: 0,
+            s,
+            joint,
+            limit,
+            detail: format!(
+                "sdot_start = {:.6} 1/s is too large: at most {:.6} 1/s can be brought to \
+                 sdot_end within the limits",
+                x_start.sqrt(),
+                hi.sqrt()
+            ),
+        });
+    }
+    if x_start < lo - tol {
+        return Err(Error::Infeasible {
+            grid_point: 0,
+            s,
+            joint: None,
+            limit: None,
+            detail: format!(
+                "sdot_start = {:.6} 1/s is too small: at least {:.6} 1/s is needed to reach \
+                 sdot_end within the limits",
+                x_start.sqrt(),
+                lo.sqrt()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// How an infeasible row was found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum RowContext {
+    /// The row alone cannot hold (whatever x is reachable downstream).
+    Alone,
+    /// The row alone cannot hold with x_{i+1} in K_{i+1] = [lo, hi].
+    Downstream(f64, f64),
+    /// Only together with other rows.
+    Combined,
+}
+
+/// Names the row (joint and limit kind) responsible for an empty K_i. Runs only on
+/// failure, so it may allocate: first each row alone (x free within the velocity bounds),
+/// then each row alone against K_{i+1}, then the LP's own culprit.
+fn diagnose(
+    pc: &PathConstraints,
+    i: usize,
+    next: (f64, f64),
+    x_cap: f64,
+    culprit: Culprit,
+) -> Error {
+    let m = pc.num_rows();
+    let free = (0.0, pc.x_max(i + 1).min(x_cap));
+    let mut stage = Stage::new(m);
+    for (target, ctx) in [
+        (free, RowContext::Alone),
+        (next, RowContext::Downstream(next.0, next.1)),
+    ] {
+        for k in 0..m {
+            let feasible = stage.load(pc, i, target, x_cap, Some(k)).is_ok()
+                && matches!(stage.extreme_x(1.0, [NONE; 2]), Outcome::Optimal { .. });
+            if !feasible {
+                return row_error(pc, i, k, 0.0, ctx);
+            }
+        }
+    }
+    match culprit {
+        Culprit::Slot(s) if s < 4 * m => row_error(pc, i, s / 4, 0.0, RowContext::Combined),
+        _ => Error::Infeasible {
+            grid_point: i,
+            s: pc.grid()[i],
+            joint: pc.x_max_joint(i),
+            limit: Some(LimitKind::Velocity),
+            detail: format!(
+                "the joint velocity limits (sdot^2 <= {:.6e}) and the limits on the rest of the \
+                 path (sdot^2 in [{:.6e}, {:.6e}] at s = {:.6}) cannot be met together",
+                pc.x_max(i),
+                next.0,
+                next.1,
+                pc.grid()[i + 1]
+            ),
+        },
+    }
+}
+
+/// The error for row `k` failing at grid point `i` (`x` is used for the end point only).
+fn row_error(pc: &PathConstraints, i: usize, k: usize, x: f64, ctx: RowContext) -> Error {
+    let row = pc.rows()[k];
+    let unit = match row.kind {
+        LimitKind::Torque => "N·m",
+        _ => "rad/s^2",
+    };
+    let grid = pc.grid();
+    let name = format!(
+        "joint {} {} limit [{}, {}] {unit}",
+        row.joint, row.kind, row.lo, row.hi
+    );
+    // The static part c (gravity, friction) outside the limits, at s_i or s_{i+1}.
+    let static_fail = (i..(i + 2).min(grid.len())).find_map(|p| {
+        let c = pc.c(p)[k];
+        (c > row.hi || c < row.lo).then_some((p, c))
+    });
+    let detail = match (ctx, static_fail) {
+        (RowContext::Alone | RowContext::Combined, Some((p, c)))
+            if row.kind == LimitKind::Torque =>
+        {
+            let moving = pc.a(p)[k] != 0.0 || pc.b(p)[k] != 0.0;
+            format!(
+                "{name} cannot be met at rest at s = {:.6}: gravity and friction need {c:.6} {unit}{}",
+                grid[p],
+                if moving {
+                    ", and no admissible path acceleration compensates it"
+                } else {
+                    ""
+                }
+            )
+        }
+        (RowContext::Alone, _) if i + 1 == grid.len() => format!(
+            "{name} cannot be met at the end of the path (s = {:.6}) with sdot_end = {:.6} 1/s",
+            grid[i],
+            x.sqrt()
+        ),
+        (RowContext::Alone, _) => format!(
+            "{name} cannot be met on segment [{:.6}, {:.6}] for any admissible path velocity",
+            grid[i],
+            grid[i + 1]
+        ),
+        (RowContext::Downstream(lo, hi), _) => format!(
+            "{name} cannot be met on segment [{:.6}, {:.6}] while reaching sdot in \
+             [{:.6}, {:.6}] 1/s at s = {:.6}, as the rest of the path requires",
+            grid[i],
+            grid[i + 1],
+            lo.sqrt(),
+            hi.sqrt(),
+            grid[i + 1]
+        ),
+        (RowContext::Combined, _) => format!(
+            "{name} and the other limits cannot be met together on segment [{:.6}, {:.6}]",
+            grid[i],
+            grid[i + 1]
+        ),
+    };
+    Error::Infeasible {
+        grid_point: i,
+        s: grid[i],
+        joint: Some(row.joint),
+        limit: Some(row.kind),
+        detail,
+    }
+}

@@ -1,0 +1,150 @@
+//! The torque-limited baseline on every shipped robot and path (`robots/<robot>.urdf`,
+//! `robots/paths/<robot>_<name>.csv`): limits hold at both ends of every segment, and the
+//! reachability and clarabel durations agree. Also a release-mode timing run (ignored).
+
+use std::path::{Path as FsPath, PathBuf};
+use std::time::Instant;
+
+use tpj::constraints::PathConstraints;
+use tpj::topp;
+use tpj::{Path, PlanOptions, Robot};
+
+/// Every (urdf, csv) pair shipped in `robots/`.
+fn cases() -> Vec<(PathBuf, PathBuf)> {
+    let root = FsPath::new(env!("CARGO_MANIFEST_DIR")).join("robots");
+    let mut out = vec![];
+    let Ok(dir) = std::fs::read_dir(root.join("paths")) else {
+        return out;
+    };
+    for entry in dir.flatten() {
+        let csv = entry.path();
+        if csv.extension().and_then(|e| e.to_str()) != Some("csv") {
+            continue;
+        }
+        let stem = csv.file_stem().unwrap().to_str().unwrap().to_owned();
+        let robot = stem.split('_').next().unwrap();
+        let urdf = root.join(format!("{robot}.urdf"));
+        if urdf.exists() {
+            out.push((urdf, csv));
+        }
+    }
+    out.sort();
+    out
+}
+
+/// A path CSV: one header line, then one waypoint per row.
+fn load_path(csv: &FsPath) -> Path {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut values = vec![];
+    let mut rows = 0;
+    let mut dof = 0;
+    for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
+        let row: Vec<f64> = line.split(',').map(|v| v.trim().parse().unwrap()).collect();
+        dof = row.len();
+        values.extend(row);
+        rows += 1;
+    }
+    Path::from_waypoints(&values, rows, dof).unwrap()
+}
+
+fn setup(urdf: &FsPath, csv: &FsPath, n: usize) -> PathConstraints {
+    let robot = Robot::from_urdf_file(urdf, None, None).unwrap();
+    let path = load_path(csv);
+    let limits = PlanOptions::default().limits(&robot).unwrap();
+    PathConstraints::build(&robot, &path, &limits, n).unwrap()
+}
+
+/// Largest violation of any row (relative to its bound) at either end of any segment.
+fn worst_violation(pc: &PathConstraints, p: &topp::Profile) -> f64 {
+    let mut worst: f64 = 0.0;
+    for i in 0..pc.num_points() - 1 {
+        for (x, pt) in [(p.x[i], i), (p.x[i + 1], i + 1)] {
+            for (k, row) in pc.rows().iter().enumerate() {
+                let v = pc.a(pt)[k] * p.u[i] + pc.b(pt)[k] * x + pc.c(pt)[k];
+                let scale = row.hi.abs().max(row.lo.abs());
+                if scale.is_finite() {
+                    worst = worst.max((v - row.hi).max(row.lo - v) / scale);
+                }
+            }
+        }
+    }
+    for i in 0..pc.num_points() {
+        worst = worst.max((p.x[i] - pc.x_max(i)) / pc.x_max(i));
+    }
+    worst
+}
+
+#[test]
+fn shipped_robots_limits_hold_and_match_clarabel() {
+    let cases = cases();
+    assert!(
+        !cases.is_empty(),
+        "no robots/paths/*.csv with a matching robots/*.urdf"
+    );
+    for (urdf, csv) in &cases {
+        let pc = setup(urdf, csv, 300);
+        let ra = topp::reachability(&pc, 0.0, 0.0).unwrap();
+        let viol = worst_violation(&pc, &ra);
+        assert!(viol <= 1e-9, "{}: violation {viol:e}", csv.display());
+        let (lo, hi) = topp::controllable_sets(&pc, 0.0).unwrap();
+        for i in 0..pc.num_points() {
+            let tol = 1e-9 * (1.0 + hi[i]);
+            assert!(ra.x[i] >= lo[i] - tol && ra.x[i] <= hi[i] + tol);
+        }
+        let cv = topp::convex_min_time(&pc, 0.0, 0.0).unwrap();
+        let (tr, tc) = (ra.duration(), cv.duration());
+        let gap = (tr - tc) / tc;
+        println!(
+            "{}: T reachability {tr:.6} s, clarabel {tc:.6} s, gap {gap:.2e}, worst violation {viol:.1e}",
+            csv.file_name().unwrap().to_string_lossy()
+        );
+        assert!(tr.is_finite() && tr > 0.0);
+        assert!(gap.abs() < 5e-3, "{}: {tr} vs {tc}", csv.display());
+    }
+}
+
+/// `cargo test --release --test topp_robots -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn timing() {
+    let cases = cases();
+    for (urdf, csv) in &cases {
+        let robot = Robot::from_urdf_file(urdf, None, None).unwrap();
+        let path = load_path(csv);
+        let limits = PlanOptions::default().limits(&robot).unwrap();
+        for n in [100, 500, 5000] {
+            let reps = if n == 5000 { 20 } else { 200 };
+            let t0 = Instant::now();
+            let mut pc = None;
+            for _ in 0..reps {
+                pc = Some(PathConstraints::build(&robot, &path, &limits, n).unwrap());
+            }
+            let build = t0.elapsed().as_secs_f64() / reps as f64;
+            let pc = pc.unwrap();
+            let t0 = Instant::now();
+            let mut p = None;
+            for _ in 0..reps {
+                p = Some(topp::reachability(&pc, 0.0, 0.0).unwrap());
+            }
+            let passes = t0.elapsed().as_secs_f64() / reps as f64;
+            let t0 = Instant::now();
+            let cv = topp::convex_min_time(&pc, 0.0, 0.0);
+            let socp = t0.elapsed().as_secs_f64();
+            let tr = p.unwrap().duration();
+            let versus = match cv {
+                Ok(cv) => {
+                    let tc = cv.duration();
+                    format!("T {tr:.6} vs {tc:.6} (gap {:.1e})", (tr - tc) / tc)
+                }
+                Err(e) => format!("T {tr:.6}, clarabel failed: {e}"),
+            };
+            println!(
+                "{} N = {n}: build {:.1} us, reachability {:.1} us, clarabel {:.1} ms; {versus}",
+                csv.file_name().unwrap().to_string_lossy(),
+                build * 1e6,
+                passes * 1e6,
+                socp * 1e3,
+            );
+        }
+    }
+}
