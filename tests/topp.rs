@@ -338,11 +338,14 @@ fn two_joint_limits_hold_and_match_clarabel() {
             p.duration()
         );
         assert!(gap < 1e-4, "gap {gap}");
-        // Some torque limit is saturated somewhere (it is a torque-limited problem).
+        // Some torque limit is saturated somewhere (it is a torque-limited problem): at a
+        // segment end or by one of the forms that bound the torque inside a segment.
         let saturated = (0..n - 1).any(|i| {
             (0..2).any(|j| {
-                let tau = pc.a(i)[j] * p.u[i] + pc.b(i)[j] * p.x[i] + pc.c(i)[j];
-                (tau.abs() - [12.0, 6.0][j]).abs() < 1e-6
+                pc.segment_forms(i, j).iter().any(|f| {
+                    let tau = f.alpha * p.u[i] + f.beta * p.x[i] + f.gamma;
+                    (tau.abs() - [12.0, 6.0][j]).abs() < 1e-6
+                })
             })
         });
         assert!(saturated);
@@ -532,11 +535,17 @@ fn invalid_inputs_are_rejected() {
 #[test]
 fn constraint_layout_and_velocity_bound() {
     let pc = two_joint(30).constraints(&two_joint_limits());
-    // Two torque rows, one acceleration row (joint 1 only has a finite qdd limit).
-    assert_eq!(pc.num_rows(), 3);
+    // Two torque rows, one acceleration row (joint 1 only has a finite qdd limit), then
+    // one squared-velocity row per joint.
+    assert_eq!(pc.num_rows(), 5);
     assert_eq!(pc.rows()[2].joint, 1);
     assert_eq!(pc.rows()[2].kind, LimitKind::Acceleration);
     assert_eq!(pc.rows()[2].hi, 20.0);
+    for (k, (joint, limit)) in [(3, (0, 2.0)), (4, (1, 3.0))] {
+        assert_eq!(pc.rows()[k].joint, joint);
+        assert_eq!(pc.rows()[k].kind, LimitKind::Velocity);
+        assert_eq!(pc.rows()[k].hi, limit * limit);
+    }
     let i = 7;
     let s = pc.grid()[i];
     let dq = [s.cos(), -(2.0 * s).sin()];
@@ -549,4 +558,5 @@ fn constraint_layout_and_velocity_bound() {
     };
     assert_eq!(pc.x_max_joint(i), Some(joint));
     assert_eq!(pc.a(i)[2], dq[1]);
+    assert_eq!((pc.a(i)[4], pc.b(i)[4]), (0.0, dq[1] * dq[1]));
 }

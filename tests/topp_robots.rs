@@ -1,11 +1,15 @@
 //! The torque-limited baseline on every shipped robot and path (`robots/<robot>.urdf`,
-//! `robots/paths/<robot>_<name>.csv`): limits hold at both ends of every segment, and the
-//! reachability and clarabel durations agree. Also a release-mode timing run (ignored).
+//! `robots/paths/<robot>_<name>.csv`): limits hold at both ends of every segment, the
+//! reachability and clarabel durations agree, and the planned trajectory keeps torque
+//! (by RNEA) and joint velocity within the limits between grid points too, sampled far
+//! denser than the servo rate. Also a release-mode timing run (ignored).
 
 use std::path::{Path as FsPath, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use tpj::constraints::PathConstraints;
+use tpj::metrics::limit_fraction;
 use tpj::topp;
 use tpj::{Path, PlanOptions, Robot};
 
@@ -32,19 +36,9 @@ fn cases() -> Vec<(PathBuf, PathBuf)> {
     out
 }
 
-/// A path CSV: one header line, then one waypoint per row.
 fn load_path(csv: &FsPath) -> Path {
-    let text = std::fs::read_to_string(csv).unwrap();
-    let mut values = vec![];
-    let mut rows = 0;
-    let mut dof = 0;
-    for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
-        let row: Vec<f64> = line.split(',').map(|v| v.trim().parse().unwrap()).collect();
-        dof = row.len();
-        values.extend(row);
-        rows += 1;
-    }
-    Path::from_waypoints(&values, rows, dof).unwrap()
+    let w = tpj::io::read_waypoints_csv(csv).unwrap();
+    Path::from_waypoints(&w.values, w.n, w.dof).unwrap()
 }
 
 fn setup(urdf: &FsPath, csv: &FsPath, n: usize) -> PathConstraints {
@@ -82,7 +76,7 @@ fn shipped_robots_limits_hold_and_match_clarabel() {
         "no robots/paths/*.csv with a matching robots/*.urdf"
     );
     for (urdf, csv) in &cases {
-        let pc = setup(urdf, csv, 300);
+        let pc = setup(urdf, csv, tpj::plan::DEFAULT_GRID_POINTS);
         let ra = topp::reachability(&pc, 0.0, 0.0).unwrap();
         let viol = worst_violation(&pc, &ra);
         assert!(viol <= 1e-9, "{}: violation {viol:e}", csv.display());
@@ -100,6 +94,58 @@ fn shipped_robots_limits_hold_and_match_clarabel() {
         );
         assert!(tr.is_finite() && tr > 0.0);
         assert!(gap.abs() < 5e-3, "{}: {tr} vs {tc}", csv.display());
+    }
+}
+
+/// Largest violation (relative to the limit) allowed between grid points at the default
+/// N = 500: the midpoint forms leave a third-order remainder; measured at most 2.7e-6 for
+/// torque and 8.1e-6 for velocity on the shipped paths (without them: 2.5% and 0.9%).
+const TORQUE_BETWEEN: f64 = 1e-4;
+const VELOCITY_BETWEEN: f64 = 1e-4;
+
+#[test]
+fn shipped_plans_keep_limits_between_grid_points() {
+    for (urdf, csv) in &cases() {
+        let robot = Arc::new(Robot::from_urdf_file(urdf, None, None).unwrap());
+        let path = Arc::new(load_path(csv));
+        let options = PlanOptions::default();
+        let limits = options.limits(&robot).unwrap();
+        let traj = tpj::plan(&robot, &path, &options).unwrap();
+        let n = robot.dof();
+        let (mut tau, mut qd) = (vec![0.0; n], vec![0.0; n]);
+        let (mut worst_tau, mut worst_qd): (f64, f64) = (0.0, 0.0);
+        // 20 kHz: every grid segment is sampled many times, including the last ones,
+        // which are traversed in a few milliseconds.
+        let steps = (traj.duration() * 20_000.0) as usize;
+        for k in 0..=steps {
+            let t = traj.duration() * k as f64 / steps as f64;
+            traj.sample(t, None, Some(&mut qd), None, None);
+            traj.torque(t, &mut tau);
+            for j in 0..n {
+                worst_tau =
+                    worst_tau.max(limit_fraction(tau[j], limits.tau_min[j], limits.tau_max[j]));
+                worst_qd = worst_qd.max(qd[j].abs() / limits.qd_max[j]);
+            }
+        }
+        println!(
+            "{}: peak |tau|/limit {worst_tau:.7}, peak |qd|/limit {worst_qd:.7}",
+            csv.file_name().unwrap().to_string_lossy()
+        );
+        assert!(
+            worst_tau <= 1.0 + TORQUE_BETWEEN,
+            "{}: torque {worst_tau}",
+            csv.display()
+        );
+        assert!(
+            worst_qd <= 1.0 + VELOCITY_BETWEEN,
+            "{}: velocity {worst_qd}",
+            csv.display()
+        );
+        assert!(
+            worst_tau > 0.999,
+            "{}: no torque limit is active ({worst_tau})",
+            csv.display()
+        );
     }
 }
 

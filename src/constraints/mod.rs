@@ -15,13 +15,29 @@
 //!   infinite, in which case that side is simply absent);
 //! - then one row per joint with a finite acceleration limit, in joint order:
 //!   `a = q'_j`, `b = q''_j`, `c = 0`, bounds `[-qdd_max_j, qdd_max_j]` (rad/s^2);
-//! - the joint velocity limits become one upper bound per grid point,
-//!   `x <= x_max = min_j (qd_max_j / |q'_j|)^2` over joints with `q'_j != 0` and a finite
-//!   limit (`+inf` when no joint limits it), and the joint that sets it is remembered.
+//! - then one row per joint with a finite velocity limit, on the squared joint velocity
+//!   qd_j^2 = q'_j^2 x: `a = 0`, `b = q'_j^2`, `c = 0`, bounds `[-inf, qd_max_j^2]`
+//!   (rad^2/s^2); at the grid points the same limits are also kept as one upper bound,
+//!   `x <= x_max = min_j (qd_max_j / |q'_j|)^2` over joints with `q'_j != 0` (`+inf` when
+//!   no joint limits it), with the joint that sets it; the rows add what happens between
+//!   grid points (see below).
 //!
 //! Coefficients are stored flat and row-major: the coefficient of row `k` at grid point `i`
 //! is at index `i * m + k`. Each row knows its joint and [`LimitKind`], so an infeasible
 //! plan can say which limit of which joint could not be met.
+//!
+//! # Between grid points
+//!
+//! On segment i, from s_i to s_{i+1} = s_i + Δ_i, the planners keep u_i constant, so
+//! x(s) = x_i + 2 (s - s_i) u_i and every row is a function f(s) = A(s) u_i + B(s) x_i + c(s)
+//! with A = a + 2 (s - s_i) b, B = b. [`PathConstraints::segment_forms`] gives the linear
+//! forms that the planners impose on (u_i, x_i) so that f stays within [lo, hi] on the
+//! whole segment, not only at its ends: the values f_0, f_1 at both ends, and, with the
+//! midpoint value f_m (a, b, c at the midpoint by cubic interpolation of the grid values),
+//! the two forms f_m +- (f_0 - f_1) / 2. Together they bound the quadratic through f_0,
+//! f_m, f_1, whose maximum is at most max(f_0, f_1) + max(0, f_m - (f_0 + f_1) / 2) (and
+//! symmetrically its minimum). What remains is the cubic-and-higher part of f, third order
+//! in Δ: the README reports the largest violation measured at 1 kHz.
 //!
 //! # Grid
 //!
@@ -48,7 +64,8 @@ pub struct Limits {
 pub struct ConstraintRow {
     /// The joint the row belongs to (0-based, base to tip).
     pub joint: usize,
-    /// [`LimitKind::Torque`] (N·m / N) or [`LimitKind::Acceleration`] (rad/s^2 / m/s^2).
+    /// [`LimitKind::Torque`] (N·m / N), [`LimitKind::Acceleration`] (rad/s^2 / m/s^2) or
+    /// [`LimitKind::Velocity`] (on the squared velocity, rad^2/s^2 / m^2/s^2).
     pub kind: LimitKind,
     /// Lower bound, possibly `-inf`.
     pub lo: f64,
@@ -95,6 +112,47 @@ pub struct PathConstraints {
     x_max: Vec<f64>,
     /// The joint setting `x_max[i]`, `None` when `x_max[i]` is infinite.
     x_max_joint: Vec<Option<usize>>,
+    /// The [`SEGMENT_FORMS`] forms of every row on every segment, (N - 1) x m x forms.
+    forms: Vec<[Form; SEGMENT_FORMS]>,
+}
+
+/// Number of linear forms per row and segment in [`PathConstraints::segment_forms`].
+pub const SEGMENT_FORMS: usize = 4;
+
+/// A linear form `alpha u + beta x + gamma` in (u, x) = (sddot, sdot^2) of one segment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Form {
+    pub alpha: f64,
+    pub beta: f64,
+    pub gamma: f64,
+}
+
+impl Form {
+    fn combine(self, w: f64, other: Form) -> Form {
+        Form {
+            alpha: self.alpha + w * other.alpha,
+            beta: self.beta + w * other.beta,
+            gamma: self.gamma + w * other.gamma,
+        }
+    }
+}
+
+/// The weights w of the cubic interpolation at the midpoint of segment `i` through the
+/// four grid points `first..first + 4` nearest to it (fewer on grids of fewer than four
+/// points; unused weights are 0): the midpoint value of v is sum_l w_l v(first + l).
+fn midpoint_weights(grid: &[f64], i: usize) -> (usize, [f64; 4]) {
+    let n = grid.len();
+    let width = n.min(4);
+    let first = i.saturating_sub(1).min(n - width);
+    let s = 0.5 * (grid[i] + grid[i + 1]);
+    let mut w = [0.0; 4];
+    for (l, wl) in w.iter_mut().enumerate().take(width) {
+        *wl = (0..width)
+            .filter(|&o| o != l)
+            .map(|o| (s - grid[first + o]) / (grid[first + l] - grid[first + o]))
+            .product();
+    }
+    (first, w)
 }
 
 impl PathConstraints {
@@ -160,6 +218,7 @@ impl PathConstraints {
             pc.fill_kinematic(i, &dq, &ddq, limits);
         }
         pc.check_finite()?;
+        pc.fill_segment_forms();
         Ok(pc)
     }
 
@@ -210,6 +269,7 @@ impl PathConstraints {
             pc.c[dst].copy_from_slice(&c[src.clone()]);
             pc.fill_kinematic(i, &dq[src.clone()], &ddq[src], limits);
         }
+        pc.fill_segment_forms();
         Ok(pc)
     }
 
@@ -261,18 +321,80 @@ impl PathConstraints {
                     hi: limits.qdd_max[j],
                 }),
         );
+        rows.extend(
+            (0..dof)
+                .filter(|&j| limits.qd_max[j].is_finite())
+                .map(|j| ConstraintRow {
+                    joint: j,
+                    kind: LimitKind::Velocity,
+                    lo: f64::NEG_INFINITY,
+                    hi: limits.qd_max[j] * limits.qd_max[j],
+                }),
+        );
         let n_points = grid.len();
-        let len = n_points * rows.len();
+        let rows_len = rows.len();
+        let len = n_points * rows_len;
         Ok(PathConstraints {
             grid,
             dof,
-            rows,
             a: vec![0.0; len],
             b: vec![0.0; len],
             c: vec![0.0; len],
             x_max: vec![f64::INFINITY; n_points],
             x_max_joint: vec![None; n_points],
+            forms: Vec::with_capacity(len - rows_len),
+            rows,
         })
+    }
+
+    /// Computes the forms of every row on every segment (see the module docs), with a, b, c
+    /// at the segment midpoints by cubic interpolation of the grid values.
+    fn fill_segment_forms(&mut self) {
+        let m = self.rows.len();
+        self.forms.clear();
+        for i in 0..self.grid.len() - 1 {
+            let (first, w) = midpoint_weights(&self.grid, i);
+            let half = 0.5 * (self.grid[i + 1] - self.grid[i]);
+            for k in 0..m {
+                let mid = |v: &[f64]| -> f64 {
+                    (0..4)
+                        .filter_map(|l| v.get((first + l) * m + k).map(|x| w[l] * x))
+                        .sum()
+                };
+                let (here, next) = (i * m + k, (i + 1) * m + k);
+                let start = Form {
+                    alpha: self.a[here],
+                    beta: self.b[here],
+                    gamma: self.c[here],
+                };
+                let end = Form {
+                    alpha: self.a[next] + 4.0 * half * self.b[next],
+                    beta: self.b[next],
+                    gamma: self.c[next],
+                };
+                let b_mid = mid(&self.b);
+                let middle = Form {
+                    alpha: mid(&self.a) + 2.0 * half * b_mid,
+                    beta: b_mid,
+                    gamma: mid(&self.c),
+                };
+                let slope = start.combine(-1.0, end);
+                self.forms.push([
+                    start,
+                    end,
+                    middle.combine(0.5, slope),
+                    middle.combine(-0.5, slope),
+                ]);
+            }
+        }
+    }
+
+    /// The [`SEGMENT_FORMS`] linear forms in (u_i, x_i) that row `k` imposes on segment
+    /// `i` (each within the row's [lo, hi]): its value at s_i, at s_{i+1} (where
+    /// x = x_i + 2 Δ_i u_i), and the two midpoint forms that bound it in between (module
+    /// docs).
+    pub fn segment_forms(&self, i: usize, k: usize) -> &[Form; SEGMENT_FORMS] {
+        &self.forms[i * self.rows.len() + k]
     }
 
     /// Fills the acceleration rows and the velocity bound of grid point `i` from q', q''.
@@ -280,8 +402,12 @@ impl PathConstraints {
         let m = self.rows.len();
         for k in self.dof..m {
             let j = self.rows[k].joint;
-            self.a[i * m + k] = dq[j];
-            self.b[i * m + k] = ddq[j];
+            let (a, b) = match self.rows[k].kind {
+                LimitKind::Velocity => (0.0, dq[j] * dq[j]),
+                _ => (dq[j], ddq[j]),
+            };
+            self.a[i * m + k] = a;
+            self.b[i * m + k] = b;
             self.c[i * m + k] = 0.0;
         }
         let mut x_max = f64::INFINITY;
@@ -332,7 +458,8 @@ impl PathConstraints {
         self.dof
     }
 
-    /// Number of constraint rows m per grid point (n torque rows, then the acceleration rows).
+    /// Number of constraint rows m per grid point (n torque rows, then the acceleration and
+    /// the velocity rows).
     pub fn num_rows(&self) -> usize {
         self.rows.len()
     }

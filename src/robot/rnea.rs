@@ -10,6 +10,12 @@
 //! The forward pass runs on the way down a recursion over the bodies and the backward
 //! pass on the way back up, so that per-body state lives in stack frames: nothing is
 //! allocated or zero-filled, whatever the number of joints (at most [`super::MAX_DOF`]).
+//!
+//! Several acceleration channels share one pass ([`Motion`]): the joint rotation
+//! `R = E Rz(q)` is built once per body and applied to the vectors of all channels at
+//! once, stored by coordinate ([`Stack`]) so that it vectorizes. Only the last channel
+//! has a velocity; [`rnea`] uses one channel, [`path_dynamics`] two (`a` at rest, `b`
+//! moving) plus a gravity channel `c` reduced to the subtree mass and first moment.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -18,32 +24,28 @@ use super::urdf::Body;
 
 type V3 = Vector3<f64>;
 
-/// The joint transform of one body at joint position `q`: `R = E Rz(q)` (identity Rz for
-/// a prismatic joint) maps body coordinates to parent coordinates, `p` is the body
-/// origin in the parent frame.
-struct JointFrame<'a> {
-    e: &'a Matrix3<f64>,
-    cos: f64,
-    sin: f64,
+/// The joint transform of one body at joint position `q`: the rotation `R = E Rz(q)`
+/// (`R = E` for a prismatic joint), stored by columns, maps body coordinates to parent
+/// coordinates; `p` is the body origin in the parent frame (m).
+struct JointFrame {
+    r: [V3; 3],
     p: V3,
 }
 
-impl<'a> JointFrame<'a> {
+impl JointFrame {
     #[inline(always)]
-    fn new(body: &'a Body, q: f64) -> Self {
+    fn new(body: &Body, q: f64) -> Self {
+        let col = |k: usize| V3::new(body.e[(0, k)], body.e[(1, k)], body.e[(2, k)]);
+        let (e0, e1, e2) = (col(0), col(1), col(2));
         if body.prismatic {
             JointFrame {
-                e: &body.e,
-                cos: 1.0,
-                sin: 0.0,
-                p: body.p + body.e.column(2) * q,
+                r: [e0, e1, e2],
+                p: body.p + e2 * q,
             }
         } else {
             let (sin, cos) = q.sin_cos();
             JointFrame {
-                e: &body.e,
-                cos,
-                sin,
+                r: [e0 * cos + e1 * sin, e1 * cos - e0 * sin, e2],
                 p: body.p,
             }
         }
@@ -52,100 +54,259 @@ impl<'a> JointFrame<'a> {
     /// Parent coordinates -> body coordinates: `R^T v`.
     #[inline(always)]
     fn to_body(&self, v: &V3) -> V3 {
-        let u = self.e.tr_mul(v);
-        V3::new(
-            self.cos * u.x + self.sin * u.y,
-            -self.sin * u.x + self.cos * u.y,
-            u.z,
-        )
+        V3::new(self.r[0].dot(v), self.r[1].dot(v), self.r[2].dot(v))
     }
 
     /// Body coordinates -> parent coordinates: `R v`.
     #[inline(always)]
     fn to_parent(&self, v: &V3) -> V3 {
-        let u = V3::new(
-            self.cos * v.x - self.sin * v.y,
-            self.sin * v.x + self.cos * v.y,
-            v.z,
-        );
-        self.e * u
+        self.r[0] * v.x + self.r[1] * v.y + self.r[2] * v.z
     }
 
-    /// A body wrench moved to the parent frame, moment about the parent origin.
+    /// [`JointFrame::to_body`] of every column.
     #[inline(always)]
-    fn wrench_to_parent(&self, w: &Wrench) -> Wrench {
-        let f = self.to_parent(&w.f);
+    fn stack_to_body<const K: usize>(&self, v: &Stack<K>) -> Stack<K> {
+        let r = &self.r;
+        Stack::map(|k| {
+            let d = |c: &V3| c.x * v.x[k] + c.y * v.y[k] + c.z * v.z[k];
+            [d(&r[0]), d(&r[1]), d(&r[2])]
+        })
+    }
+
+    /// [`JointFrame::to_parent`] of every column.
+    #[inline(always)]
+    fn stack_to_parent<const K: usize>(&self, v: &Stack<K>) -> Stack<K> {
+        let r = &self.r;
+        Stack::map(|k| {
+            let (x, y, z) = (v.x[k], v.y[k], v.z[k]);
+            [
+                r[0].x * x + r[1].x * y + r[2].x * z,
+                r[0].y * x + r[1].y * y + r[2].y * z,
+                r[0].z * x + r[1].z * y + r[2].z * z,
+            ]
+        })
+    }
+
+    /// Body wrenches moved to the parent frame, moments about the parent origin.
+    #[inline(always)]
+    fn wrench_to_parent<const K: usize>(&self, w: &Wrench<K>) -> Wrench<K> {
+        let f = self.stack_to_parent(&w.f);
         Wrench {
-            n: self.to_parent(&w.n) + self.p.cross(&f),
+            n: self.stack_to_parent(&w.n).add(&f.crossed_by(&self.p)),
             f,
         }
     }
-}
 
-/// Force (N) and moment about the frame origin (N·m).
-#[derive(Clone, Copy)]
-struct Wrench {
-    f: V3,
-    n: V3,
-}
-
-impl Wrench {
+    /// Body mass and first moment moved to the parent frame, about the parent origin.
     #[inline(always)]
-    fn add(&self, o: &Wrench) -> Wrench {
+    fn mass_moment_to_parent(&self, m: &MassMoment) -> MassMoment {
+        MassMoment {
+            mass: m.mass,
+            h: self.to_parent(&m.h) + self.p * m.mass,
+        }
+    }
+}
+
+/// `K` vectors of one frame stored by coordinate, so that one rotation or cross product
+/// applies to all of them as a 3 x K matrix product that vectorizes over the columns.
+#[derive(Clone, Copy)]
+struct Stack<const K: usize> {
+    x: [f64; K],
+    y: [f64; K],
+    z: [f64; K],
+}
+
+impl<const K: usize> Stack<K> {
+    const ZERO: Self = Stack {
+        x: [0.0; K],
+        y: [0.0; K],
+        z: [0.0; K],
+    };
+
+    /// `v` in column `k`, zero elsewhere.
+    #[inline(always)]
+    fn only(k: usize, v: &V3) -> Self {
+        Self::map(|j| if j == k { [v.x, v.y, v.z] } else { [0.0; 3] })
+    }
+
+    /// `z[k]` along local z in every column `k`.
+    #[inline(always)]
+    fn along_z(z: &[f64; K]) -> Self {
+        Stack {
+            x: [0.0; K],
+            y: [0.0; K],
+            z: *z,
+        }
+    }
+
+    /// Column-wise `f(x, y, z)` for every column.
+    #[inline(always)]
+    fn map(f: impl Fn(usize) -> [f64; 3]) -> Self {
+        let mut s = Self::ZERO;
+        for k in 0..K {
+            [s.x[k], s.y[k], s.z[k]] = f(k);
+        }
+        s
+    }
+
+    #[inline(always)]
+    fn add(&self, o: &Self) -> Self {
+        Self::map(|k| [self.x[k] + o.x[k], self.y[k] + o.y[k], self.z[k] + o.z[k]])
+    }
+
+    #[inline(always)]
+    fn scale(&self, s: f64) -> Self {
+        Self::map(|k| [self.x[k] * s, self.y[k] * s, self.z[k] * s])
+    }
+
+    /// `col_k x v` for every column.
+    #[inline(always)]
+    fn cross(&self, v: &V3) -> Self {
+        Self::map(|k| {
+            [
+                self.y[k] * v.z - self.z[k] * v.y,
+                self.z[k] * v.x - self.x[k] * v.z,
+                self.x[k] * v.y - self.y[k] * v.x,
+            ]
+        })
+    }
+
+    /// `v x col_k` for every column.
+    #[inline(always)]
+    fn crossed_by(&self, v: &V3) -> Self {
+        Self::map(|k| {
+            [
+                v.y * self.z[k] - v.z * self.y[k],
+                v.z * self.x[k] - v.x * self.z[k],
+                v.x * self.y[k] - v.y * self.x[k],
+            ]
+        })
+    }
+
+    /// `m col_k` for every column.
+    #[inline(always)]
+    fn mul_by(&self, m: &Matrix3<f64>) -> Self {
+        Self::map(|k| {
+            let r =
+                |i: usize| m[(i, 0)] * self.x[k] + m[(i, 1)] * self.y[k] + m[(i, 2)] * self.z[k];
+            [r(0), r(1), r(2)]
+        })
+    }
+}
+
+/// `K` wrenches: forces (N) and moments about the frame origin (N·m), by column.
+#[derive(Clone, Copy)]
+struct Wrench<const K: usize> {
+    f: Stack<K>,
+    n: Stack<K>,
+}
+
+impl<const K: usize> Wrench<K> {
+    #[inline(always)]
+    fn add(&self, o: &Self) -> Self {
         Wrench {
-            f: self.f + o.f,
-            n: self.n + o.n,
+            f: self.f.add(&o.f),
+            n: self.n.add(&o.n),
         }
     }
 
-    /// The generalized force along the joint axis (local z).
+    /// The generalized force along the joint axis (local z) of wrench `k`.
     #[inline(always)]
-    fn joint_force(&self, prismatic: bool) -> f64 {
-        if prismatic { self.f.z } else { self.n.z }
+    fn joint_force(&self, k: usize, prismatic: bool) -> f64 {
+        if prismatic { self.f.z[k] } else { self.n.z[k] }
     }
 }
 
-/// Velocity and acceleration state of one body frame.
+/// Velocity and acceleration state of one body frame in `K` channels that share one
+/// velocity: the last channel moves with angular velocity `w`, the others are at rest
+/// (zero velocity, so without velocity products). Column `k` of `dw` and `a` is the
+/// angular acceleration and the classical linear acceleration of the frame origin in
+/// channel `k`.
 #[derive(Clone, Copy)]
-struct Motion {
+struct Motion<const K: usize> {
     w: V3,
-    dw: V3,
-    a: V3,
+    dw: Stack<K>,
+    a: Stack<K>,
 }
 
-/// Full Newton-Euler step: the motion of a body from its parent's and the joint rates.
-#[inline(always)]
-fn propagate(body: &Body, fr: &JointFrame, parent: &Motion, qd: f64, qdd: f64) -> Motion {
-    let p = &fr.p;
-    let a_o = parent.a + parent.dw.cross(p) + parent.w.cross(&parent.w.cross(p));
-    let w_in = fr.to_body(&parent.w);
-    let dw_in = fr.to_body(&parent.dw);
-    let a_in = fr.to_body(&a_o);
-    if body.prismatic {
-        // 2 w x (z qd) with z = e_z.
-        let cor = V3::new(w_in.y, -w_in.x, 0.0) * (2.0 * qd);
-        Motion {
-            w: w_in,
-            dw: dw_in,
-            a: a_in + cor + V3::new(0.0, 0.0, qdd),
+impl<const K: usize> Motion<K> {
+    /// The moving channel.
+    const MOVING: usize = K - 1;
+
+    /// Newton-Euler step: the motion of a body from its parent's, for joint velocity `qd`
+    /// in the moving channel and joint acceleration `qdd[k]` in channel `k`.
+    #[inline(always)]
+    fn propagate(&self, prismatic: bool, fr: &JointFrame, qd: f64, qdd: &[f64; K]) -> Self {
+        // Whole-stack updates only: writing single lanes of a stack stalls the vector
+        // loads that follow (store forwarding).
+        let p = &fr.p;
+        let a_o = self
+            .a
+            .add(&self.dw.cross(p))
+            .add(&Stack::only(Self::MOVING, &self.w.cross(&self.w.cross(p))));
+        let w_in = fr.to_body(&self.w);
+        let dw_in = fr.stack_to_body(&self.dw);
+        let a_in = fr.stack_to_body(&a_o);
+        let joint = Stack::along_z(qdd);
+        // Velocity product of the moving channel with the joint rate z qd, z = e_z.
+        let w_x_z = V3::new(w_in.y * qd, -w_in.x * qd, 0.0);
+        if prismatic {
+            // Coriolis 2 w x (z qd).
+            let coriolis = Stack::only(Self::MOVING, &(w_x_z * 2.0));
+            Motion {
+                w: w_in,
+                dw: dw_in,
+                a: a_in.add(&joint).add(&coriolis),
+            }
+        } else {
+            Motion {
+                w: w_in + V3::new(0.0, 0.0, qd),
+                dw: dw_in.add(&joint).add(&Stack::only(Self::MOVING, &w_x_z)),
+                a: a_in,
+            }
         }
-    } else {
-        Motion {
-            w: V3::new(w_in.x, w_in.y, w_in.z + qd),
-            // w_in x (z qd) + z qdd
-            dw: dw_in + V3::new(w_in.y * qd, -w_in.x * qd, qdd),
-            a: a_in,
+    }
+
+    /// Newton-Euler wrenches of one body: the force/moment it needs in each channel.
+    #[inline(always)]
+    fn wrench(&self, i: &BodyInertia) -> Wrench<K> {
+        let w = &self.w;
+        let f = self.a.scale(i.mass).add(&self.dw.cross(&i.h));
+        let n = self.dw.mul_by(&i.rot).add(&self.a.crossed_by(&i.h));
+        Wrench {
+            f: f.add(&Stack::only(Self::MOVING, &w.cross(&w.cross(&i.h)))),
+            n: n.add(&Stack::only(Self::MOVING, &w.cross(&(i.rot * w)))),
         }
     }
 }
 
-/// Newton-Euler wrench of one body: the force/moment it needs for its motion.
-#[inline(always)]
-fn body_wrench(i: &BodyInertia, m: &Motion) -> Wrench {
-    let iw = i.rot * m.w;
-    Wrench {
-        f: m.a * i.mass + m.dw.cross(&i.h) + m.w.cross(&m.w.cross(&i.h)),
-        n: i.rot * m.dw + m.w.cross(&iw) + i.h.cross(&m.a),
+/// Mass (kg) and first moment of mass about the frame origin (kg·m) of a set of bodies.
+/// Under one common acceleration `a` (no rotation) they need the wrench
+/// `f = mass a`, `n = h x a`.
+#[derive(Clone, Copy)]
+struct MassMoment {
+    mass: f64,
+    h: V3,
+}
+
+impl MassMoment {
+    #[inline(always)]
+    fn add(&self, o: &MassMoment) -> MassMoment {
+        MassMoment {
+            mass: self.mass + o.mass,
+            h: self.h + o.h,
+        }
+    }
+
+    /// The generalized force along the joint axis (local z) to hold the set under the
+    /// common acceleration `a`.
+    #[inline(always)]
+    fn joint_force(&self, prismatic: bool, a: &V3) -> f64 {
+        if prismatic {
+            self.mass * a.z
+        } else {
+            self.h.x * a.y - self.h.y * a.x
+        }
     }
 }
 
@@ -172,48 +333,54 @@ pub(crate) fn rnea(
 ) {
     let base = Motion {
         w: V3::zeros(),
-        dw: V3::zeros(),
-        a: -gravity,
+        dw: Stack::ZERO,
+        a: Stack::map(|_| (-gravity).into()),
     };
     rnea_rec(bodies, 0, q, qd, qdd, &base, tau);
 }
 
+/// One body of [`rnea`]: forward step, then the bodies beyond, then the joint force of
+/// body `i`; returns the wrench of bodies `i..` in the parent frame.
 fn rnea_rec(
     bodies: &[Body],
     i: usize,
     q: &[f64],
     qd: &[f64],
     qdd: &[f64],
-    parent: &Motion,
+    parent: &Motion<1>,
     tau: &mut [f64],
-) -> Wrench {
+) -> Wrench<1> {
     let body = &bodies[i];
     let fr = JointFrame::new(body, q[i]);
-    let m = propagate(body, &fr, parent, qd[i], qdd[i]);
-    let mut w = body_wrench(&body.inertia, &m);
+    let m = parent.propagate(body.prismatic, &fr, qd[i], &[qdd[i]]);
+    let mut w = m.wrench(&body.inertia);
     if i + 1 < bodies.len() {
         w = w.add(&rnea_rec(bodies, i + 1, q, qd, qdd, &m, tau));
     }
-    tau[i] = w.joint_force(body.prismatic);
+    tau[i] = w.joint_force(0, body.prismatic);
     fr.wrench_to_parent(&w)
 }
+
+/// Channel of `a = M q'` in [`path_dynamics`]: at rest, joint accelerations q'.
+const CHANNEL_A: usize = 0;
+/// Channel of `b = M q'' + C(q, q') q'`: joint velocities q', accelerations q''.
+const CHANNEL_B: usize = 1;
 
 /// Base-side state of the three channels of [`path_dynamics`].
 #[derive(Clone, Copy)]
 struct PathMotion {
-    /// `a` channel: zero velocity, acceleration q'. Angular and linear acceleration.
-    dw_a: V3,
-    a_a: V3,
-    /// `b` channel: velocity q', acceleration q''.
-    b: Motion,
-    /// `c` channel: gravity only (linear acceleration of the frame origin).
-    a_c: V3,
+    /// The `a` and `b` channels.
+    ab: Motion<2>,
+    /// `c` channel: every body at rest under gravity, linear acceleration `-g` (m/s^2).
+    c: V3,
 }
 
+/// Tip-side result of the three channels of [`path_dynamics`] for the bodies from one
+/// body to the tip: the wrenches of the `a` and `b` channels and the mass and first
+/// moment that the `c` channel needs.
 struct PathWrench {
-    a: Wrench,
-    b: Wrench,
-    c: Wrench,
+    ab: Wrench<2>,
+    c: MassMoment,
 }
 
 /// The coefficients `a = M q'`, `b = M q'' + C(q, q') q'`, `c = g` (no friction) of the
@@ -227,19 +394,19 @@ pub(crate) fn path_dynamics(
     out: (&mut [f64], &mut [f64], &mut [f64]),
 ) {
     let base = PathMotion {
-        dw_a: V3::zeros(),
-        a_a: V3::zeros(),
-        b: Motion {
+        ab: Motion {
             w: V3::zeros(),
-            dw: V3::zeros(),
-            a: V3::zeros(),
+            dw: Stack::ZERO,
+            a: Stack::ZERO,
         },
-        a_c: -gravity,
+        c: -gravity,
     };
     let (a, b, c) = out;
     path_rec(bodies, 0, q, dq, ddq, &base, a, b, c);
 }
 
+/// One body of [`path_dynamics`]: forward step, then the bodies beyond, then the joint
+/// forces of body `i`; returns the [`PathWrench`] of bodies `i..` in the parent frame.
 #[allow(clippy::too_many_arguments)]
 fn path_rec(
     bodies: &[Body],
@@ -255,55 +422,30 @@ fn path_rec(
     let body = &bodies[i];
     let inertia = &body.inertia;
     let fr = JointFrame::new(body, q[i]);
-    let p = &fr.p;
-
-    // a channel: w = 0 everywhere, so no velocity products.
-    let dw_in = fr.to_body(&parent.dw_a);
-    let a_in = fr.to_body(&(parent.a_a + parent.dw_a.cross(p)));
-    let (dw_a, a_a) = if body.prismatic {
-        (dw_in, a_in + V3::new(0.0, 0.0, dq[i]))
-    } else {
-        (dw_in + V3::new(0.0, 0.0, dq[i]), a_in)
+    let mut qdd = [0.0; 2];
+    qdd[CHANNEL_A] = dq[i];
+    qdd[CHANNEL_B] = ddq[i];
+    let here = PathMotion {
+        ab: parent.ab.propagate(body.prismatic, &fr, dq[i], &qdd),
+        c: fr.to_body(&parent.c),
     };
-    let wa = Wrench {
-        f: a_a * inertia.mass + dw_a.cross(&inertia.h),
-        n: inertia.rot * dw_a + inertia.h.cross(&a_a),
-    };
-
-    // b channel: the full step with velocity q' and acceleration q''.
-    let mb = propagate(body, &fr, &parent.b, dq[i], ddq[i]);
-    let wb = body_wrench(inertia, &mb);
-
-    // c channel: a static body under gravity.
-    let a_c = fr.to_body(&parent.a_c);
-    let wc = Wrench {
-        f: a_c * inertia.mass,
-        n: inertia.h.cross(&a_c),
-    };
-
     let mut w = PathWrench {
-        a: wa,
-        b: wb,
-        c: wc,
+        ab: here.ab.wrench(inertia),
+        c: MassMoment {
+            mass: inertia.mass,
+            h: inertia.h,
+        },
     };
     if i + 1 < bodies.len() {
-        let here = PathMotion {
-            dw_a,
-            a_a,
-            b: mb,
-            a_c,
-        };
         let child = path_rec(bodies, i + 1, q, dq, ddq, &here, a, b, c);
-        w.a = w.a.add(&child.a);
-        w.b = w.b.add(&child.b);
+        w.ab = w.ab.add(&child.ab);
         w.c = w.c.add(&child.c);
     }
-    a[i] = w.a.joint_force(body.prismatic);
-    b[i] = w.b.joint_force(body.prismatic);
-    c[i] = w.c.joint_force(body.prismatic);
+    a[i] = w.ab.joint_force(CHANNEL_A, body.prismatic);
+    b[i] = w.ab.joint_force(CHANNEL_B, body.prismatic);
+    c[i] = w.c.joint_force(body.prismatic, &here.c);
     PathWrench {
-        a: fr.wrench_to_parent(&w.a),
-        b: fr.wrench_to_parent(&w.b),
-        c: fr.wrench_to_parent(&w.c),
+        ab: fr.wrench_to_parent(&w.ab),
+        c: fr.mass_moment_to_parent(&w.c),
     }
 }

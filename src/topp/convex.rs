@@ -103,14 +103,14 @@ fn assemble(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Problem> {
     for i in 0..n - 1 {
         let inv_two = 0.5 / (grid[i + 1] - grid[i]);
         for (k, row) in pc.rows().iter().enumerate() {
-            for p in [i, i + 1] {
-                let (a, b, c) = (pc.a(p)[k], pc.b(p)[k], pc.c(p)[k]);
-                // Rows without u and x (to DEG_TOL, as in the reachability passes) are checks.
-                if super::reachability::is_constant(a, b, c, row) {
+            for f in pc.segment_forms(i, k) {
+                // Forms without u and x (to DEG_TOL, as in the reachability passes) are checks.
+                if super::reachability::is_constant(f.alpha, f.beta, f.gamma, row) {
+                    let c = f.gamma;
                     if c > row.hi || c < row.lo {
                         return Err(Error::Infeasible {
-                            grid_point: p,
-                            s: grid[p],
+                            grid_point: i,
+                            s: grid[i],
                             joint: Some(row.joint),
                             limit: Some(row.kind),
                             detail: format!(
@@ -122,19 +122,14 @@ fn assemble(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Problem> {
                     }
                     continue;
                 }
-                // a u_i + b x_p with u_i = (x_{i+1} - x_i) / (2 Δ_i).
-                let (mut ci, mut cn) = (-a * inv_two, a * inv_two);
-                if p == i {
-                    ci += b;
-                } else {
-                    cn += b;
-                }
+                // alpha u_i + beta x_i with u_i = (x_{i+1} - x_i) / (2 Δ_i).
+                let (ci, cn) = (f.beta - f.alpha * inv_two, f.alpha * inv_two);
                 let (xi, xn) = (col_x(i), col_x(i + 1));
                 if row.hi.is_finite() {
-                    rows.push(&[(xi, ci), (xn, cn)], row.hi - c);
+                    rows.push(&[(xi, ci), (xn, cn)], row.hi - f.gamma);
                 }
                 if row.lo.is_finite() {
-                    rows.push(&[(xi, -ci), (xn, -cn)], c - row.lo);
+                    rows.push(&[(xi, -ci), (xn, -cn)], f.gamma - row.lo);
                 }
             }
         }

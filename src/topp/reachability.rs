@@ -9,8 +9,10 @@
 //! at s_{i+1}:  lo <= (a_{i+1} + 2 Δ_i b_{i+1}) u_i + b_{i+1} x_i + c_{i+1} <= hi
 //! ```
 //!
-//! together with 0 <= x_i <= x_max_i (joint velocities). So a grid point s_i (0 < i < N-1)
-//! is checked with both u_{i-1} and u_i, i.e. on both sides of the acceleration step there.
+//! and, in between, the two midpoint forms of [`PathConstraints::segment_forms`] that keep
+//! the row within its bounds on the whole segment up to third-order terms; together with
+//! 0 <= x_i <= x_max_i (joint velocities). So a grid point s_i (0 < i < N-1) is checked
+//! with both u_{i-1} and u_i, i.e. on both sides of the acceleration step there.
 //!
 //! The backward pass computes the controllable sets K_i = [lo_i, hi_i] (the x_i from which
 //! x_end can be reached at s_{N-1} within every limit), from K_{N-1} = {x_end}, by two
@@ -31,7 +33,7 @@
 //! q' = q'' = 0); a row whose u-coefficient is below [`DEG_TOL`] times its x-coefficient
 //! is a bound on x and tightens the box instead of entering the LP.
 
-use crate::constraints::{ConstraintRow, PathConstraints};
+use crate::constraints::{ConstraintRow, PathConstraints, SEGMENT_FORMS};
 use crate::error::{Error, LimitKind, Result};
 
 use super::Profile;
@@ -70,7 +72,12 @@ fn bound_scale(row: &ConstraintRow) -> f64 {
 }
 
 fn shape(alpha: f64, beta: f64, c: f64, row: &ConstraintRow) -> Shape {
-    let t = DEG_TOL * (bound_scale(row) + c.abs());
+    shape_scaled(alpha, beta, c, bound_scale(row))
+}
+
+/// [`shape`] with the row's [`bound_scale`] given.
+fn shape_scaled(alpha: f64, beta: f64, c: f64, scale: f64) -> Shape {
+    let t = DEG_TOL * (scale + c.abs());
     if alpha * alpha + beta * beta <= t * t {
         Shape::Constant
     } else if alpha.abs() <= DEG_TOL * beta.abs() {
@@ -80,15 +87,30 @@ fn shape(alpha: f64, beta: f64, c: f64, row: &ConstraintRow) -> Shape {
     }
 }
 
+/// The forms of row `row` that a stage imposes: all of them, except for a velocity row,
+/// whose values at the segment ends are already the bounds x_i <= x_max_i and
+/// x_{i+1} <= x_max_{i+1} (the latter through K_{i+1}); only its midpoint forms add to them.
+fn imposed_forms(row: &ConstraintRow) -> std::ops::Range<usize> {
+    if row.kind == LimitKind::Velocity {
+        2..SEGMENT_FORMS
+    } else {
+        0..SEGMENT_FORMS
+    }
+}
+
 /// Whether a row with these coefficients involves neither u nor x (see the module docs).
 pub(crate) fn is_constant(alpha: f64, beta: f64, c: f64, row: &ConstraintRow) -> bool {
     shape(alpha, beta, c, row) == Shape::Constant
 }
 
-/// Slot layout of one stage's LP: row k has slots 4k + 2 end + side (end 0 = s_i,
-/// 1 = s_{i+1}; side 0 = upper bound, 1 = lower bound), then the two K_{i+1} slots.
-fn slot(k: usize, end: usize, side: usize) -> usize {
-    4 * k + 2 * end + side
+/// LP slots per constraint row: an upper and a lower side of each segment form.
+const SLOTS_PER_ROW: usize = 2 * SEGMENT_FORMS;
+
+/// Slot layout of one stage's LP: row k has slots `SLOTS_PER_ROW k + 2 form + side` (the
+/// forms of [`PathConstraints::segment_forms`]; side 0 = upper bound, 1 = lower bound),
+/// then the two K_{i+1} slots.
+fn slot(k: usize, form: usize, side: usize) -> usize {
+    SLOTS_PER_ROW * k + 2 * form + side
 }
 
 /// What emptied a stage: an LP slot, or the velocity bound x <= x_max_i.
@@ -103,18 +125,22 @@ struct Stage {
     lp: Lp2,
     bounds: Bounds,
     m: usize,
+    /// [`bound_scale`] of every row.
+    scales: Vec<f64>,
 }
 
 impl Stage {
-    fn new(m: usize) -> Stage {
+    fn new(pc: &PathConstraints) -> Stage {
+        let m = pc.num_rows();
         Stage {
-            lp: Lp2::new(4 * m + 2),
+            lp: Lp2::new(SLOTS_PER_ROW * m + 2),
             bounds: Bounds::default(),
             m,
+            scales: pc.rows().iter().map(bound_scale).collect(),
         }
     }
 
-    /// Loads stage i: rows (all, or only `only`) at both ends of segment i, the box, and
+    /// Loads stage i: rows (all, or only `only`) on segment i, the box, and
     /// x + 2 Δ u in `next` = [lo, hi]. Errs when a constant row fails or the box is empty.
     fn load(
         &mut self,
@@ -129,16 +155,15 @@ impl Stage {
         let mut x_lo = 0.0;
         let mut x_hi = pc.x_max(i).min(x_cap);
         let (mut lo_src, mut hi_src) = (Culprit::Velocity, Culprit::Velocity);
-        self.lp.on.fill(false);
+        self.lp.clear();
         for (k, row) in pc.rows().iter().enumerate() {
             if only.is_some_and(|o| o != k) {
                 continue;
             }
-            for end in 0..2 {
-                let p = i + end;
-                let (a, b, c) = (pc.a(p)[k], pc.b(p)[k], pc.c(p)[k]);
-                let alpha = if end == 0 { a } else { a + two * b };
-                let sh = shape(alpha, b, c, row);
+            let forms = pc.segment_forms(i, k);
+            for form in imposed_forms(row) {
+                let (alpha, b, c) = (forms[form].alpha, forms[form].beta, forms[form].gamma);
+                let sh = shape_scaled(alpha, b, c, self.scales[k]);
                 for side in 0..2 {
                     let (bound, sign) = if side == 0 {
                         (row.hi, 1.0)
@@ -148,7 +173,7 @@ impl Stage {
                     if !bound.is_finite() {
                         continue;
                     }
-                    let s = slot(k, end, side);
+                    let s = slot(k, form, side);
                     let hp = HalfPlane {
                         alpha: sign * alpha,
                         beta: sign * b,
@@ -189,7 +214,7 @@ impl Stage {
             x_lo = mid;
             x_hi = mid;
         }
-        let ks = 4 * self.m;
+        let ks = SLOTS_PER_ROW * self.m;
         self.lp.set(
             ks,
             HalfPlane {
@@ -215,35 +240,47 @@ impl Stage {
         Ok(())
     }
 
-    /// Max (`dir = 1`) or min (`dir = -1`) of x over the loaded stage.
+    /// Max (`dir = 1`) or min (`dir = -1`) of x over the loaded stage. The side of the box
+    /// in that direction is tried first (x = 0 for the minimum, the velocity limit for the
+    /// maximum, both common): when some u makes it feasible, it is the optimum and no LP is
+    /// solved.
     fn extreme_x(&mut self, dir: f64, warm: [usize; 2]) -> Outcome {
         let bounds = self.bounds;
+        let side = if dir > 0.0 { bounds.x_hi } else { bounds.x_lo };
+        if self.lp.feasible_at(side, &bounds) {
+            return Outcome::Optimal {
+                u: f64::NAN,
+                x: side,
+                active: warm,
+            };
+        }
         self.lp.maximize([0.0, dir], &bounds, warm)
     }
 }
 
-/// The u interval allowed by every row at grid point `p` when x_i = `x`, for a row
-/// coefficient of u of `a + shift b` (shift = 0 at s_i, 2 Δ_i at s_{i+1}). Rows that do
-/// not involve u are skipped: they are conditions on x_i, which K_i already enforces.
+/// The u interval allowed by every row on segment `i` when x_i = `x`, intersected with
+/// [lo, hi]. Forms that do not involve u are skipped: they are conditions on x_i, which
+/// K_i already enforces.
 fn u_interval(
     pc: &PathConstraints,
-    p: usize,
-    shift: f64,
+    scales: &[f64],
+    i: usize,
     x: f64,
     mut lo: f64,
     mut hi: f64,
 ) -> (f64, f64) {
-    let (a, b, c) = (pc.a(p), pc.b(p), pc.c(p));
     for (k, row) in pc.rows().iter().enumerate() {
-        let alpha = a[k] + shift * b[k];
-        if shape(alpha, b[k], c[k], row) != Shape::General {
-            continue;
+        let forms = pc.segment_forms(i, k);
+        for f in &forms[imposed_forms(row)] {
+            if shape_scaled(f.alpha, f.beta, f.gamma, scales[k]) != Shape::General {
+                continue;
+            }
+            let rest = f.beta * x + f.gamma;
+            let (l, h) = ((row.lo - rest) / f.alpha, (row.hi - rest) / f.alpha);
+            let (l, h) = if f.alpha > 0.0 { (l, h) } else { (h, l) };
+            lo = lo.max(l);
+            hi = hi.min(h);
         }
-        let rest = b[k] * x + c[k];
-        let (l, h) = ((row.lo - rest) / alpha, (row.hi - rest) / alpha);
-        let (l, h) = if alpha > 0.0 { (l, h) } else { (h, l) };
-        lo = lo.max(l);
-        hi = hi.min(h);
     }
     (lo, hi)
 }
@@ -280,7 +317,7 @@ fn backward(pc: &PathConstraints, x_end: f64, x_cap: f64) -> Result<Backward> {
     let mut k_hi = vec![0.0; n];
     k_lo[n - 1] = x_end;
     k_hi[n - 1] = x_end;
-    let mut stage = Stage::new(pc.num_rows());
+    let mut stage = Stage::new(pc);
     let (mut warm_max, mut warm_min) = ([NONE; 2], [NONE; 2]);
     for i in (0..n - 1).rev() {
         let next = (k_lo[i + 1], k_hi[i + 1]);
@@ -341,6 +378,7 @@ pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Pr
     let k_hi = k.hi;
 
     // Forward pass: greedy largest u.
+    let scales: Vec<f64> = pc.rows().iter().map(bound_scale).collect();
     let mut x = vec![0.0; n];
     let mut u = vec![0.0; n - 1];
     x[0] = x_start;
@@ -350,8 +388,7 @@ pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Pr
         let (ui, next) = if i + 2 == n {
             ((x_end - xi) / two, x_end)
         } else {
-            let (r_lo, r_hi) = u_interval(pc, i, 0.0, xi, f64::NEG_INFINITY, f64::INFINITY);
-            let (r_lo, r_hi) = u_interval(pc, i + 1, two, xi, r_lo, r_hi);
+            let (r_lo, r_hi) = u_interval(pc, &scales, i, xi, f64::NEG_INFINITY, f64::INFINITY);
             // Rows are hard; membership of K_{i+1} is kept up to rounding. An interval
             // empty by rounding (x_i on the maximum-velocity curve) splits the excess.
             let ui = if r_lo > r_hi {
@@ -425,9 +462,9 @@ fn check_start(
         let (joint, limit) = if x_start > pc.x_max(0) {
             (pc.x_max_joint(0), Some(LimitKind::Velocity))
         } else {
-            match active.iter().find(|&&a| a < 4 * pc.num_rows()) {
+            match active.iter().find(|&&a| a < SLOTS_PER_ROW * pc.num_rows()) {
                 Some(&a) => {
-                    let row = pc.rows()[a / 4];
+                    let row = pc.rows()[a / SLOTS_PER_ROW];
                     (Some(row.joint), Some(row.kind))
                 }
                 None => (None, None),
@@ -486,7 +523,7 @@ fn diagnose(
 ) -> Error {
     let m = pc.num_rows();
     let free = (0.0, pc.x_max(i + 1).min(x_cap));
-    let mut stage = Stage::new(m);
+    let mut stage = Stage::new(pc);
     for (target, ctx) in [
         (free, RowContext::Alone),
         (next, RowContext::Downstream(next.0, next.1)),
@@ -500,7 +537,9 @@ fn diagnose(
         }
     }
     match culprit {
-        Culprit::Slot(s) if s < 4 * m => row_error(pc, i, s / 4, 0.0, RowContext::Combined),
+        Culprit::Slot(s) if s < SLOTS_PER_ROW * m => {
+            row_error(pc, i, s / SLOTS_PER_ROW, 0.0, RowContext::Combined)
+        }
         _ => Error::Infeasible {
             grid_point: i,
             s: pc.grid()[i],
@@ -526,10 +565,15 @@ fn row_error(pc: &PathConstraints, i: usize, k: usize, x: f64, ctx: RowContext) 
         _ => "rad/s^2",
     };
     let grid = pc.grid();
-    let name = format!(
-        "joint {} {} limit [{}, {}] {unit}",
-        row.joint, row.kind, row.lo, row.hi
-    );
+    let name = match row.kind {
+        LimitKind::Velocity => {
+            format!("joint {} velocity limit {} rad/s", row.joint, row.hi.sqrt())
+        }
+        _ => format!(
+            "joint {} {} limit [{}, {}] {unit}",
+            row.joint, row.kind, row.lo, row.hi
+        ),
+    };
     // The static part c (gravity, friction) outside the limits, at s_i or s_{i+1}.
     let static_fail = (i..(i + 2).min(grid.len())).find_map(|p| {
         let c = pc.c(p)[k];

@@ -60,55 +60,81 @@ pub(crate) enum Outcome {
     Infeasible { culprit: usize },
 }
 
-/// A 2-variable LP with a fixed number of half-plane slots, each on or off. Allocates
-/// only in [`Lp2::new`]. Invariant: every half-plane that is on has a unit normal
-/// (`alpha^2 + beta^2 = 1`, ensured by [`Lp2::set`]).
+/// A 2-variable LP over the half-planes of one solve, each known by a slot number (its
+/// identity across solves, for warm starts and for naming an infeasible one). Allocates
+/// only in [`Lp2::new`]. Half-planes are stored as given (every test is scale-invariant);
+/// only the boundary line of a 1-D subproblem is normalized, when one is solved.
 #[derive(Debug, Clone)]
 pub(crate) struct Lp2 {
-    /// The half-planes, indexed by slot.
+    /// The half-planes of the current solve, in insertion order.
     planes: Vec<HalfPlane>,
-    /// Whether each slot takes part in the next solve.
-    pub on: Vec<bool>,
-    /// Processing order of the current solve (capacity = number of slots).
+    /// The slot of each half-plane.
+    slots: Vec<usize>,
+    /// Position in `planes` of each slot, [`NONE`] when absent.
+    position: Vec<usize>,
+    /// Processing order of the current solve: positions in `planes`.
     order: Vec<usize>,
 }
 
 impl Lp2 {
-    /// An LP with `slots` half-plane slots, all off.
+    /// An LP with room for `slots` half-planes, numbered `0..slots`, none present.
     pub fn new(slots: usize) -> Lp2 {
         Lp2 {
-            planes: vec![HalfPlane::default(); slots],
-            on: vec![false; slots],
+            planes: Vec::with_capacity(slots),
+            slots: Vec::with_capacity(slots),
+            position: vec![NONE; slots],
             order: Vec::with_capacity(slots),
         }
     }
 
-    /// Turns slot `slot` on with the half-plane `h` (scaled to a unit normal; `h` must have
-    /// a nonzero normal).
-    pub fn set(&mut self, slot: usize, h: HalfPlane) {
-        let r = (h.alpha * h.alpha + h.beta * h.beta).sqrt();
-        self.planes[slot] = HalfPlane {
-            alpha: h.alpha / r,
-            beta: h.beta / r,
-            gamma: h.gamma / r,
-        };
-        self.on[slot] = true;
+    /// Removes every half-plane.
+    pub fn clear(&mut self) {
+        for &s in &self.slots {
+            self.position[s] = NONE;
+        }
+        self.planes.clear();
+        self.slots.clear();
     }
 
-    /// Optimizes `cost · (u, x)` (maximizes) over the box and the slots that are on,
+    /// Adds the half-plane `h` as slot `slot` (`h` must have a nonzero normal; a slot is
+    /// added at most once between two [`Lp2::clear`]s).
+    pub fn set(&mut self, slot: usize, h: HalfPlane) {
+        self.position[slot] = self.planes.len();
+        self.planes.push(h);
+        self.slots.push(slot);
+    }
+
+    /// Whether some u in the box satisfies every half-plane at this `x` (exactly, without
+    /// tolerance: a `false` near the boundary is for [`Lp2::maximize`] to settle). O(m),
+    /// cheaper than a solve: a quick test for an optimum at a side of the box.
+    pub fn feasible_at(&self, x: f64, bounds: &Bounds) -> bool {
+        let (mut lo, mut hi) = (bounds.u_lo, bounds.u_hi);
+        for h in &self.planes {
+            let rest = h.gamma - h.beta * x;
+            if h.alpha > 0.0 {
+                hi = hi.min(rest / h.alpha);
+            } else if h.alpha < 0.0 {
+                lo = lo.max(rest / h.alpha);
+            } else if rest < 0.0 {
+                return false;
+            }
+        }
+        lo <= hi
+    }
+
+    /// Optimizes `cost · (u, x)` (maximizes) over the box and the half-planes present,
     /// trying the slots in `warm` first. Ties are broken towards larger u, then larger x.
+    /// Active sets and culprits are slot numbers.
     pub fn maximize(&mut self, cost: [f64; 2], bounds: &Bounds, warm: [usize; 2]) -> Outcome {
         self.order.clear();
-        for w in warm {
-            if w < self.on.len() && self.on[w] && !self.order.contains(&w) {
+        let warm_pos = warm.map(|w| self.position.get(w).copied().unwrap_or(NONE));
+        for (n, &w) in warm_pos.iter().enumerate() {
+            if w != NONE && (n == 0 || w != warm_pos[0]) {
                 self.order.push(w);
             }
         }
-        for k in 0..self.on.len() {
-            if self.on[k] && k != warm[0] && k != warm[1] {
-                self.order.push(k);
-            }
-        }
+        self.order
+            .extend((0..self.planes.len()).filter(|&p| p != warm_pos[0] && p != warm_pos[1]));
         let mut u = if cost[0] >= 0.0 {
             bounds.u_hi
         } else {
@@ -129,9 +155,13 @@ impl Lp2 {
                 Some((nu, nx, other)) => {
                     u = nu;
                     x = nx;
-                    active = [k, other];
+                    active = [self.slots[k], other];
                 }
-                None => return Outcome::Infeasible { culprit: k },
+                None => {
+                    return Outcome::Infeasible {
+                        culprit: self.slots[k],
+                    };
+                }
             }
         }
         Outcome::Optimal { u, x, active }
@@ -142,17 +172,19 @@ impl Lp2 {
     /// when the line misses the feasible set.
     fn on_line(&self, pos: usize, cost: [f64; 2], bounds: &Bounds) -> Option<(f64, f64, usize)> {
         let h = self.planes[self.order[pos]];
-        let (na, nb, g) = (h.alpha, h.beta, h.gamma);
+        let r = h.alpha.hypot(h.beta);
+        let (na, nb, g) = (h.alpha / r, h.beta / r, h.gamma / r);
         // Line: p(t) = p0 + t d, p0 = g n (closest point to the origin), d = n rotated.
         let (p0u, p0x) = (g * na, g * nb);
         let (du, dx) = (-nb, na);
         let mut lo = f64::NEG_INFINITY;
         let mut hi = f64::INFINITY;
         let (mut lo_id, mut hi_id) = (NONE, NONE);
-        // Applies `coef * t <= rhs` (`scale` sizes the tolerance); false when it cannot hold.
-        // (Every normal, box sides included, is a unit vector, as is d.)
-        let mut cut = |coef: f64, rhs: f64, scale: f64, id: usize| -> bool {
-            if coef.abs() <= PAR_TOL {
+        // Applies `coef * t <= rhs` (`scale` sizes the tolerance, `norm2` is the squared
+        // normal of the half-plane, 1 for the box sides); false when it cannot hold.
+        // (d is a unit vector.)
+        let mut cut = |coef: f64, rhs: f64, scale: f64, norm2: f64, id: usize| -> bool {
+            if coef * coef <= PAR_TOL * PAR_TOL * norm2 {
                 return rhs >= -FEAS_TOL * scale;
             }
             let t = rhs / coef;
@@ -167,10 +199,31 @@ impl Lp2 {
             }
             true
         };
-        let box_ok = cut(du, bounds.u_hi - p0u, bounds.u_hi.abs() + p0u.abs(), NONE)
-            && cut(-du, p0u - bounds.u_lo, bounds.u_lo.abs() + p0u.abs(), NONE)
-            && cut(dx, bounds.x_hi - p0x, bounds.x_hi.abs() + p0x.abs(), NONE)
-            && cut(-dx, p0x - bounds.x_lo, bounds.x_lo.abs() + p0x.abs(), NONE);
+        let box_ok = cut(
+            du,
+            bounds.u_hi - p0u,
+            bounds.u_hi.abs() + p0u.abs(),
+            1.0,
+            NONE,
+        ) && cut(
+            -du,
+            p0u - bounds.u_lo,
+            bounds.u_lo.abs() + p0u.abs(),
+            1.0,
+            NONE,
+        ) && cut(
+            dx,
+            bounds.x_hi - p0x,
+            bounds.x_hi.abs() + p0x.abs(),
+            1.0,
+            NONE,
+        ) && cut(
+            -dx,
+            p0x - bounds.x_lo,
+            bounds.x_lo.abs() + p0x.abs(),
+            1.0,
+            NONE,
+        );
         if !box_ok {
             return None;
         }
@@ -179,7 +232,8 @@ impl Lp2 {
             let (ap, bp) = (p.alpha * p0u, p.beta * p0x);
             let coef = p.alpha * du + p.beta * dx;
             let scale = p.gamma.abs() + ap.abs() + bp.abs();
-            if !cut(coef, p.gamma - ap - bp, scale, j) {
+            let norm2 = p.alpha * p.alpha + p.beta * p.beta;
+            if !cut(coef, p.gamma - ap - bp, scale, norm2, self.slots[j]) {
                 return None;
             }
         }

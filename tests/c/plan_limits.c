@@ -14,12 +14,12 @@
 #include "check.h"
 #include "waypoints_csv.h"
 
-/* Torque between grid points may exceed the limit by this fraction of the limit: the
- * reachability scheme enforces the limits at both ends of every grid segment, and the
- * overshoot inside a segment is second order in the grid spacing. Measured at N = 500 on
- * the shipped paths; see the README. */
-#define TORQUE_TOLERANCE 0.02
-#define VELOCITY_TOLERANCE 0.01
+/* Torque and velocity between grid points may exceed the limit by this fraction of the
+ * limit: the planner bounds every limit over each whole grid segment up to a third-order
+ * remainder, measured at most 3e-6 (torque) and 1e-5 (velocity) at N = 500 on the
+ * shipped paths; see the README. */
+#define TORQUE_TOLERANCE 1e-4
+#define VELOCITY_TOLERANCE 1e-4
 #define DT 0.001
 #define MAX_SAMPLES 200000
 
@@ -112,7 +112,7 @@ static void check_pair(const char *urdf, const char *csv) {
     free(a);
     free(b);
 
-    printf("%s: T = %.4f s, %ld samples, peak |tau|/limit %.4f, peak |qd|/limit %.4f\n", csv, duration, n_samples,
+    printf("%s: T = %.4f s, %ld samples, peak |tau|/limit %.6f, peak |qd|/limit %.6f\n", csv, duration, n_samples,
            worst_tau, worst_qd);
     tpj_trajectory_free(traj);
     tpj_path_free(path);
