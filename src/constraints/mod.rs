@@ -112,8 +112,11 @@ pub struct PathConstraints {
     x_max: Vec<f64>,
     /// The joint setting `x_max[i]`, `None` when `x_max[i]` is infinite.
     x_max_joint: Vec<Option<usize>>,
-    /// The [`SEGMENT_FORMS`] forms of every row on every segment, (N - 1) x m x forms.
-    forms: Vec<[Form; SEGMENT_FORMS]>,
+    /// a, b, c at the midpoint of every segment (cubic interpolation of the grid values),
+    /// (N - 1) x m, row-major.
+    a_mid: Vec<f64>,
+    b_mid: Vec<f64>,
+    c_mid: Vec<f64>,
 }
 
 /// Number of linear forms per row and segment in [`PathConstraints::segment_forms`].
@@ -218,7 +221,7 @@ impl PathConstraints {
             pc.fill_kinematic(i, &dq, &ddq, limits);
         }
         pc.check_finite()?;
-        pc.fill_segment_forms();
+        pc.fill_midpoints();
         Ok(pc)
     }
 
@@ -269,7 +272,7 @@ impl PathConstraints {
             pc.c[dst].copy_from_slice(&c[src.clone()]);
             pc.fill_kinematic(i, &dq[src.clone()], &ddq[src], limits);
         }
-        pc.fill_segment_forms();
+        pc.fill_midpoints();
         Ok(pc)
     }
 
@@ -342,49 +345,32 @@ impl PathConstraints {
             c: vec![0.0; len],
             x_max: vec![f64::INFINITY; n_points],
             x_max_joint: vec![None; n_points],
-            forms: Vec::with_capacity(len - rows_len),
+            a_mid: vec![0.0; len - rows_len],
+            b_mid: vec![0.0; len - rows_len],
+            c_mid: vec![0.0; len - rows_len],
             rows,
         })
     }
 
-    /// Computes the forms of every row on every segment (see the module docs), with a, b, c
-    /// at the segment midpoints by cubic interpolation of the grid values.
-    fn fill_segment_forms(&mut self) {
+    /// Fills a, b, c at the segment midpoints by cubic interpolation of the grid values.
+    fn fill_midpoints(&mut self) {
         let m = self.rows.len();
-        self.forms.clear();
-        for i in 0..self.grid.len() - 1 {
+        let n = self.grid.len();
+        for i in 0..n - 1 {
             let (first, w) = midpoint_weights(&self.grid, i);
-            let half = 0.5 * (self.grid[i + 1] - self.grid[i]);
-            for k in 0..m {
-                let mid = |v: &[f64]| -> f64 {
-                    (0..4)
-                        .filter_map(|l| v.get((first + l) * m + k).map(|x| w[l] * x))
-                        .sum()
-                };
-                let (here, next) = (i * m + k, (i + 1) * m + k);
-                let start = Form {
-                    alpha: self.a[here],
-                    beta: self.b[here],
-                    gamma: self.c[here],
-                };
-                let end = Form {
-                    alpha: self.a[next] + 4.0 * half * self.b[next],
-                    beta: self.b[next],
-                    gamma: self.c[next],
-                };
-                let b_mid = mid(&self.b);
-                let middle = Form {
-                    alpha: mid(&self.a) + 2.0 * half * b_mid,
-                    beta: b_mid,
-                    gamma: mid(&self.c),
-                };
-                let slope = start.combine(-1.0, end);
-                self.forms.push([
-                    start,
-                    end,
-                    middle.combine(0.5, slope),
-                    middle.combine(-0.5, slope),
-                ]);
+            for (src, dst) in [
+                (&self.a, &mut self.a_mid),
+                (&self.b, &mut self.b_mid),
+                (&self.c, &mut self.c_mid),
+            ] {
+                let out = &mut dst[i * m..(i + 1) * m];
+                out.fill(0.0);
+                for (l, &wl) in w.iter().enumerate().take(n.min(4)) {
+                    let row = &src[(first + l) * m..(first + l + 1) * m];
+                    for (o, v) in out.iter_mut().zip(row) {
+                        *o += wl * v;
+                    }
+                }
             }
         }
     }
@@ -392,9 +378,34 @@ impl PathConstraints {
     /// The [`SEGMENT_FORMS`] linear forms in (u_i, x_i) that row `k` imposes on segment
     /// `i` (each within the row's [lo, hi]): its value at s_i, at s_{i+1} (where
     /// x = x_i + 2 Δ_i u_i), and the two midpoint forms that bound it in between (module
-    /// docs).
-    pub fn segment_forms(&self, i: usize, k: usize) -> &[Form; SEGMENT_FORMS] {
-        &self.forms[i * self.rows.len() + k]
+    /// docs). Computed on demand from the stored coefficients (a few flops).
+    #[inline]
+    pub fn segment_forms(&self, i: usize, k: usize) -> [Form; SEGMENT_FORMS] {
+        let m = self.rows.len();
+        let half = 0.5 * (self.grid[i + 1] - self.grid[i]);
+        let (here, next) = (i * m + k, (i + 1) * m + k);
+        let start = Form {
+            alpha: self.a[here],
+            beta: self.b[here],
+            gamma: self.c[here],
+        };
+        let end = Form {
+            alpha: self.a[next] + 4.0 * half * self.b[next],
+            beta: self.b[next],
+            gamma: self.c[next],
+        };
+        let middle = Form {
+            alpha: self.a_mid[here] + 2.0 * half * self.b_mid[here],
+            beta: self.b_mid[here],
+            gamma: self.c_mid[here],
+        };
+        let slope = start.combine(-1.0, end);
+        [
+            start,
+            end,
+            middle.combine(0.5, slope),
+            middle.combine(-0.5, slope),
+        ]
     }
 
     /// Fills the acceleration rows and the velocity bound of grid point `i` from q', q''.

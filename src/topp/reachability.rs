@@ -127,6 +127,9 @@ struct Stage {
     m: usize,
     /// [`bound_scale`] of every row.
     scales: Vec<f64>,
+    /// Whether x = x_lo (index 0) and x = x_hi (index 1) of the loaded box are feasible,
+    /// when `load` could tell on the way.
+    side_feasible: [Option<bool>; 2],
 }
 
 impl Stage {
@@ -137,6 +140,7 @@ impl Stage {
             bounds: Bounds::default(),
             m,
             scales: pc.rows().iter().map(bound_scale).collect(),
+            side_feasible: [None; 2],
         }
     }
 
@@ -154,6 +158,10 @@ impl Stage {
         let two = 2.0 * (grid[i + 1] - grid[i]);
         let mut x_lo = 0.0;
         let mut x_hi = pc.x_max(i).min(x_cap);
+        let sides_x = [x_lo, x_hi];
+        // The u interval of the row half-planes at x = x_lo and x = x_hi as they start, for
+        // the quick optimality test of `extreme_x` (valid while no row moves the box).
+        let mut side_u = [(f64::NEG_INFINITY, f64::INFINITY); 2];
         let (mut lo_src, mut hi_src) = (Culprit::Velocity, Culprit::Velocity);
         self.lp.clear();
         for (k, row) in pc.rows().iter().enumerate() {
@@ -161,29 +169,33 @@ impl Stage {
                 continue;
             }
             let forms = pc.segment_forms(i, k);
+            let scale = self.scales[k];
+            let sides = [(row.hi, 1.0), (row.lo, -1.0)];
             for form in imposed_forms(row) {
-                let (alpha, b, c) = (forms[form].alpha, forms[form].beta, forms[form].gamma);
-                let sh = shape_scaled(alpha, b, c, self.scales[k]);
-                for side in 0..2 {
-                    let (bound, sign) = if side == 0 {
-                        (row.hi, 1.0)
-                    } else {
-                        (row.lo, -1.0)
-                    };
+                let f = forms[form];
+                let sh = shape_scaled(f.alpha, f.beta, f.gamma, scale);
+                for (side, &(bound, sign)) in sides.iter().enumerate() {
                     if !bound.is_finite() {
                         continue;
                     }
                     let s = slot(k, form, side);
                     let hp = HalfPlane {
-                        alpha: sign * alpha,
-                        beta: sign * b,
-                        gamma: sign * (bound - c),
+                        alpha: sign * f.alpha,
+                        beta: sign * f.beta,
+                        gamma: sign * (bound - f.gamma),
                     };
                     match sh {
-                        Shape::Constant => {
-                            if hp.gamma < -FEAS_TOL * (bound.abs() + c.abs()) {
-                                return Err(Culprit::Slot(s));
+                        Shape::General => {
+                            let r = 1.0 / hp.alpha;
+                            for (interval, x) in side_u.iter_mut().zip(sides_x) {
+                                let bound = (hp.gamma - hp.beta * x) * r;
+                                if r > 0.0 {
+                                    interval.1 = interval.1.min(bound);
+                                } else {
+                                    interval.0 = interval.0.max(bound);
+                                }
                             }
+                            self.lp.set(s, hp);
                         }
                         Shape::XOnly => {
                             let v = hp.gamma / hp.beta;
@@ -195,8 +207,10 @@ impl Stage {
                                 lo_src = Culprit::Slot(s);
                             }
                         }
-                        Shape::General => {
-                            self.lp.set(s, hp);
+                        Shape::Constant => {
+                            if hp.gamma < -FEAS_TOL * (bound.abs() + f.gamma.abs()) {
+                                return Err(Culprit::Slot(s));
+                            }
                         }
                     }
                 }
@@ -237,6 +251,16 @@ impl Stage {
             x_lo,
             x_hi,
         };
+        // At either side of the box, the K_{i+1} half-planes and the u box bound u to
+        // [(lo_{i+1} - x) / 2Δ, (hi_{i+1} - x) / 2Δ] within [u_lo, u_hi].
+        self.side_feasible = [None; 2];
+        if [x_lo, x_hi] == sides_x {
+            for (side, ((lo, hi), x)) in side_u.into_iter().zip(sides_x).enumerate() {
+                let lo = lo.max((next.0 - x) / two).max(self.bounds.u_lo);
+                let hi = hi.min((next.1 - x) / two).min(self.bounds.u_hi);
+                self.side_feasible[side] = Some(lo <= hi);
+            }
+        }
         Ok(())
     }
 
@@ -246,8 +270,14 @@ impl Stage {
     /// solved.
     fn extreme_x(&mut self, dir: f64, warm: [usize; 2]) -> Outcome {
         let bounds = self.bounds;
-        let side = if dir > 0.0 { bounds.x_hi } else { bounds.x_lo };
-        if self.lp.feasible_at(side, &bounds) {
+        let (side, index) = if dir > 0.0 {
+            (bounds.x_hi, 1)
+        } else {
+            (bounds.x_lo, 0)
+        };
+        let feasible =
+            self.side_feasible[index].unwrap_or_else(|| self.lp.feasible_at(side, &bounds));
+        if feasible {
             return Outcome::Optimal {
                 u: f64::NAN,
                 x: side,
@@ -258,31 +288,26 @@ impl Stage {
     }
 }
 
-/// The u interval allowed by every row on segment `i` when x_i = `x`, intersected with
-/// [lo, hi]. Forms that do not involve u are skipped: they are conditions on x_i, which
-/// K_i already enforces.
-fn u_interval(
-    pc: &PathConstraints,
-    scales: &[f64],
-    i: usize,
-    x: f64,
-    mut lo: f64,
-    mut hi: f64,
-) -> (f64, f64) {
-    for (k, row) in pc.rows().iter().enumerate() {
-        let forms = pc.segment_forms(i, k);
-        for f in &forms[imposed_forms(row)] {
-            if shape_scaled(f.alpha, f.beta, f.gamma, scales[k]) != Shape::General {
-                continue;
+impl Stage {
+    /// The u interval that every row allows on segment `i` when x_i = `x`. Forms that do
+    /// not involve u are skipped: they are conditions on x_i, which K_i already enforces.
+    fn u_interval(&self, pc: &PathConstraints, i: usize, x: f64) -> (f64, f64) {
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for (k, row) in pc.rows().iter().enumerate() {
+            let forms = pc.segment_forms(i, k);
+            for f in &forms[imposed_forms(row)] {
+                if shape_scaled(f.alpha, f.beta, f.gamma, self.scales[k]) != Shape::General {
+                    continue;
+                }
+                let rest = f.beta * x + f.gamma;
+                let (l, h) = ((row.lo - rest) / f.alpha, (row.hi - rest) / f.alpha);
+                let (l, h) = if f.alpha > 0.0 { (l, h) } else { (h, l) };
+                lo = lo.max(l);
+                hi = hi.min(h);
             }
-            let rest = f.beta * x + f.gamma;
-            let (l, h) = ((row.lo - rest) / f.alpha, (row.hi - rest) / f.alpha);
-            let (l, h) = if f.alpha > 0.0 { (l, h) } else { (h, l) };
-            lo = lo.max(l);
-            hi = hi.min(h);
         }
+        (lo, hi)
     }
-    (lo, hi)
 }
 
 /// Rejects a negative or non-finite squared path velocity.
@@ -307,6 +332,8 @@ struct Backward {
     lo: Vec<f64>,
     hi: Vec<f64>,
     active0: [usize; 2],
+    /// The workspace of the backward pass, reused by the forward pass.
+    stage: Stage,
 }
 
 /// The backward pass: K_i = [lo_i, hi_i] from K_{N-1} = {x_end}.
@@ -357,6 +384,7 @@ fn backward(pc: &PathConstraints, x_end: f64, x_cap: f64) -> Result<Backward> {
         lo: k_lo,
         hi: k_hi,
         active0: warm_max,
+        stage,
     })
 }
 
@@ -378,7 +406,6 @@ pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Pr
     let k_hi = k.hi;
 
     // Forward pass: greedy largest u.
-    let scales: Vec<f64> = pc.rows().iter().map(bound_scale).collect();
     let mut x = vec![0.0; n];
     let mut u = vec![0.0; n - 1];
     x[0] = x_start;
@@ -388,7 +415,7 @@ pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Pr
         let (ui, next) = if i + 2 == n {
             ((x_end - xi) / two, x_end)
         } else {
-            let (r_lo, r_hi) = u_interval(pc, &scales, i, xi, f64::NEG_INFINITY, f64::INFINITY);
+            let (r_lo, r_hi) = k.stage.u_interval(pc, i, xi);
             // Rows are hard; membership of K_{i+1} is kept up to rounding. An interval
             // empty by rounding (x_i on the maximum-velocity curve) splits the excess.
             let ui = if r_lo > r_hi {

@@ -60,13 +60,13 @@ pub(crate) enum Outcome {
     Infeasible { culprit: usize },
 }
 
-/// A 2-variable LP over the half-planes of one solve, each known by a slot number (its
-/// identity across solves, for warm starts and for naming an infeasible one). Allocates
+/// A 2-variable LP over the half-planes of one stage, each known by a slot number (its
+/// identity across stages, for warm starts and for naming an infeasible one). Allocates
 /// only in [`Lp2::new`]. Half-planes are stored as given (every test is scale-invariant);
 /// only the boundary line of a 1-D subproblem is normalized, when one is solved.
 #[derive(Debug, Clone)]
 pub(crate) struct Lp2 {
-    /// The half-planes of the current solve, in insertion order.
+    /// The half-planes of the current stage, in insertion order.
     planes: Vec<HalfPlane>,
     /// The slot of each half-plane.
     slots: Vec<usize>,
@@ -98,6 +98,7 @@ impl Lp2 {
 
     /// Adds the half-plane `h` as slot `slot` (`h` must have a nonzero normal; a slot is
     /// added at most once between two [`Lp2::clear`]s).
+    #[inline]
     pub fn set(&mut self, slot: usize, h: HalfPlane) {
         self.position[slot] = self.planes.len();
         self.planes.push(h);
