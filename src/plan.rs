@@ -126,16 +126,7 @@ impl PlanOptions {
 pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Result<Trajectory> {
     let started = Instant::now();
     options.check_scalars()?;
-    if path.dof() != robot.dof() {
-        return Err(Error::invalid(
-            "path",
-            format!(
-                "has {} joints but the robot has {}",
-                path.dof(),
-                robot.dof()
-            ),
-        ));
-    }
+    crate::validate::same_joints(path, robot)?;
     let limits = options.limits(robot)?;
     if options.method == Method::Jerk {
         return Err(Error::Unsupported(

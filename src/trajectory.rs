@@ -377,16 +377,7 @@ impl Trajectory {
 
     /// A trajectory from a time law on `path` for `robot`.
     pub fn new(robot: Arc<Robot>, path: Arc<Path>, law: TimeLaw) -> Result<Trajectory> {
-        if path.dof() != robot.dof() {
-            return Err(Error::invalid(
-                "path",
-                format!(
-                    "has {} joints but the robot has {}",
-                    path.dof(),
-                    robot.dof()
-                ),
-            ));
-        }
+        crate::validate::same_joints(&path, &robot)?;
         let tol = KNOT_TOLERANCE * (path.s_end() - path.s_start());
         let knots = law.knots();
         if let Some(k) = knots

@@ -37,3 +37,19 @@ pub fn length(name: &str, values: &[f64], expected: usize) -> Result<()> {
         ))
     }
 }
+
+/// The path has as many joints as the robot; the error names the `path` argument.
+pub fn same_joints(path: &crate::Path, robot: &crate::Robot) -> Result<()> {
+    if path.dof() == robot.dof() {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            "path",
+            format!(
+                "has {} joints but the robot has {}",
+                path.dof(),
+                robot.dof()
+            ),
+        ))
+    }
+}

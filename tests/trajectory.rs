@@ -404,17 +404,7 @@ fn joint_derivatives_match_finite_differences_over_time() {
     let len = path.s_end();
     // Constant jerk segments (sddd != 0 exercises the q' sddd term).
     let knots = s_curve_knots(6.0, 0.4, 0.3, 0.0);
-    let scale = len / knots.last().unwrap().s;
-    let knots: Vec<Knot> = knots
-        .into_iter()
-        .map(|k| Knot {
-            s: k.s * scale,
-            sd: k.sd * scale,
-            sdd: k.sdd * scale,
-            sddd: k.sddd * scale,
-            ..k
-        })
-        .collect();
+    let knots = stretched(knots, len);
     check_chain_rule(&path, &TimeLaw::from_knots(knots).unwrap(), 1e-6);
     // A bang-bang profile over the path: sdd constant on each segment.
     let law = TimeLaw::from_profile(&bang_bang_profile(len, 2.0, 41)).unwrap();
@@ -574,17 +564,7 @@ fn trajectory_checks_its_inputs() {
     assert!(e.to_string().contains("outside the path domain"), "{e}");
     // from_segments with valid constant-jerk knots scaled to the path.
     let knots = s_curve_knots(2.0, 0.5, 0.5, 0.0);
-    let scale = path.s_end() / knots.last().unwrap().s;
-    let knots: Vec<Knot> = knots
-        .into_iter()
-        .map(|k| Knot {
-            s: k.s * scale,
-            sd: k.sd * scale,
-            sdd: k.sdd * scale,
-            sddd: k.sddd * scale,
-            ..k
-        })
-        .collect();
+    let knots = stretched(knots, path.s_end());
     let traj = Trajectory::from_segments(robot.clone(), path.clone(), knots.clone()).unwrap();
     assert_eq!(traj.time_law().knots(), &knots[..]);
     assert_eq!(traj.duration(), 1.5);
@@ -664,4 +644,19 @@ fn planned_trajectory_meets_torque_limits_at_its_knots() {
     path.eval(path.s_end(), Some(&mut w1), None, None, None);
     assert_eq!((q0, q1), (w0, w1));
     assert!(qd.iter().all(|v| v.abs() < 1e-9));
+}
+
+/// `knots` with s and its time derivatives scaled so that the law ends at `s_end`.
+fn stretched(knots: Vec<Knot>, s_end: f64) -> Vec<Knot> {
+    let scale = s_end / knots.last().unwrap().s;
+    knots
+        .into_iter()
+        .map(|k| Knot {
+            s: k.s * scale,
+            sd: k.sd * scale,
+            sdd: k.sdd * scale,
+            sddd: k.sddd * scale,
+            ..k
+        })
+        .collect()
 }

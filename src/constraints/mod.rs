@@ -168,12 +168,7 @@ impl PathConstraints {
         grid_points: usize,
     ) -> crate::Result<PathConstraints> {
         let n = robot.dof();
-        if path.dof() != n {
-            return Err(Error::invalid(
-                "path",
-                format!("has {} joints but the robot has {n}", path.dof()),
-            ));
-        }
+        crate::validate::same_joints(path, robot)?;
         if grid_points < 2 {
             return Err(Error::invalid(
                 "grid_points",
@@ -306,34 +301,33 @@ impl PathConstraints {
                 }
             }
         }
-        let mut rows: Vec<ConstraintRow> = (0..dof)
-            .map(|j| ConstraintRow {
-                joint: j,
-                kind: LimitKind::Torque,
-                lo: limits.tau_min[j],
-                hi: limits.tau_max[j],
-            })
-            .collect();
-        rows.extend(
-            (0..dof)
-                .filter(|&j| limits.qdd_max[j].is_finite())
-                .map(|j| ConstraintRow {
-                    joint: j,
-                    kind: LimitKind::Acceleration,
-                    lo: -limits.qdd_max[j],
-                    hi: limits.qdd_max[j],
-                }),
-        );
-        rows.extend(
-            (0..dof)
-                .filter(|&j| limits.qd_max[j].is_finite())
-                .map(|j| ConstraintRow {
-                    joint: j,
-                    kind: LimitKind::Velocity,
-                    lo: f64::NEG_INFINITY,
-                    hi: limits.qd_max[j] * limits.qd_max[j],
-                }),
-        );
+        // One row per joint with a finite limit of each kind: (kind, lo, hi) of joint j.
+        let kinds: [(LimitKind, &dyn Fn(usize) -> (f64, f64)); 3] = [
+            (LimitKind::Torque, &|j| {
+                (limits.tau_min[j], limits.tau_max[j])
+            }),
+            (LimitKind::Acceleration, &|j| {
+                (-limits.qdd_max[j], limits.qdd_max[j])
+            }),
+            (LimitKind::Velocity, &|j| {
+                (f64::NEG_INFINITY, limits.qd_max[j].powi(2))
+            }),
+        ];
+        let mut rows = Vec::new();
+        for (kind, bounds) in kinds {
+            for j in 0..dof {
+                let (lo, hi) = bounds(j);
+                // Torque rows are always present (the layout promises rows 0..n).
+                if kind == LimitKind::Torque || hi.is_finite() {
+                    rows.push(ConstraintRow {
+                        joint: j,
+                        kind,
+                        lo,
+                        hi,
+                    });
+                }
+            }
+        }
         let n_points = grid.len();
         let rows_len = rows.len();
         let len = n_points * rows_len;
