@@ -301,22 +301,19 @@ impl PathConstraints {
                 }
             }
         }
-        // One row per joint with a finite limit of each kind: (kind, lo, hi) of joint j.
-        let kinds: [(LimitKind, &dyn Fn(usize) -> (f64, f64)); 3] = [
-            (LimitKind::Torque, &|j| {
-                (limits.tau_min[j], limits.tau_max[j])
-            }),
-            (LimitKind::Acceleration, &|j| {
-                (-limits.qdd_max[j], limits.qdd_max[j])
-            }),
-            (LimitKind::Velocity, &|j| {
-                (f64::NEG_INFINITY, limits.qd_max[j].powi(2))
-            }),
-        ];
+        // One row per joint with a finite limit of each kind, kind by kind.
         let mut rows = Vec::new();
-        for (kind, bounds) in kinds {
+        for kind in [
+            LimitKind::Torque,
+            LimitKind::Acceleration,
+            LimitKind::Velocity,
+        ] {
             for j in 0..dof {
-                let (lo, hi) = bounds(j);
+                let (lo, hi) = match kind {
+                    LimitKind::Torque => (limits.tau_min[j], limits.tau_max[j]),
+                    LimitKind::Acceleration => (-limits.qdd_max[j], limits.qdd_max[j]),
+                    _ => (f64::NEG_INFINITY, limits.qd_max[j].powi(2)),
+                };
                 // Torque rows are always present (the layout promises rows 0..n).
                 if kind == LimitKind::Torque || hi.is_finite() {
                     rows.push(ConstraintRow {
