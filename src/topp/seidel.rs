@@ -66,10 +66,12 @@ pub(crate) enum Outcome {
 /// only the boundary line of a 1-D subproblem is normalized, when one is solved.
 #[derive(Debug, Clone)]
 pub(crate) struct Lp2 {
-    /// The half-planes of the current stage, in insertion order.
+    /// The half-planes of the current stage, in insertion order: the first `len` entries.
     planes: Vec<HalfPlane>,
-    /// The slot of each half-plane.
+    /// The slot of each half-plane (first `len` entries).
     slots: Vec<usize>,
+    /// Number of half-planes present.
+    len: usize,
     /// Position in `planes` of each slot, [`NONE`] when absent.
     position: Vec<usize>,
     /// Processing order of the current solve: positions in `planes`.
@@ -80,8 +82,9 @@ impl Lp2 {
     /// An LP with room for `slots` half-planes, numbered `0..slots`, none present.
     pub fn new(slots: usize) -> Lp2 {
         Lp2 {
-            planes: Vec::with_capacity(slots),
-            slots: Vec::with_capacity(slots),
+            planes: vec![HalfPlane::default(); slots],
+            slots: vec![NONE; slots],
+            len: 0,
             position: vec![NONE; slots],
             order: Vec::with_capacity(slots),
         }
@@ -89,20 +92,21 @@ impl Lp2 {
 
     /// Removes every half-plane.
     pub fn clear(&mut self) {
-        for &s in &self.slots {
+        for &s in &self.slots[..self.len] {
             self.position[s] = NONE;
         }
-        self.planes.clear();
-        self.slots.clear();
+        self.len = 0;
     }
 
     /// Adds the half-plane `h` as slot `slot` (`h` must have a nonzero normal; a slot is
     /// added at most once between two [`Lp2::clear`]s).
     #[inline]
     pub fn set(&mut self, slot: usize, h: HalfPlane) {
-        self.position[slot] = self.planes.len();
-        self.planes.push(h);
-        self.slots.push(slot);
+        let at = self.len;
+        self.position[slot] = at;
+        self.planes[at] = h;
+        self.slots[at] = slot;
+        self.len = at + 1;
     }
 
     /// Whether some u in the box satisfies every half-plane at this `x` (exactly, without
@@ -110,7 +114,7 @@ impl Lp2 {
     /// cheaper than a solve: a quick test for an optimum at a side of the box.
     pub fn feasible_at(&self, x: f64, bounds: &Bounds) -> bool {
         let (mut lo, mut hi) = (bounds.u_lo, bounds.u_hi);
-        for h in &self.planes {
+        for h in &self.planes[..self.len] {
             let rest = h.gamma - h.beta * x;
             if h.alpha > 0.0 {
                 hi = hi.min(rest / h.alpha);
@@ -135,7 +139,7 @@ impl Lp2 {
             }
         }
         self.order
-            .extend((0..self.planes.len()).filter(|&p| p != warm_pos[0] && p != warm_pos[1]));
+            .extend((0..self.len).filter(|&p| p != warm_pos[0] && p != warm_pos[1]));
         let mut u = if cost[0] >= 0.0 {
             bounds.u_hi
         } else {
