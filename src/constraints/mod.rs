@@ -1,6 +1,6 @@
 //! Per-grid-point constraint coefficients of the path-parameterization problem
 //! (Eq. 3-5 of the paper): torque, joint velocity and joint acceleration limits expressed
-//! on (u, x) = (sddot, sdot^2). CONTRACT signatures below are used by `plan` and `topp`.
+//! on (u, x) = (sddot, sdot^2).
 //!
 //! # Layout
 //!

@@ -1,6 +1,6 @@
 //! Joint-space paths q(s): a piecewise polynomial with analytic derivatives, built from
 //! joint waypoints (interpolating quintic spline, C^4) or given directly in scipy `PPoly`
-//! layout. CONTRACT signatures below are used by the rest of the crate.
+//! layout.
 //!
 //! - [`ppoly`]: storage of the pieces and their evaluation (q, q', q'', q''').
 //! - [`quintic`]: the C^4 quintic spline through waypoints, chord-length parameterized.

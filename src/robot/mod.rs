@@ -1,9 +1,8 @@
 //! Robot model: a serial kinematic chain read from a URDF, its spatial inertias and
 //! limits, and inverse dynamics by the recursive Newton-Euler algorithm (RNEA).
 //!
-//! CONTRACT (the rest of the crate relies on exactly these signatures):
-//! - no allocation in `inverse_dynamics` / `path_dynamics` (they run in the sampling
-//!   path); chains longer than [`MAX_DOF`] are rejected at load time.
+//! `inverse_dynamics` and `path_dynamics` never allocate (they run in the sampling path);
+//! chains longer than [`MAX_DOF`] are rejected at load time.
 //!
 //! # Which URDF chain
 //!

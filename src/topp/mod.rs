@@ -1,6 +1,6 @@
 //! Torque-limited time-optimal path parameterization (the baseline of Section III.A):
 //! the reachability form (TOPP-RA) with a 2-variable Seidel LP, and a convex formulation
-//! solved with clarabel used as an independent cross-check. CONTRACT signatures below.
+//! solved with clarabel used as an independent cross-check.
 //!
 //! Both solve the same discretized problem (Eq. 14-15 of the paper, in the first-order
 //! *interpolation* form): u_i = sddot is constant on segment [s_i, s_{i+1}], and every
