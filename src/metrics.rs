@@ -1,5 +1,5 @@
-//! Measurements of a trajectory at the servo rate, as a drive would see it: peak torque,
-//! velocity, acceleration and jerk per joint, as fractions of their limits.
+//! Measurements of a trajectory at the servo rate, as a drive would see it: peak torque
+//! and velocity per joint as fractions of their limits, peak acceleration and jerk.
 //!
 //! Jerk is measured as the difference of consecutive joint accelerations divided by the
 //! servo period: for a trajectory whose acceleration jumps (the bang-bang baseline) this
@@ -10,7 +10,8 @@ use crate::Trajectory;
 use crate::constraints::Limits;
 
 /// Sample times 0, dt, 2 dt, ... up to and including exactly `duration` (the last interval
-/// may be shorter than dt). `dt` > 0 and `duration` >= 0 finite.
+/// may be shorter than dt). `dt` > 0 and `duration` >= 0 finite; the caller keeps
+/// duration / dt to a number of samples it can afford (the CLI allows dt >= 1e-6 s).
 pub fn servo_times(duration: f64, dt: f64) -> impl Iterator<Item = f64> {
     let full = (duration / dt).floor() as usize;
     let last_is_grid = (full as f64 * dt - duration).abs() <= 1e-12 * duration.max(1.0);

@@ -12,6 +12,10 @@ use crate::{Path, Robot, Trajectory, topp, validate};
 /// Default number of grid points.
 pub const DEFAULT_GRID_POINTS: usize = 500;
 
+/// Largest number of grid points a plan accepts (about 1 GB of coefficients on a 7-axis
+/// arm): beyond it the request is an error, not an allocation failure.
+pub const MAX_GRID_POINTS: usize = 5_000_000;
+
 /// Which planner to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
@@ -28,7 +32,7 @@ pub struct PlanOptions {
     pub method: Method,
     /// Number of grid points N >= 2 along the path.
     pub grid_points: usize,
-    /// Lower torque limits, N·m (default: -URDF effort).
+    /// Lower torque limits, N·m (default: -tau_max when tau_max is given, else -URDF effort).
     pub tau_min: Option<Vec<f64>>,
     /// Upper torque limits, N·m (default: URDF effort).
     pub tau_max: Option<Vec<f64>>,
@@ -74,7 +78,7 @@ impl PlanOptions {
             None => Ok((0..n).map(default).collect::<Vec<f64>>()),
         };
         let tau_max = given("tau_max", &self.tau_max, &|j| urdf[j].effort)?;
-        let tau_min = given("tau_min", &self.tau_min, &|j| -urdf[j].effort)?;
+        let tau_min = given("tau_min", &self.tau_min, &|j| -tau_max[j])?;
         let qd_max = given("qd_max", &self.qd_max, &|j| urdf[j].velocity)?;
         let qdd_max = given("qdd_max", &self.qdd_max, &|_| f64::INFINITY)?;
         for (name, v) in [
@@ -95,6 +99,20 @@ impl PlanOptions {
                 format!("must be < 0, got {}", tau_min[j]),
             ));
         }
+        if let Some(jerk) = &self.jerk_max {
+            validate::length("jerk_max", jerk, n)?;
+            validate::positive("jerk_max", jerk)?;
+        }
+        // Without any finite limit the time-optimal motion is instantaneous: say so rather
+        // than return a duration set by numerical caps.
+        let bounded = |v: &[f64]| v.iter().any(|x| x.is_finite());
+        if !(bounded(&tau_max) || bounded(&tau_min) || bounded(&qd_max) || bounded(&qdd_max)) {
+            return Err(Error::invalid(
+                "limits",
+                "no joint has a finite torque, velocity or acceleration limit (the URDF gives \
+                 none and none was passed), so nothing bounds the motion",
+            ));
+        }
         Ok(Limits {
             tau_min,
             tau_max,
@@ -104,10 +122,24 @@ impl PlanOptions {
     }
 
     fn check_scalars(&self) -> Result<()> {
-        if self.grid_points < 2 {
+        // Rest to rest needs an interior grid point to move at all.
+        let least = if self.sdot_start == 0.0 && self.sdot_end == 0.0 {
+            3
+        } else {
+            2
+        };
+        if self.grid_points < least || self.grid_points > MAX_GRID_POINTS {
             return Err(Error::invalid(
                 "grid_points",
-                format!("must be >= 2, got {}", self.grid_points),
+                format!(
+                    "must be in [{least}, {MAX_GRID_POINTS}]{}, got {}",
+                    if least == 3 {
+                        " for a rest-to-rest plan"
+                    } else {
+                        ""
+                    },
+                    self.grid_points
+                ),
             ));
         }
         for (name, v) in [("sdot_start", self.sdot_start), ("sdot_end", self.sdot_end)] {

@@ -55,10 +55,12 @@ fn worst_violation(pc: &PathConstraints, p: &topp::Profile) -> f64 {
         for (x, pt) in [(p.x[i], i), (p.x[i + 1], i + 1)] {
             for (k, row) in pc.rows().iter().enumerate() {
                 let v = pc.a(pt)[k] * p.u[i] + pc.b(pt)[k] * x + pc.c(pt)[k];
-                let scale = row.hi.abs().max(row.lo.abs());
-                if scale.is_finite() {
-                    worst = worst.max((v - row.hi).max(row.lo - v) / scale);
-                }
+                // Relative to the largest finite bound (velocity rows have lo = -inf).
+                let scale = [row.lo, row.hi]
+                    .iter()
+                    .filter(|b| b.is_finite())
+                    .fold(0.0_f64, |m, b| m.max(b.abs()));
+                worst = worst.max((v - row.hi).max(row.lo - v) / scale);
             }
         }
     }
@@ -71,10 +73,7 @@ fn worst_violation(pc: &PathConstraints, p: &topp::Profile) -> f64 {
 #[test]
 fn shipped_robots_limits_hold_and_match_clarabel() {
     let cases = cases();
-    assert!(
-        !cases.is_empty(),
-        "no robots/paths/*.csv with a matching robots/*.urdf"
-    );
+    assert_eq!(cases.len(), 7, "the seven shipped robot/path pairs");
     for (urdf, csv) in &cases {
         let pc = setup(urdf, csv, tpj::plan::DEFAULT_GRID_POINTS);
         let ra = topp::reachability(&pc, 0.0, 0.0).unwrap();
@@ -103,30 +102,37 @@ fn shipped_robots_limits_hold_and_match_clarabel() {
 const TORQUE_BETWEEN: f64 = 1e-4;
 const VELOCITY_BETWEEN: f64 = 1e-4;
 
+/// Plans `robot` along `path` with the default options and returns the peak torque and
+/// velocity fractions of their limits, sampled at 20 kHz with torques by RNEA: every grid
+/// segment is sampled many times, including the last ones, traversed in a few ms.
+fn dense_peaks(robot: Robot, path: Path) -> (f64, f64) {
+    let (robot, path) = (Arc::new(robot), Arc::new(path));
+    let options = PlanOptions::default();
+    let limits = options.limits(&robot).unwrap();
+    let traj = tpj::plan(&robot, &path, &options).unwrap();
+    let n = robot.dof();
+    let (mut tau, mut qd) = (vec![0.0; n], vec![0.0; n]);
+    let (mut worst_tau, mut worst_qd): (f64, f64) = (0.0, 0.0);
+    let steps = (traj.duration() * 20_000.0) as usize;
+    for k in 0..=steps {
+        let t = traj.duration() * k as f64 / steps as f64;
+        traj.sample(t, None, Some(&mut qd), None, None);
+        traj.torque(t, &mut tau);
+        for j in 0..n {
+            worst_tau = worst_tau.max(limit_fraction(tau[j], limits.tau_min[j], limits.tau_max[j]));
+            worst_qd = worst_qd.max(qd[j].abs() / limits.qd_max[j]);
+        }
+    }
+    (worst_tau, worst_qd)
+}
+
 #[test]
 fn shipped_plans_keep_limits_between_grid_points() {
-    for (urdf, csv) in &cases() {
-        let robot = Arc::new(Robot::from_urdf_file(urdf, None, None).unwrap());
-        let path = Arc::new(load_path(csv));
-        let options = PlanOptions::default();
-        let limits = options.limits(&robot).unwrap();
-        let traj = tpj::plan(&robot, &path, &options).unwrap();
-        let n = robot.dof();
-        let (mut tau, mut qd) = (vec![0.0; n], vec![0.0; n]);
-        let (mut worst_tau, mut worst_qd): (f64, f64) = (0.0, 0.0);
-        // 20 kHz: every grid segment is sampled many times, including the last ones,
-        // which are traversed in a few milliseconds.
-        let steps = (traj.duration() * 20_000.0) as usize;
-        for k in 0..=steps {
-            let t = traj.duration() * k as f64 / steps as f64;
-            traj.sample(t, None, Some(&mut qd), None, None);
-            traj.torque(t, &mut tau);
-            for j in 0..n {
-                worst_tau =
-                    worst_tau.max(limit_fraction(tau[j], limits.tau_min[j], limits.tau_max[j]));
-                worst_qd = worst_qd.max(qd[j].abs() / limits.qd_max[j]);
-            }
-        }
+    let cases = cases();
+    assert_eq!(cases.len(), 7, "the seven shipped robot/path pairs");
+    for (urdf, csv) in &cases {
+        let robot = Robot::from_urdf_file(urdf, None, None).unwrap();
+        let (worst_tau, worst_qd) = dense_peaks(robot, load_path(csv));
         println!(
             "{}: peak |tau|/limit {worst_tau:.7}, peak |qd|/limit {worst_qd:.7}",
             csv.file_name().unwrap().to_string_lossy()
@@ -147,6 +153,24 @@ fn shipped_plans_keep_limits_between_grid_points() {
             csv.display()
         );
     }
+}
+
+/// Coulomb friction F sign(qd) jumps by 2F where a joint reverses, between grid points:
+/// the torque limits still hold there (without accounting for it the shoulder exceeded
+/// its limit by 8% on this path with F = 8 N·m).
+#[test]
+fn friction_reversals_keep_torque_limits() {
+    let root = FsPath::new(env!("CARGO_MANIFEST_DIR")).join("robots");
+    let xml = std::fs::read_to_string(root.join("industrial6.urdf"))
+        .unwrap()
+        .replace("</joint>", "<dynamics friction=\"8\"/></joint>");
+    let robot = Robot::from_urdf_str(&xml, None, None).unwrap();
+    assert!(robot.limits().iter().all(|l| l.friction == 8.0));
+    let path = load_path(&root.join("paths/industrial6_fig6.csv"));
+    let (worst_tau, _) = dense_peaks(robot, path);
+    println!("industrial6_fig6 with friction 8 N·m: peak |tau|/limit {worst_tau:.7}");
+    assert!(worst_tau <= 1.0 + TORQUE_BETWEEN, "torque {worst_tau}");
+    assert!(worst_tau > 0.999, "no torque limit is active ({worst_tau})");
 }
 
 /// `cargo test --release --test topp_robots -- --ignored --nocapture`

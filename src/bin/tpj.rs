@@ -85,8 +85,8 @@ struct PlanArgs {
     /// Planner.
     #[arg(long, value_enum, default_value = "torque")]
     method: MethodArg,
-    /// Sampling period of the output and of the limit report, s.
-    #[arg(long, default_value_t = 0.001)]
+    /// Sampling period of the output and of the limit report, s (1e-6 to 1).
+    #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
     dt: f64,
     /// Write the sampled trajectory here as CSV (t, q, qd, qdd, qddd, tau per joint).
     #[arg(long)]
@@ -143,8 +143,7 @@ fn load(args: &PlanArgs) -> Result<Loaded, Error> {
 
 fn options(args: &PlanArgs, dof: usize) -> Result<PlanOptions, Error> {
     let tau_max = per_joint("tau-max", &args.tau_max, dof)?;
-    let tau_min = per_joint("tau-min", &args.tau_min, dof)?
-        .or_else(|| tau_max.as_ref().map(|m| m.iter().map(|v| -v).collect()));
+    let tau_min = per_joint("tau-min", &args.tau_min, dof)?;
     Ok(PlanOptions {
         method: match args.method {
             MethodArg::Torque => Method::Torque,

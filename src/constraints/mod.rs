@@ -116,7 +116,12 @@ pub struct PathConstraints {
     /// (N - 1) x m, row-major.
     a_mid: Vec<f64>,
     b_mid: Vec<f64>,
+    /// The friction-free part of c (c - F sign(q')) at the segment midpoints.
     c_mid: Vec<f64>,
+    /// Coulomb friction F of the joint of each row (N·m; 0 for rows other than torque).
+    friction: Vec<f64>,
+    /// sign(q'_j) at every grid point, N x dof, row-major.
+    dq_sign: Vec<f64>,
 }
 
 /// Number of linear forms per row and segment in [`PathConstraints::segment_forms`].
@@ -128,6 +133,11 @@ pub struct Form {
     pub alpha: f64,
     pub beta: f64,
     pub gamma: f64,
+    /// Uncertainty of the row's value, >= 0: it lies in [f - spread, f + spread], so the
+    /// form is imposed as `lo <= f - spread` and `f + spread <= hi`. Nonzero only for the
+    /// torque of a joint whose direction reverses on the segment: its Coulomb friction
+    /// F sign(qd) takes both signs there, and `gamma` then holds the friction-free part.
+    pub spread: f64,
 }
 
 impl Form {
@@ -136,6 +146,7 @@ impl Form {
             alpha: self.alpha + w * other.alpha,
             beta: self.beta + w * other.beta,
             gamma: self.gamma + w * other.gamma,
+            spread: self.spread,
         }
     }
 }
@@ -193,6 +204,12 @@ impl PathConstraints {
             .collect();
         let mut pc = Self::allocate(grid, n, limits)?;
         let m = pc.rows.len();
+        let urdf = robot.limits();
+        for (f, row) in pc.friction.iter_mut().zip(&pc.rows) {
+            if row.kind == LimitKind::Torque {
+                *f = urdf[row.joint].friction;
+            }
+        }
         let mut q = vec![0.0; n];
         let mut dq = vec![0.0; n];
         let mut ddq = vec![0.0; n];
@@ -339,6 +356,8 @@ impl PathConstraints {
             a_mid: vec![0.0; len - rows_len],
             b_mid: vec![0.0; len - rows_len],
             c_mid: vec![0.0; len - rows_len],
+            friction: vec![0.0; rows_len],
+            dq_sign: vec![0.0; n_points * dof],
             rows,
         })
     }
@@ -363,6 +382,24 @@ impl PathConstraints {
                     }
                 }
             }
+            // c_mid interpolates c without its friction term, which jumps where a joint
+            // reverses.
+            for k in (0..m).filter(|&k| self.friction[k] != 0.0) {
+                let jumpy: f64 = (0..n.min(4))
+                    .map(|l| w[l] * self.friction_term(first + l, k))
+                    .sum();
+                self.c_mid[i * m + k] -= jumpy;
+            }
+        }
+    }
+
+    /// The friction term F sign(q') of row `k` at grid point `i` (0 for non-torque rows).
+    fn friction_term(&self, i: usize, k: usize) -> f64 {
+        let f = self.friction[k];
+        if f == 0.0 {
+            0.0
+        } else {
+            f * self.dq_sign[i * self.dof + self.rows[k].joint]
         }
     }
 
@@ -375,20 +412,32 @@ impl PathConstraints {
         let m = self.rows.len();
         let half = 0.5 * (self.grid[i + 1] - self.grid[i]);
         let (here, next) = (i * m + k, (i + 1) * m + k);
+        let (f0, f1) = (self.friction_term(i, k), self.friction_term(i + 1, k));
+        // Friction keeps one sign on the segment unless the joint reverses (or stops) there.
+        let (c0, c1, c_mid, spread) = if f0 == f1 {
+            (self.c[here], self.c[next], self.c_mid[here] + f0, 0.0)
+        } else {
+            let g0 = self.c[here] - f0;
+            let g1 = self.c[next] - f1;
+            (g0, g1, self.c_mid[here], self.friction[k])
+        };
         let start = Form {
             alpha: self.a[here],
             beta: self.b[here],
-            gamma: self.c[here],
+            gamma: c0,
+            spread,
         };
         let end = Form {
             alpha: self.a[next] + 4.0 * half * self.b[next],
             beta: self.b[next],
-            gamma: self.c[next],
+            gamma: c1,
+            spread,
         };
         let middle = Form {
             alpha: self.a_mid[here] + 2.0 * half * self.b_mid[here],
             beta: self.b_mid[here],
-            gamma: self.c_mid[here],
+            gamma: c_mid,
+            spread,
         };
         let slope = start.combine(-1.0, end);
         [
@@ -402,6 +451,18 @@ impl PathConstraints {
     /// Fills the acceleration rows and the velocity bound of grid point `i` from q', q''.
     fn fill_kinematic(&mut self, i: usize, dq: &[f64], ddq: &[f64], limits: &Limits) {
         let m = self.rows.len();
+        for (sign, &d) in self.dq_sign[i * self.dof..(i + 1) * self.dof]
+            .iter_mut()
+            .zip(dq)
+        {
+            *sign = if d > 0.0 {
+                1.0
+            } else if d < 0.0 {
+                -1.0
+            } else {
+                0.0
+            };
+        }
         for k in self.dof..m {
             let j = self.rows[k].joint;
             let (a, b) = match self.rows[k].kind {

@@ -30,8 +30,10 @@ fn make(
     ))
 }
 
+/// `a * b` doubles, as long as that many can exist in memory.
 fn count(name: &str, a: usize, b: usize) -> Result<usize, Failure> {
     a.checked_mul(b)
+        .filter(|&n| n <= isize::MAX as usize / std::mem::size_of::<f64>())
         .ok_or_else(|| Error::invalid(name, "size overflows").into())
 }
 
@@ -81,6 +83,21 @@ pub unsafe extern "C" fn tpj_path_from_ppoly(
         let b = unsafe { input(breaks, n_breaks, "breaks") }?;
         if n_breaks < 2 {
             return Err(Error::invalid("n_breaks", format!("must be >= 2, got {n_breaks}")).into());
+        }
+        // Checked before `coeffs` is read: its length follows from them.
+        if degree > crate::path::MAX_DEGREE {
+            return Err(Error::invalid(
+                "degree",
+                format!("must be <= {}, got {degree}", crate::path::MAX_DEGREE),
+            )
+            .into());
+        }
+        if dof == 0 || dof > crate::robot::MAX_DOF {
+            return Err(Error::invalid(
+                "dof",
+                format!("must be in [1, {}], got {dof}", crate::robot::MAX_DOF),
+            )
+            .into());
         }
         let len = count(
             "coeffs",

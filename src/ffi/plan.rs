@@ -15,7 +15,8 @@ pub const TPJ_METHOD_JERK: i32 = 1;
 
 /// Options of `tpj_plan`. Fill with `tpj_plan_options_default`, then change fields.
 /// Every limit array is NULL (the default) or holds one value per joint:
-/// NULL torque limits mean +-(URDF effort), NULL `qd_max` the URDF velocity limit,
+/// NULL `tau_max` means the URDF effort, NULL `tau_min` means -tau_max, NULL `qd_max` the
+/// URDF velocity limit,
 /// NULL `qdd_max` and `jerk_max` no limit. Arrays are read during `tpj_plan` only.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
@@ -63,18 +64,6 @@ impl TpjPlanOptions {
     /// # Safety
     /// Every non-NULL array has `dof` readable doubles.
     unsafe fn to_options(self, dof: usize) -> Result<PlanOptions, Failure> {
-        let expected = std::mem::size_of::<TpjPlanOptions>();
-        if self.struct_size as usize != expected {
-            return Err(Error::invalid(
-                "options->struct_size",
-                format!(
-                    "is {} but this libtpj expects {expected}: fill the options with \
-                     tpj_plan_options_default() from the tpj.h this library ships",
-                    self.struct_size
-                ),
-            )
-            .into());
-        }
         let method = match self.method {
             TPJ_METHOD_TORQUE => Method::Torque,
             TPJ_METHOD_JERK => Method::Jerk,
@@ -100,6 +89,23 @@ impl TpjPlanOptions {
             sdot_end: self.sdot_end,
         })
     }
+}
+
+/// Rejects a `struct_size` other than this library's `sizeof(TpjPlanOptions)` (there is
+/// one layout so far; later versions will accept the sizes of earlier ones).
+fn check_struct_size(size: u32) -> Result<(), Failure> {
+    let expected = std::mem::size_of::<TpjPlanOptions>();
+    if size as usize == expected {
+        return Ok(());
+    }
+    Err(Error::invalid(
+        "options->struct_size",
+        format!(
+            "is {size} but this libtpj expects {expected}: fill the options with \
+             tpj_plan_options_default() from the tpj.h this library ships"
+        ),
+    )
+    .into())
 }
 
 /// Fills `*options` with the defaults (torque method, 500 grid points, URDF limits,
@@ -139,7 +145,12 @@ pub unsafe extern "C" fn tpj_plan(
         let c_options = if options.is_null() {
             TpjPlanOptions::default_value()
         } else {
-            // SAFETY: non-NULL, readable by the caller's contract.
+            // Only the leading `struct_size` is read before it is checked: a caller built
+            // against another layout may have passed a smaller struct.
+            // SAFETY: non-NULL, and every TpjPlanOptions starts with the u32 struct_size.
+            let size = unsafe { std::ptr::read(options.cast::<u32>()) };
+            check_struct_size(size)?;
+            // SAFETY: readable, and its size is that of this library's TpjPlanOptions.
             unsafe { *options }
         };
         // SAFETY: arrays hold `dof` doubles by the caller's contract.

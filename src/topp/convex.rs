@@ -107,7 +107,7 @@ fn assemble(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Problem> {
                 // Forms without u and x (to DEG_TOL, as in the reachability passes) are checks.
                 if super::reachability::is_constant(f.alpha, f.beta, f.gamma, row) {
                     let c = f.gamma;
-                    if c > row.hi || c < row.lo {
+                    if c + f.spread > row.hi || c - f.spread < row.lo {
                         return Err(Error::Infeasible {
                             grid_point: i,
                             s: grid[i],
@@ -126,10 +126,10 @@ fn assemble(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Problem> {
                 let (ci, cn) = (f.beta - f.alpha * inv_two, f.alpha * inv_two);
                 let (xi, xn) = (col_x(i), col_x(i + 1));
                 if row.hi.is_finite() {
-                    rows.push(&[(xi, ci), (xn, cn)], row.hi - f.gamma);
+                    rows.push(&[(xi, ci), (xn, cn)], row.hi - f.gamma - f.spread);
                 }
                 if row.lo.is_finite() {
-                    rows.push(&[(xi, -ci), (xn, -cn)], f.gamma - row.lo);
+                    rows.push(&[(xi, -ci), (xn, -cn)], f.gamma - f.spread - row.lo);
                 }
             }
         }

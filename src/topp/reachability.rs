@@ -182,7 +182,7 @@ impl Stage {
                     let hp = HalfPlane {
                         alpha: sign * f.alpha,
                         beta: sign * f.beta,
-                        gamma: sign * (bound - f.gamma),
+                        gamma: sign * (bound - f.gamma) - f.spread,
                     };
                     match sh {
                         Shape::General => {
@@ -300,7 +300,10 @@ impl Stage {
                     continue;
                 }
                 let rest = f.beta * x + f.gamma;
-                let (l, h) = ((row.lo - rest) / f.alpha, (row.hi - rest) / f.alpha);
+                let (l, h) = (
+                    (row.lo - rest + f.spread) / f.alpha,
+                    (row.hi - rest - f.spread) / f.alpha,
+                );
                 let (l, h) = if f.alpha > 0.0 { (l, h) } else { (h, l) };
                 lo = lo.max(l);
                 hi = hi.min(h);
