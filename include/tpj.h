@@ -76,7 +76,8 @@ typedef struct TpjTrajectory TpjTrajectory;
 
 // Options of `tpj_plan`. Fill with `tpj_plan_options_default`, then change fields.
 // Every limit array is NULL (the default) or holds one value per joint:
-// NULL torque limits mean +-(URDF effort), NULL `qd_max` the URDF velocity limit,
+// NULL `tau_max` means the URDF effort, NULL `tau_min` means -tau_max, NULL `qd_max` the
+// URDF velocity limit,
 // NULL `qdd_max` and `jerk_max` no limit. Arrays are read during `tpj_plan` only.
 typedef struct TpjPlanOptions {
   // `sizeof(TpjPlanOptions)` as the caller knows it; set by the default function.
@@ -132,7 +133,9 @@ enum TpjStatus tpj_path_from_waypoints(const double *waypoints,
 // (`n_breaks = K + 1`); `coeffs` holds `(degree + 1) * K * dof` doubles in the layout of
 // scipy's `PPoly.c` for a vector-valued spline: `coeffs[(m * K + k) * dof + j]` is the
 // coefficient of `(s - s_k)^(degree - m)` of joint j on segment k (highest power first).
-// `degree` is at most 7.
+// `degree` is at most 7. The path must be C^2: q, q' and q'' continuous at every
+// breakpoint (any cubic or higher spline is; the third derivative may jump). A corner or a
+// curvature step is rejected with `TPJ_ERR_PATH` naming the breakpoint and joint.
 //
 // # Safety
 // `breaks` is NULL or `n_breaks` readable doubles; `coeffs` is NULL or

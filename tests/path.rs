@@ -317,38 +317,67 @@ fn ppoly_single_cubic_matches_scipy_convention() {
 
 #[test]
 fn ppoly_two_segments_two_joints_explicit_indices() {
-    // degree 2, K = 2, dof = 2; c[m][k][j] at ((m * 2) + k) * 2 + j.
+    // degree 3, K = 2, dof = 2; c[m][k][j] at ((m * 2) + k) * 2 + j, m = 0 the cubic term.
+    // C^2 at the break (the third derivative jumps, as in a cubic spline).
     let breaks = [1.0, 2.0, 4.0];
-    let mut c = vec![0.0; 3 * 2 * 2];
+    let mut c = vec![0.0; 4 * 2 * 2];
     let idx = |m: usize, k: usize, j: usize| (m * 2 + k) * 2 + j;
     // Segment 0: joint 0 = 2 (s-1)^2 + 3 (s-1) + 4, joint 1 = -(s-1) + 5.
-    c[idx(0, 0, 0)] = 2.0;
-    c[idx(1, 0, 0)] = 3.0;
-    c[idx(2, 0, 0)] = 4.0;
-    c[idx(1, 0, 1)] = -1.0;
-    c[idx(2, 0, 1)] = 5.0;
-    // Segment 1: joint 0 = 7 (s-2)^2 + 1, joint 1 = 0.5 (s-2)^2 - 2 (s-2) + 9.
+    c[idx(1, 0, 0)] = 2.0;
+    c[idx(2, 0, 0)] = 3.0;
+    c[idx(3, 0, 0)] = 4.0;
+    c[idx(2, 0, 1)] = -1.0;
+    c[idx(3, 0, 1)] = 5.0;
+    // Segment 1: joint 0 = 7 (s-2)^3 + 2 (s-2)^2 + 7 (s-2) + 9,
+    // joint 1 = 0.5 (s-2)^3 - (s-2) + 4.
     c[idx(0, 1, 0)] = 7.0;
-    c[idx(2, 1, 0)] = 1.0;
+    c[idx(1, 1, 0)] = 2.0;
+    c[idx(2, 1, 0)] = 7.0;
+    c[idx(3, 1, 0)] = 9.0;
     c[idx(0, 1, 1)] = 0.5;
-    c[idx(1, 1, 1)] = -2.0;
-    c[idx(2, 1, 1)] = 9.0;
-    let path = Path::from_ppoly(&breaks, &c, 2, 2).unwrap();
+    c[idx(2, 1, 1)] = -1.0;
+    c[idx(3, 1, 1)] = 4.0;
+    let path = Path::from_ppoly(&breaks, &c, 3, 2).unwrap();
     assert_eq!((path.s_start(), path.s_end()), (1.0, 4.0));
     assert_eq!(path.breaks(), &breaks);
-    let q = d(&path, 1.5, 0);
-    assert_eq!(q, vec![2.0 * 0.25 + 3.0 * 0.5 + 4.0, -0.5 + 5.0]);
-    assert_eq!(d(&path, 1.5, 1), vec![4.0 * 0.5 + 3.0, -1.0]);
+    assert_eq!(d(&path, 1.5, 0), vec![6.0, 4.5]);
+    assert_eq!(d(&path, 1.5, 1), vec![5.0, -1.0]);
     assert_eq!(d(&path, 1.5, 2), vec![4.0, 0.0]);
     assert_eq!(d(&path, 1.5, 3), vec![0.0, 0.0]);
-    let q = d(&path, 3.0, 0);
-    assert_eq!(q, vec![8.0, 0.5 - 2.0 + 9.0]);
-    assert_eq!(d(&path, 3.0, 1), vec![14.0, 1.0 - 2.0]);
-    // At the breakpoint s = 2 the right segment is used: q'' = [14, 1] (left: [4, 0]).
-    assert_eq!(d(&path, 2.0, 0), vec![1.0, 9.0]);
-    assert_eq!(d(&path, 2.0, 2), vec![14.0, 1.0]);
+    assert_eq!(d(&path, 3.0, 0), vec![25.0, 3.5]);
+    assert_eq!(d(&path, 3.0, 1), vec![32.0, 0.5]);
+    // At the breakpoint s = 2 the right segment is used: third derivative [42, 3]
+    // (left: [0, 0]).
+    assert_eq!(d(&path, 2.0, 0), vec![9.0, 4.0]);
+    assert_eq!(d(&path, 2.0, 3), vec![42.0, 3.0]);
     // At s_K the last segment.
-    assert_eq!(d(&path, 4.0, 0), vec![29.0, 2.0 - 4.0 + 9.0]);
+    assert_eq!(d(&path, 4.0, 0), vec![87.0, 6.0]);
+}
+
+/// A corner (q' jumps), a step in q'' or a jump in q at a breakpoint is rejected, naming it.
+#[test]
+fn ppoly_discontinuities_are_rejected() {
+    // Two linear pieces meeting at s = 1 with slopes 1 and 2 (a corner).
+    let corner = [1.0, 2.0, 0.0, 1.0];
+    let e = Path::from_ppoly(&[0.0, 1.0, 2.0], &corner, 1, 1)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("q' of joint 0") && e.contains("breaks[1]"),
+        "{e}"
+    );
+    // Quadratics with q'' = 2 then q'' = 4, C^1 at s = 1.
+    let step = [1.0, 2.0, 0.0, 2.0, 0.0, 1.0];
+    let e = Path::from_ppoly(&[0.0, 1.0, 2.0], &step, 2, 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("q'' of joint 0"), "{e}");
+    // A jump in q itself.
+    let jump = [1.0, 0.0, 0.0, 5.0];
+    let e = Path::from_ppoly(&[0.0, 1.0, 2.0], &jump, 1, 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("q of joint 0"), "{e}");
 }
 
 #[test]

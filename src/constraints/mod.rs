@@ -42,8 +42,9 @@
 //! # Grid
 //!
 //! [`PathConstraints::build`] uses exactly `grid_points` points spread uniformly over
-//! `[s_start, s_end]` (both ends included). The path's breakpoints are *not* inserted: the
-//! waypoint splines are C^4, so nothing in q, q', q'' (hence in a, b, c) is singular at a
+//! `[s_start, s_end]` (both ends included). The path's breakpoints are *not* inserted:
+//! waypoint splines are C^4 and given piecewise polynomials are checked to be C^2
+//! ([`crate::Path::from_ppoly`]), so q, q', q'' and hence a, b, c are continuous across a
 //! breakpoint, and a uniform grid keeps N equal to what the caller asked for.
 
 use crate::error::{Error, LimitKind, Result};

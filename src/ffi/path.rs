@@ -64,7 +64,9 @@ pub unsafe extern "C" fn tpj_path_from_waypoints(
 /// (`n_breaks = K + 1`); `coeffs` holds `(degree + 1) * K * dof` doubles in the layout of
 /// scipy's `PPoly.c` for a vector-valued spline: `coeffs[(m * K + k) * dof + j]` is the
 /// coefficient of `(s - s_k)^(degree - m)` of joint j on segment k (highest power first).
-/// `degree` is at most 7.
+/// `degree` is at most 7. The path must be C^2: q, q' and q'' continuous at every
+/// breakpoint (any cubic or higher spline is; the third derivative may jump). A corner or a
+/// curvature step is rejected with `TPJ_ERR_PATH` naming the breakpoint and joint.
 ///
 /// # Safety
 /// `breaks` is NULL or `n_breaks` readable doubles; `coeffs` is NULL or

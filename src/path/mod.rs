@@ -101,6 +101,7 @@ impl Path {
         let pieces = ppoly::Pieces::new(breaks.to_vec(), degree, dof, |k, j, p| {
             coeffs[((degree - p) * segments + k) * dof + j]
         });
+        check_continuity(&pieces)?;
         Ok(Path { pieces })
     }
 
@@ -158,4 +159,46 @@ fn check_dof(dof: usize) -> Result<()> {
             format!("must be in 1..={MAX_DOF}, got {dof}"),
         ))
     }
+}
+
+/// Rejects a piecewise polynomial whose q, q' or q'' jumps at an interior breakpoint (to
+/// 1e-8 relative): a jump in q or q' is a corner that cannot be followed without stopping,
+/// and a jump in q'' a torque step that the planner's smooth model of the path would miss.
+/// The third derivative may jump (as in a cubic spline).
+fn check_continuity(pieces: &ppoly::Pieces) -> Result<()> {
+    let dof = pieces.dof();
+    let breaks = pieces.breaks();
+    let (mut left, mut right) = ([[0.0; MAX_DOF]; 3], [[0.0; MAX_DOF]; 3]);
+    for k in 1..breaks.len() - 1 {
+        let [l0, l1, l2] = &mut left;
+        let outs = [
+            Some(&mut l0[..dof]),
+            Some(&mut l1[..dof]),
+            Some(&mut l2[..dof]),
+            None,
+        ];
+        pieces.eval_piece(k - 1, breaks[k] - breaks[k - 1], outs);
+        let [r0, r1, r2] = &mut right;
+        let outs = [
+            Some(&mut r0[..dof]),
+            Some(&mut r1[..dof]),
+            Some(&mut r2[..dof]),
+            None,
+        ];
+        pieces.eval_piece(k, 0.0, outs);
+        for (order, (l, r)) in left.iter().zip(&right).enumerate() {
+            for j in 0..dof {
+                let scale = 1.0 + l[j].abs().max(r[j].abs());
+                if (l[j] - r[j]).abs() > 1e-8 * scale {
+                    let what = ["q", "q'", "q''"][order];
+                    return Err(Error::Path(format!(
+                        "{what} of joint {j} jumps at breaks[{k}] = {} (from {} to {}): the path \
+                         must be C^2 (q, q', q'' continuous) to be time-parameterized",
+                        breaks[k], l[j], r[j]
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
 }

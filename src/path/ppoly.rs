@@ -87,7 +87,12 @@ impl Pieces {
         let last = self.breaks[self.breaks.len() - 1];
         let s = s.clamp(first, last);
         let k = self.segment(s);
-        let t = s - self.breaks[k];
+        self.eval_piece(k, s - self.breaks[k], outs);
+    }
+
+    /// Writes the derivatives of piece `k` at `t = s - s_k` (not clamped: t = s_{k+1} - s_k
+    /// gives the limit from the left at s_{k+1}).
+    pub(crate) fn eval_piece(&self, k: usize, t: f64, outs: [Option<&mut [f64]>; ORDERS]) {
         let mut powers = [1.0; CELL];
         for p in 1..CELL {
             powers[p] = powers[p - 1] * t;

@@ -1,5 +1,5 @@
-//! The discretized minimum-time problem of [`super::reachability()`] (same interpolation
-//! rows at both ends of every segment, same bounds 0 <= x_i <= x_max_i) as a second-order
+//! The discretized minimum-time problem of [`super::reachability()`] (the same segment
+//! forms of every row, same bounds 0 <= x_i <= x_max_i) as a second-order
 //! cone program solved by clarabel. It is slower than the reachability passes and used as
 //! an independent cross-check of them.
 //!
@@ -18,15 +18,15 @@
 //! ```text
 //! minimize   sum t_i
 //! subject to x_0 = x_start, x_{N-1} = x_end, with u_i = (x_{i+1} - x_i) / (2 Δ_i):
-//!            lo <= a_i u_i + b_i x_i + c_i <= hi, lo <= a_{i+1} u_i + b_{i+1} x_{i+1} + c_{i+1} <= hi
+//!            lo <= alpha u_i + beta x_i + gamma -+ spread <= hi   for every segment form
 //!            0 <= x_i, x_i / x_max_i <= 1
 //!            y_i^2 <= x_i                 as ||(2 y_i, x_i - 1)|| <= x_i + 1
 //!            t_i (y_i + y_{i+1}) >= 2 Δ_i as ||(2 sqrt(2 Δ_i), t_i - w_i)|| <= t_i + w_i,
 //!                                           w_i = y_i + y_{i+1}
 //! ```
 //!
-//! (The row at s_{i+1} written with x_{i+1} is the interpolation row
-//! `(a_{i+1} + 2 Δ_i b_{i+1}) u_i + b_{i+1} x_i`.) At the optimum y_i = sqrt(x_i) and
+//! (For the form at s_{i+1} this is `a_{i+1} u_i + b_{i+1} x_{i+1} + c_{i+1}`.) At the
+//! optimum y_i = sqrt(x_i) and
 //! t_i = 2 Δ_i / (sqrt(x_i) + sqrt(x_{i+1})), the exact segment time of constant sddot.
 
 use clarabel::algebra::CscMatrix;

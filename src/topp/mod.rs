@@ -4,14 +4,16 @@
 //!
 //! Both solve the same discretized problem (Eq. 14-15 of the paper, in the first-order
 //! *interpolation* form): u_i = sddot is constant on segment [s_i, s_{i+1}], and every
-//! torque / acceleration row holds at both ends of every segment with that u_i:
+//! torque / acceleration / velocity row holds on the whole segment with that u_i, through
+//! the forms of [`crate::constraints::PathConstraints::segment_forms`]: its value at both
+//! ends,
 //!
 //! ```text
 //! at s_i:      lo <= a_i u_i + b_i x_i + c_i                               <= hi
 //! at s_{i+1}:  lo <= (a_{i+1} + 2 Δ_i b_{i+1}) u_i + b_{i+1} x_i + c_{i+1} <= hi
 //! ```
 //!
-//! with 0 <= x_i <= x_max_i. Where no velocity limit bounds x it is capped at [`X_CAP`]
+//! and two midpoint forms that bound it in between; with 0 <= x_i <= x_max_i. Where no velocity limit bounds x it is capped at [`X_CAP`]
 //! (1/s^2); rows whose coefficients vanish (relative to [`DEG_TOL`]) are checks on their
 //! constant term or bounds on x alone. Files: `reachability.rs` (the two passes and the
 //! infeasibility diagnosis), `seidel.rs` (the 2-variable LP), `convex.rs` (clarabel).
