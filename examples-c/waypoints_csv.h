@@ -23,7 +23,7 @@ static inline int waypoints_read_csv(const char *file, double *w, size_t *n, siz
     *dof = 0;
     int first = 1;
     while (fgets(line, sizeof line, f)) {
-        if (line[0] == '#' || line[0] == '\n') continue;
+        if (line[0] == '#' || line[0] == '\n' || line[0] == '\r') continue;
         double row[WAYPOINTS_MAX_JOINTS];
         size_t j = 0;
         char *p = line, *end = line;

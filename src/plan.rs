@@ -173,7 +173,7 @@ pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Resu
         options.sdot_end * options.sdot_end,
     )?;
     let passes_done = Instant::now();
-    let trajectory = Trajectory::try_from_profile(robot.clone(), path.clone(), &profile)?;
+    let trajectory = Trajectory::from_profile(robot.clone(), path.clone(), &profile)?;
     let timing = PlanTiming {
         coefficients: (coefficients_done - started).as_secs_f64(),
         passes: (passes_done - coefficients_done).as_secs_f64(),

@@ -343,20 +343,9 @@ pub struct Trajectory {
 
 impl Trajectory {
     /// A trajectory from a discretized profile (constant sddot on each grid segment).
-    ///
-    /// # Panics
-    /// When [`TimeLaw::from_profile`] rejects the profile or the path and robot have
-    /// different numbers of joints; [`Trajectory::try_from_profile`] returns these as
-    /// errors instead.
-    pub fn from_profile(robot: Arc<Robot>, path: Arc<Path>, profile: &Profile) -> Trajectory {
-        Self::try_from_profile(robot, path, profile)
-            .unwrap_or_else(|e| panic!("Trajectory::from_profile: {e}"))
-    }
-
-    /// [`Trajectory::from_profile`] returning its errors: those of
-    /// [`TimeLaw::from_profile`], a path whose dof differs from the robot's, and a profile
-    /// grid outside the path's domain.
-    pub fn try_from_profile(
+    /// Errors: those of [`TimeLaw::from_profile`], a path whose dof differs from the
+    /// robot's, and a profile grid outside the path's domain.
+    pub fn from_profile(
         robot: Arc<Robot>,
         path: Arc<Path>,
         profile: &Profile,

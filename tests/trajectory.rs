@@ -471,7 +471,7 @@ fn trajectory_samples_the_path_and_its_torques() {
     let robot = ur5e();
     let path = Arc::new(load_path("ur5e_pick"));
     let profile = bang_bang_profile(path.s_end(), 1.5, 301);
-    let traj = Trajectory::from_profile(robot.clone(), path.clone(), &profile);
+    let traj = Trajectory::from_profile(robot.clone(), path.clone(), &profile).unwrap();
     assert_eq!(traj.dof(), 6);
     assert_eq!(traj.timing(), PlanTiming::default());
     let law = TimeLaw::from_profile(&profile).unwrap();
@@ -526,7 +526,8 @@ fn sampling_does_not_allocate() {
         ur5e(),
         Arc::new(load_path("ur5e_short")),
         &bang_bang_profile(load_path("ur5e_short").s_end(), 1.0, 101),
-    );
+    )
+    .unwrap();
     let (mut q, mut qd, mut qdd, mut qddd, mut tau) =
         ([0.0; 6], [0.0; 6], [0.0; 6], [0.0; 6], [0.0; 6]);
     let before = allocations();
@@ -555,12 +556,12 @@ fn trajectory_checks_its_inputs() {
     // dof mismatch: a 7-joint path on a 6-joint robot.
     let panda_path = Arc::new(load_path("panda_short"));
     let profile = bang_bang_profile(panda_path.s_end(), 1.0, 11);
-    let e = Trajectory::try_from_profile(robot.clone(), panda_path, &profile).unwrap_err();
+    let e = Trajectory::from_profile(robot.clone(), panda_path, &profile).unwrap_err();
     assert!(e.to_string().contains("joints"), "{e}");
     // Knots beyond the path domain.
     let path = Arc::new(load_path("ur5e_short"));
     let profile = bang_bang_profile(path.s_end() * 1.5, 1.0, 11);
-    let e = Trajectory::try_from_profile(robot.clone(), path.clone(), &profile).unwrap_err();
+    let e = Trajectory::from_profile(robot.clone(), path.clone(), &profile).unwrap_err();
     assert!(e.to_string().contains("outside the path domain"), "{e}");
     // from_segments with valid constant-jerk knots scaled to the path.
     let knots = s_curve_knots(2.0, 0.5, 0.5, 0.0);
@@ -574,25 +575,28 @@ fn trajectory_checks_its_inputs() {
 }
 
 #[test]
-#[should_panic(expected = "Trajectory::from_profile")]
-fn from_profile_panics_on_a_stalling_profile() {
+fn from_profile_rejects_a_stalling_profile() {
     let path = Arc::new(load_path("ur5e_short"));
     let p = Profile {
         s: vec![0.0, path.s_end() / 2.0, path.s_end()],
         x: vec![0.0, 0.0, 0.0],
         u: vec![0.0, 0.0],
     };
-    let _ = Trajectory::from_profile(ur5e(), path, &p);
+    let e = Trajectory::from_profile(ur5e(), path, &p).unwrap_err();
+    assert!(matches!(e, Error::Infeasible { grid_point: 0, .. }), "{e}");
 }
 
 #[test]
 fn trajectory_is_shared_across_threads() {
     let path = Arc::new(load_path("ur5e_pick"));
-    let traj = Arc::new(Trajectory::from_profile(
-        ur5e(),
-        path.clone(),
-        &bang_bang_profile(path.s_end(), 1.0, 51),
-    ));
+    let traj = Arc::new(
+        Trajectory::from_profile(
+            ur5e(),
+            path.clone(),
+            &bang_bang_profile(path.s_end(), 1.0, 51),
+        )
+        .unwrap(),
+    );
     let handles: Vec<_> = (0..4)
         .map(|k| {
             let traj = traj.clone();
