@@ -139,6 +139,22 @@ fn check_limits(pc: &PathConstraints, p: &Profile) -> f64 {
                 worst = worst.max(viol);
             }
         }
+        // The midpoint forms, which bound each row between the two ends.
+        for (k, row) in pc.rows().iter().enumerate() {
+            for f in &pc.segment_forms(i, k)[2..] {
+                let v = f.alpha * p.u[i] + f.beta * p.x[i] + f.gamma;
+                let scale = [row.lo, row.hi]
+                    .iter()
+                    .filter(|b| b.is_finite())
+                    .fold(0.0_f64, |m, b| m.max(b.abs()));
+                let viol =
+                    (v + f.spread - row.hi).max(row.lo - v + f.spread).max(0.0) / scale.max(1e-300);
+                assert!(
+                    viol <= 1e-9,
+                    "segment {i} row {k} midpoint form: rel {viol:e}"
+                );
+            }
+        }
     }
     for i in 0..n {
         assert!(p.x[i] >= 0.0, "x[{i}] = {}", p.x[i]);

@@ -664,3 +664,49 @@ fn stretched(knots: Vec<Knot>, s_end: f64) -> Vec<Knot> {
         })
         .collect()
 }
+
+/// The C entry points of the real-time loop allocate nothing either, clamped or not (the
+/// panic boundary and the checks around the Rust calls included).
+#[test]
+fn c_sampling_does_not_allocate() {
+    use tpj::ffi::TpjStatus;
+    use tpj::ffi::trajectory::{tpj_trajectory_sample, tpj_trajectory_torque};
+    let robot = ur5e();
+    let path = Arc::new(load_path("ur5e_pick"));
+    let planned = tpj::plan(&robot, &path, &tpj::PlanOptions::default()).unwrap();
+    let handle = tpj::ffi::trajectory::TpjTrajectory::from(planned);
+    let duration = {
+        let mut d = 0.0;
+        // SAFETY: a live handle and a writable double.
+        unsafe { tpj::ffi::trajectory::tpj_trajectory_duration(&handle, &mut d) };
+        d
+    };
+    let (mut q, mut qd, mut qdd, mut qddd, mut tau) =
+        ([0.0; 6], [0.0; 6], [0.0; 6], [0.0; 6], [0.0; 6]);
+    let before = allocations();
+    for i in 0..2000 {
+        // From before 0 to past T: the last samples are clamped.
+        let t = duration * (i as f64 / 1800.0) - 0.01;
+        // SAFETY: a live handle and arrays of 6 writable doubles.
+        let (a, b) = unsafe {
+            (
+                tpj_trajectory_sample(
+                    &handle,
+                    t,
+                    q.as_mut_ptr(),
+                    qd.as_mut_ptr(),
+                    qdd.as_mut_ptr(),
+                    qddd.as_mut_ptr(),
+                ),
+                tpj_trajectory_torque(&handle, t, tau.as_mut_ptr()),
+            )
+        };
+        assert!(matches!(a, TpjStatus::TPJ_OK | TpjStatus::TPJ_CLAMPED));
+        assert_eq!(a, b);
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "tpj_trajectory_sample/torque allocated"
+    );
+}

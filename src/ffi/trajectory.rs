@@ -12,6 +12,13 @@ pub struct TpjTrajectory {
     pub(crate) trajectory: Trajectory,
 }
 
+/// A handle for a trajectory planned in Rust (for Rust code that hands trajectories to C).
+impl From<Trajectory> for TpjTrajectory {
+    fn from(trajectory: Trajectory) -> Self {
+        TpjTrajectory { trajectory }
+    }
+}
+
 fn clamped_status(clamped: bool) -> TpjStatus {
     if clamped {
         TpjStatus::TPJ_CLAMPED
