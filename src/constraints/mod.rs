@@ -129,7 +129,7 @@ pub struct PathConstraints {
 pub const SEGMENT_FORMS: usize = 4;
 
 /// A linear form `alpha u + beta x + gamma` in (u, x) = (sddot, sdot^2) of one segment.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Form {
     pub alpha: f64,
     pub beta: f64,
@@ -168,6 +168,51 @@ fn midpoint_weights(grid: &[f64], i: usize) -> (usize, [f64; 4]) {
             .product();
     }
     (first, w)
+}
+
+/// The segment forms of one row from its values at the segment start, end and midpoint
+/// (`a`, `b`, `c` each as [start, end, mid]; the midpoint c without friction), the half
+/// segment length and the friction terms [F sign(q') at start, at end, F].
+#[inline(always)]
+fn forms_of(
+    half: f64,
+    a: [f64; 3],
+    b: [f64; 3],
+    c: [f64; 3],
+    friction: [f64; 3],
+) -> [Form; SEGMENT_FORMS] {
+    let [f0, f1, f] = friction;
+    // Friction keeps one sign on the segment unless the joint reverses (or stops) there.
+    let (c0, c1, c_mid, spread) = if f0 == f1 {
+        (c[0], c[1], c[2] + f0, 0.0)
+    } else {
+        (c[0] - f0, c[1] - f1, c[2], f)
+    };
+    let start = Form {
+        alpha: a[0],
+        beta: b[0],
+        gamma: c0,
+        spread,
+    };
+    let end = Form {
+        alpha: a[1] + 4.0 * half * b[1],
+        beta: b[1],
+        gamma: c1,
+        spread,
+    };
+    let middle = Form {
+        alpha: a[2] + 2.0 * half * b[2],
+        beta: b[2],
+        gamma: c_mid,
+        spread,
+    };
+    let slope = start.combine(-1.0, end);
+    [
+        start,
+        end,
+        middle.combine(0.5, slope),
+        middle.combine(-0.5, slope),
+    ]
 }
 
 impl PathConstraints {
@@ -411,42 +456,49 @@ impl PathConstraints {
     #[inline]
     pub fn segment_forms(&self, i: usize, k: usize) -> [Form; SEGMENT_FORMS] {
         let m = self.rows.len();
+        let at = |v: &[f64], p: usize| v[p * m + k];
+        let friction = |p: usize| self.friction_term(p, k);
+        forms_of(
+            0.5 * (self.grid[i + 1] - self.grid[i]),
+            [at(&self.a, i), at(&self.a, i + 1), at(&self.a_mid, i)],
+            [at(&self.b, i), at(&self.b, i + 1), at(&self.b_mid, i)],
+            [at(&self.c, i), at(&self.c, i + 1), at(&self.c_mid, i)],
+            [friction(i), friction(i + 1), self.friction[k]],
+        )
+    }
+
+    /// [`PathConstraints::segment_forms`] of every row of segment `i` at once, into `out`
+    /// (length m): the same values, for the passes that need all of them.
+    pub fn segment_forms_into(&self, i: usize, out: &mut [[Form; SEGMENT_FORMS]]) {
+        let m = self.rows.len();
+        let (here, next) = (i * m..(i + 1) * m, (i + 1) * m..(i + 2) * m);
         let half = 0.5 * (self.grid[i + 1] - self.grid[i]);
-        let (here, next) = (i * m + k, (i + 1) * m + k);
-        let (f0, f1) = (self.friction_term(i, k), self.friction_term(i + 1, k));
-        // Friction keeps one sign on the segment unless the joint reverses (or stops) there.
-        let (c0, c1, c_mid, spread) = if f0 == f1 {
-            (self.c[here], self.c[next], self.c_mid[here] + f0, 0.0)
-        } else {
-            let g0 = self.c[here] - f0;
-            let g1 = self.c[next] - f1;
-            (g0, g1, self.c_mid[here], self.friction[k])
-        };
-        let start = Form {
-            alpha: self.a[here],
-            beta: self.b[here],
-            gamma: c0,
-            spread,
-        };
-        let end = Form {
-            alpha: self.a[next] + 4.0 * half * self.b[next],
-            beta: self.b[next],
-            gamma: c1,
-            spread,
-        };
-        let middle = Form {
-            alpha: self.a_mid[here] + 2.0 * half * self.b_mid[here],
-            beta: self.b_mid[here],
-            gamma: c_mid,
-            spread,
-        };
-        let slope = start.combine(-1.0, end);
-        [
-            start,
-            end,
-            middle.combine(0.5, slope),
-            middle.combine(-0.5, slope),
-        ]
+        let (a0, a1, am) = (
+            &self.a[here.clone()],
+            &self.a[next.clone()],
+            &self.a_mid[here.clone()],
+        );
+        let (b0, b1, bm) = (
+            &self.b[here.clone()],
+            &self.b[next.clone()],
+            &self.b_mid[here.clone()],
+        );
+        let (c0, c1, cm) = (&self.c[here.clone()], &self.c[next], &self.c_mid[here]);
+        for (k, out) in out[..m].iter_mut().enumerate() {
+            let f = self.friction[k];
+            let (f0, f1) = if f == 0.0 {
+                (0.0, 0.0)
+            } else {
+                (self.friction_term(i, k), self.friction_term(i + 1, k))
+            };
+            *out = forms_of(
+                half,
+                [a0[k], a1[k], am[k]],
+                [b0[k], b1[k], bm[k]],
+                [c0[k], c1[k], cm[k]],
+                [f0, f1, f],
+            );
+        }
     }
 
     /// Fills the acceleration rows and the velocity bound of grid point `i` from q', q''.

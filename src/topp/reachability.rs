@@ -33,7 +33,7 @@
 //! q' = q'' = 0); a row whose u-coefficient is below [`DEG_TOL`] times its x-coefficient
 //! is a bound on x and tightens the box instead of entering the LP.
 
-use crate::constraints::{ConstraintRow, PathConstraints, SEGMENT_FORMS};
+use crate::constraints::{ConstraintRow, Form, PathConstraints, SEGMENT_FORMS};
 use crate::error::{Error, LimitKind, Result};
 
 use super::Profile;
@@ -130,6 +130,8 @@ struct Stage {
     /// Whether x = x_lo (index 0) and x = x_hi (index 1) of the loaded box are feasible,
     /// when `load` could tell on the way.
     side_feasible: [Option<bool>; 2],
+    /// The segment forms of every row of the stage at hand.
+    forms: Vec<[Form; SEGMENT_FORMS]>,
 }
 
 impl Stage {
@@ -141,6 +143,7 @@ impl Stage {
             m,
             scales: pc.rows().iter().map(bound_scale).collect(),
             side_feasible: [None; 2],
+            forms: vec![[Form::default(); SEGMENT_FORMS]; m],
         }
     }
 
@@ -164,54 +167,61 @@ impl Stage {
         let mut side_u = [(f64::NEG_INFINITY, f64::INFINITY); 2];
         let (mut lo_src, mut hi_src) = (Culprit::Velocity, Culprit::Velocity);
         self.lp.clear();
+        pc.segment_forms_into(i, &mut self.forms);
         for (k, row) in pc.rows().iter().enumerate() {
             if only.is_some_and(|o| o != k) {
                 continue;
             }
-            let forms = pc.segment_forms(i, k);
+            let forms = self.forms[k];
             let scale = self.scales[k];
-            let sides = [(row.hi, 1.0), (row.lo, -1.0)];
             for form in imposed_forms(row) {
                 let f = forms[form];
                 let sh = shape_scaled(f.alpha, f.beta, f.gamma, scale);
-                for (side, &(bound, sign)) in sides.iter().enumerate() {
+                if sh == Shape::General {
+                    // Both sides share 1/alpha, also for the u interval at the box sides.
+                    let r = 1.0 / f.alpha;
+                    for (side, bound, sign) in [(0, row.hi, 1.0), (1, row.lo, -1.0)] {
+                        if !bound.is_finite() {
+                            continue;
+                        }
+                        let hp = HalfPlane {
+                            alpha: sign * f.alpha,
+                            beta: sign * f.beta,
+                            gamma: sign * (bound - f.gamma) - f.spread,
+                        };
+                        let rs = sign * r;
+                        for (interval, x) in side_u.iter_mut().zip(sides_x) {
+                            let u = (hp.gamma - hp.beta * x) * rs;
+                            if rs > 0.0 {
+                                interval.1 = interval.1.min(u);
+                            } else {
+                                interval.0 = interval.0.max(u);
+                            }
+                        }
+                        self.lp.set(slot(k, form, side), hp);
+                    }
+                    continue;
+                }
+                for (side, bound, sign) in [(0, row.hi, 1.0), (1, row.lo, -1.0)] {
                     if !bound.is_finite() {
                         continue;
                     }
                     let s = slot(k, form, side);
-                    let hp = HalfPlane {
-                        alpha: sign * f.alpha,
-                        beta: sign * f.beta,
-                        gamma: sign * (bound - f.gamma) - f.spread,
-                    };
-                    match sh {
-                        Shape::General => {
-                            let r = 1.0 / hp.alpha;
-                            for (interval, x) in side_u.iter_mut().zip(sides_x) {
-                                let bound = (hp.gamma - hp.beta * x) * r;
-                                if r > 0.0 {
-                                    interval.1 = interval.1.min(bound);
-                                } else {
-                                    interval.0 = interval.0.max(bound);
-                                }
-                            }
-                            self.lp.set(s, hp);
+                    let gamma = sign * (bound - f.gamma) - f.spread;
+                    if sh == Shape::Constant {
+                        if gamma < -FEAS_TOL * (bound.abs() + f.gamma.abs()) {
+                            return Err(Culprit::Slot(s));
                         }
-                        Shape::XOnly => {
-                            let v = hp.gamma / hp.beta;
-                            if hp.beta > 0.0 && v < x_hi {
-                                x_hi = v;
-                                hi_src = Culprit::Slot(s);
-                            } else if hp.beta < 0.0 && v > x_lo {
-                                x_lo = v;
-                                lo_src = Culprit::Slot(s);
-                            }
-                        }
-                        Shape::Constant => {
-                            if hp.gamma < -FEAS_TOL * (bound.abs() + f.gamma.abs()) {
-                                return Err(Culprit::Slot(s));
-                            }
-                        }
+                        continue;
+                    }
+                    // Only x: sign beta x <= gamma.
+                    let (beta, v) = (sign * f.beta, gamma / (sign * f.beta));
+                    if beta > 0.0 && v < x_hi {
+                        x_hi = v;
+                        hi_src = Culprit::Slot(s);
+                    } else if beta < 0.0 && v > x_lo {
+                        x_lo = v;
+                        lo_src = Culprit::Slot(s);
                     }
                 }
             }
@@ -291,18 +301,20 @@ impl Stage {
 impl Stage {
     /// The u interval that every row allows on segment `i` when x_i = `x`. Forms that do
     /// not involve u are skipped: they are conditions on x_i, which K_i already enforces.
-    fn u_interval(&self, pc: &PathConstraints, i: usize, x: f64) -> (f64, f64) {
+    fn u_interval(&mut self, pc: &PathConstraints, i: usize, x: f64) -> (f64, f64) {
         let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        pc.segment_forms_into(i, &mut self.forms);
         for (k, row) in pc.rows().iter().enumerate() {
-            let forms = pc.segment_forms(i, k);
+            let forms = &self.forms[k];
             for f in &forms[imposed_forms(row)] {
                 if shape_scaled(f.alpha, f.beta, f.gamma, self.scales[k]) != Shape::General {
                     continue;
                 }
                 let rest = f.beta * x + f.gamma;
+                let r = 1.0 / f.alpha;
                 let (l, h) = (
-                    (row.lo - rest + f.spread) / f.alpha,
-                    (row.hi - rest - f.spread) / f.alpha,
+                    (row.lo - rest + f.spread) * r,
+                    (row.hi - rest - f.spread) * r,
                 );
                 let (l, h) = if f.alpha > 0.0 { (l, h) } else { (h, l) };
                 lo = lo.max(l);
@@ -404,7 +416,7 @@ pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Pr
     check_x("x_end", x_end)?;
     let n = pc.num_points();
     let grid = pc.grid();
-    let k = backward(pc, x_end, x_cap(x_start, x_end))?;
+    let mut k = backward(pc, x_end, x_cap(x_start, x_end))?;
     check_start(pc, x_start, k.lo[0], k.hi[0], k.active0)?;
     let k_hi = k.hi;
 
