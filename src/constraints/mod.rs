@@ -420,12 +420,11 @@ impl PathConstraints {
                 (&self.c, &mut self.c_mid),
             ] {
                 let out = &mut dst[i * m..(i + 1) * m];
-                out.fill(0.0);
-                for (l, &wl) in w.iter().enumerate().take(n.min(4)) {
-                    let row = &src[(first + l) * m..(first + l + 1) * m];
-                    for (o, v) in out.iter_mut().zip(row) {
-                        *o += wl * v;
-                    }
+                let point = |l: usize| &src[(first + l).min(n - 1) * m..][..m];
+                // Unused weights (grids of fewer than 4 points) are 0.
+                let (p0, p1, p2, p3) = (point(0), point(1), point(2), point(3));
+                for ((((o, v0), v1), v2), v3) in out.iter_mut().zip(p0).zip(p1).zip(p2).zip(p3) {
+                    *o = w[0] * v0 + w[1] * v1 + w[2] * v2 + w[3] * v3;
                 }
             }
             // c_mid interpolates c without its friction term, which jumps where a joint
