@@ -19,7 +19,7 @@ struct Synthetic {
 }
 
 impl Synthetic {
-    fn constraints(&self, limits: &Limits) -> PathConstraints {
+    fn try_constraints(&self, limits: &Limits) -> tpj::Result<PathConstraints> {
         PathConstraints::from_coefficients(
             &PathCoefficients {
                 grid: &self.grid,
@@ -32,7 +32,10 @@ impl Synthetic {
             },
             limits,
         )
-        .unwrap()
+    }
+
+    fn constraints(&self, limits: &Limits) -> PathConstraints {
+        self.try_constraints(limits).unwrap()
     }
 }
 
@@ -509,33 +512,10 @@ fn sdot_end_above_velocity_limit() {
 #[test]
 fn invalid_inputs_are_rejected() {
     let syn = integrator(1, 1.0, 0.0);
-    let r = PathConstraints::from_coefficients(
-        &PathCoefficients {
-            grid: &syn.grid,
-            dof: 1,
-            dq: &syn.dq,
-            ddq: &syn.ddq,
-            a: &syn.a,
-            b: &syn.b,
-            c: &syn.c,
-        },
-        &limits1(1.0, INF, INF),
-    );
+    let r = syn.try_constraints(&limits1(1.0, INF, INF));
     assert!(matches!(r, Err(Error::InvalidArgument { .. })), "{r:?}");
     let syn = integrator(5, 1.0, 0.0);
-    let two_joint_limits = two_joint_limits();
-    let r = PathConstraints::from_coefficients(
-        &PathCoefficients {
-            grid: &syn.grid,
-            dof: 1,
-            dq: &syn.dq,
-            ddq: &syn.ddq,
-            a: &syn.a,
-            b: &syn.b,
-            c: &syn.c,
-        },
-        &two_joint_limits,
-    );
+    let r = syn.try_constraints(&two_joint_limits());
     assert!(matches!(r, Err(Error::InvalidArgument { .. })), "{r:?}");
     let pc = syn.constraints(&limits1(1.0, INF, INF));
     assert!(matches!(

@@ -507,13 +507,7 @@ impl PathConstraints {
             .iter_mut()
             .zip(dq)
         {
-            *sign = if d > 0.0 {
-                1.0
-            } else if d < 0.0 {
-                -1.0
-            } else {
-                0.0
-            };
+            *sign = crate::robot::sign(d);
         }
         for k in self.dof..m {
             let j = self.rows[k].joint;

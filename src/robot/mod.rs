@@ -34,6 +34,8 @@
 use nalgebra::Vector3;
 
 mod rnea;
+
+pub(crate) use rnea::sign;
 mod spatial;
 mod urdf;
 
