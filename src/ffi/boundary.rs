@@ -139,19 +139,30 @@ pub(crate) unsafe fn optional_str<'a>(
         .map_err(|_| Error::invalid(name, "is not valid UTF-8").into())
 }
 
-/// Moves `value` into a new handle written to `*out` (which must not be NULL).
-pub(crate) fn new_handle<T>(out: &mut *mut T, value: T) -> TpjStatus {
-    *out = Box::into_raw(Box::new(value));
-    TpjStatus::TPJ_OK
-}
-
-/// Frees a handle made by [`new_handle`]; NULL is a no-op.
+/// Writes a new handle holding what `build` makes to `*out` (the out-argument `name`, which
+/// must not be NULL); `*out` is NULL whenever `build` fails.
 ///
 /// # Safety
-/// `ptr` is NULL or a handle made by [`new_handle`] that has not been freed.
+/// `out` is NULL or writable.
+pub(crate) unsafe fn create<T>(
+    out: *mut *mut T,
+    name: &'static str,
+    build: impl FnOnce() -> Result<T, Failure>,
+) -> Result<TpjStatus, Failure> {
+    // SAFETY: forwarded to the caller.
+    let out = unsafe { reference_mut(out, name) }?;
+    *out = std::ptr::null_mut();
+    *out = Box::into_raw(Box::new(build()?));
+    Ok(TpjStatus::TPJ_OK)
+}
+
+/// Frees a handle made by [`create`]; NULL is a no-op.
+///
+/// # Safety
+/// `ptr` is NULL or a handle made by [`create`] that has not been freed.
 pub(crate) unsafe fn free_handle<T>(ptr: *mut T) {
     if !ptr.is_null() {
-        // SAFETY: made by Box::into_raw in new_handle and not freed before.
+        // SAFETY: made by Box::into_raw in create and not freed before.
         drop(unsafe { Box::from_raw(ptr) });
     }
 }

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use super::TpjStatus;
 use super::boundary::{
-    Failure, call, free_handle, input, new_handle, optional_output, reference, reference_mut,
+    Failure, call, create, free_handle, input, optional_output, reference, reference_mut,
 };
 use crate::Path;
 use crate::error::Error;
@@ -14,20 +14,22 @@ pub struct TpjPath {
     pub(crate) path: Arc<Path>,
 }
 
-fn make(
+/// A new path handle in `*out` from what `build` makes.
+///
+/// # Safety
+/// `out` is NULL or writable.
+unsafe fn make(
     out: *mut *mut TpjPath,
     build: impl FnOnce() -> crate::Result<Path>,
 ) -> Result<TpjStatus, Failure> {
-    // SAFETY: checked for NULL; the caller gives a writable pointer.
-    let out = unsafe { reference_mut(out, "path") }?;
-    *out = std::ptr::null_mut();
-    let path = build()?;
-    Ok(new_handle(
-        out,
-        TpjPath {
-            path: Arc::new(path),
-        },
-    ))
+    // SAFETY: forwarded to the caller.
+    unsafe {
+        create(out, "path", || {
+            Ok(TpjPath {
+                path: Arc::new(build()?),
+            })
+        })
+    }
 }
 
 /// `a * b` doubles, as long as that many can exist in memory.
@@ -56,7 +58,8 @@ pub unsafe extern "C" fn tpj_path_from_waypoints(
         let len = count("n_waypoints * dof", n_waypoints, dof)?;
         // SAFETY: checked for NULL; `len` readable doubles by the caller's contract.
         let w = unsafe { input(waypoints, len, "waypoints") }?;
-        make(path, || Path::from_waypoints(w, n_waypoints, dof))
+        // SAFETY: `path` is NULL or writable by the caller's contract.
+        unsafe { make(path, || Path::from_waypoints(w, n_waypoints, dof)) }
     })
 }
 
@@ -108,7 +111,8 @@ pub unsafe extern "C" fn tpj_path_from_ppoly(
         )?;
         // SAFETY: checked for NULL; `len` readable doubles by the caller's contract.
         let c = unsafe { input(coeffs, len, "coeffs") }?;
-        make(path, || Path::from_ppoly(b, c, degree, dof))
+        // SAFETY: `path` is NULL or writable by the caller's contract.
+        unsafe { make(path, || Path::from_ppoly(b, c, degree, dof)) }
     })
 }
 

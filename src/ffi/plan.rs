@@ -1,7 +1,7 @@
 //! `TpjPlanOptions` and `tpj_plan`.
 
 use super::TpjStatus;
-use super::boundary::{Failure, call, new_handle, optional_input, reference, reference_mut};
+use super::boundary::{Failure, call, create, optional_input, reference, reference_mut};
 use super::path::TpjPath;
 use super::robot::TpjRobot;
 use super::trajectory::TpjTrajectory;
@@ -137,30 +137,23 @@ pub unsafe extern "C" fn tpj_plan(
     trajectory: *mut *mut TpjTrajectory,
 ) -> TpjStatus {
     call("tpj_plan", || {
-        // SAFETY: checked for NULL; live and writable by the caller's contract.
-        let out = unsafe { reference_mut(trajectory, "trajectory") }?;
-        *out = std::ptr::null_mut();
-        // SAFETY: as above.
-        let (robot, path) = unsafe { (reference(robot, "robot")?, reference(path, "path")?) };
-        let c_options = if options.is_null() {
-            TpjPlanOptions::default_value()
-        } else {
-            // Only the leading `struct_size` is read before it is checked: a caller built
-            // against another layout may have passed a smaller struct.
-            // SAFETY: non-NULL, and every TpjPlanOptions starts with the u32 struct_size.
-            let size = unsafe { std::ptr::read(options.cast::<u32>()) };
-            check_struct_size(size)?;
-            // SAFETY: readable, and its size is that of this library's TpjPlanOptions.
-            unsafe { *options }
-        };
-        // SAFETY: arrays hold `dof` doubles by the caller's contract.
-        let options = unsafe { c_options.to_options(robot.robot.dof()) }?;
-        let planned = crate::plan(&robot.robot, &path.path, &options)?;
-        Ok(new_handle(
-            out,
-            TpjTrajectory {
-                trajectory: planned,
-            },
-        ))
+        // SAFETY: `trajectory` is NULL or writable; the rest as documented above.
+        unsafe {
+            create(trajectory, "trajectory", || {
+                let (robot, path) = (reference(robot, "robot")?, reference(path, "path")?);
+                let c_options = if options.is_null() {
+                    TpjPlanOptions::default_value()
+                } else {
+                    // Only the leading `struct_size` is read before it is checked: a caller
+                    // built against another layout may have passed a smaller struct. Every
+                    // TpjPlanOptions starts with it.
+                    check_struct_size(std::ptr::read(options.cast::<u32>()))?;
+                    *options
+                };
+                let options = c_options.to_options(robot.robot.dof())?;
+                let trajectory = crate::plan(&robot.robot, &path.path, &options)?;
+                Ok(TpjTrajectory { trajectory })
+            })
+        }
     })
 }

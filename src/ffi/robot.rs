@@ -5,8 +5,8 @@ use std::sync::Arc;
 
 use super::TpjStatus;
 use super::boundary::{
-    Failure, call, free_handle, input, new_handle, optional_output, optional_str, output,
-    reference, reference_mut,
+    Failure, call, create, free_handle, input, optional_output, optional_str, output, reference,
+    reference_mut,
 };
 use crate::Robot;
 use crate::error::Error;
@@ -16,20 +16,22 @@ pub struct TpjRobot {
     pub(crate) robot: Arc<Robot>,
 }
 
-fn load(
+/// A new robot handle in `*out` from what `make` loads.
+///
+/// # Safety
+/// `out` is NULL or writable.
+unsafe fn load(
     out: *mut *mut TpjRobot,
     make: impl FnOnce() -> crate::Result<Robot>,
 ) -> Result<TpjStatus, Failure> {
-    // SAFETY: checked for NULL; the caller gives a writable pointer.
-    let out = unsafe { reference_mut(out, "robot") }?;
-    *out = std::ptr::null_mut();
-    let robot = make()?;
-    Ok(new_handle(
-        out,
-        TpjRobot {
-            robot: Arc::new(robot),
-        },
-    ))
+    // SAFETY: forwarded to the caller.
+    unsafe {
+        create(out, "robot", || {
+            Ok(TpjRobot {
+                robot: Arc::new(make()?),
+            })
+        })
+    }
 }
 
 /// Loads the URDF file `path` and builds the chain from `base_link` to `tip_link` (NULL:
@@ -54,9 +56,12 @@ pub unsafe extern "C" fn tpj_robot_load_urdf(
                 optional_str(tip_link, "tip_link")?,
             )
         };
-        load(robot, || {
-            Robot::from_urdf_file(std::path::Path::new(file), base, tip)
-        })
+        // SAFETY: `robot` is NULL or writable by the caller's contract.
+        unsafe {
+            load(robot, || {
+                Robot::from_urdf_file(std::path::Path::new(file), base, tip)
+            })
+        }
     })
 }
 
@@ -89,7 +94,8 @@ pub unsafe extern "C" fn tpj_robot_parse_urdf(
                 optional_str(tip_link, "tip_link")?,
             )
         };
-        load(robot, || Robot::from_urdf_str(text, base, tip))
+        // SAFETY: `robot` is NULL or writable by the caller's contract.
+        unsafe { load(robot, || Robot::from_urdf_str(text, base, tip)) }
     })
 }
 
