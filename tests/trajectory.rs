@@ -187,42 +187,18 @@ fn tiny_negative_x_is_clamped_and_nonzero_ends_are_kept() {
 #[test]
 fn profile_errors_name_the_problem() {
     let ok = bang_bang_profile(1.0, 1.0, 5);
-    let mut p = ok.clone();
-    p.x.pop();
-    let e = TimeLaw::from_profile(&p).unwrap_err();
-    assert!(e.to_string().contains("profile.x"), "{e}");
-    let mut p = ok.clone();
-    p.u.push(0.0);
-    assert!(
-        TimeLaw::from_profile(&p)
-            .unwrap_err()
-            .to_string()
-            .contains("profile.u")
-    );
-    let mut p = ok.clone();
-    p.x[2] = f64::NAN;
-    assert!(
-        TimeLaw::from_profile(&p)
-            .unwrap_err()
-            .to_string()
-            .contains("profile.x[2]")
-    );
-    let mut p = ok.clone();
-    p.x[2] = -0.5;
-    assert!(
-        TimeLaw::from_profile(&p)
-            .unwrap_err()
-            .to_string()
-            .contains("profile.x[2]")
-    );
-    let mut p = ok.clone();
-    p.s[3] = p.s[2];
-    assert!(
-        TimeLaw::from_profile(&p)
-            .unwrap_err()
-            .to_string()
-            .contains("profile.s[3]")
-    );
+    // Each broken copy of `ok` is rejected with a message naming `needle`.
+    let rejected = |edit: &dyn Fn(&mut Profile), needle: &str| {
+        let mut p = ok.clone();
+        edit(&mut p);
+        let e = TimeLaw::from_profile(&p).unwrap_err().to_string();
+        assert!(e.contains(needle), "{needle}: {e}");
+    };
+    rejected(&|p| p.x.truncate(p.x.len() - 1), "profile.x");
+    rejected(&|p| p.u.push(0.0), "profile.u");
+    rejected(&|p| p.x[2] = f64::NAN, "profile.x[2]");
+    rejected(&|p| p.x[2] = -0.5, "profile.x[2]");
+    rejected(&|p| p.s[3] = p.s[2], "profile.s[3]");
     let p = Profile {
         s: vec![0.0],
         x: vec![0.0],
