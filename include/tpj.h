@@ -100,6 +100,11 @@ typedef struct TpjPlanOptions {
   double sdot_start;
   // Path velocity ds/dt at the end, >= 0 (default 0: stop at rest).
   double sdot_end;
+  // Servo period at which a jerk-limited plan is verified, s (default 0.001).
+  double servo_period;
+  // Step of the jerk-limited integration, s, at most `servo_period` (default
+  // servo_period / 4 = 0.00025).
+  double integration_step;
 } TpjPlanOptions;
 
 #ifdef __cplusplus

@@ -11,6 +11,7 @@ pub mod constraints;
 pub mod error;
 pub mod ffi;
 pub mod io;
+pub mod jerk;
 pub mod metrics;
 pub mod path;
 pub mod plan;

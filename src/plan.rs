@@ -6,11 +6,18 @@ use std::time::Instant;
 
 use crate::constraints::{Limits, PathConstraints};
 use crate::error::{Error, Result};
+use crate::jerk::{self, JerkOptions};
 use crate::trajectory::PlanTiming;
 use crate::{Path, Robot, Trajectory, topp, validate};
 
 /// Default number of grid points.
 pub const DEFAULT_GRID_POINTS: usize = 500;
+
+/// Servo period at which plans are verified by default, s (1 kHz).
+pub const DEFAULT_SERVO_PERIOD: f64 = 1e-3;
+
+/// Default step of the jerk-limited integration, s: the servo period / 4.
+pub const DEFAULT_INTEGRATION_STEP: f64 = DEFAULT_SERVO_PERIOD / 4.0;
 
 /// Largest number of grid points a plan accepts (about 1 GB of coefficients on a 7-axis
 /// arm): beyond it the request is an error, not an allocation failure.
@@ -21,7 +28,8 @@ pub const MAX_GRID_POINTS: usize = 5_000_000;
 pub enum Method {
     /// Torque (and velocity/acceleration) limits only: TOPP-RA, bang-bang profile.
     Torque,
-    /// Torque and jerk limits (the paper's method); not in this build yet.
+    /// Torque and jerk limits: the torque-limited baseline refined by bounded-jerk
+    /// integration and shooting over the whole profile ([`crate::jerk`]).
     Jerk,
 }
 
@@ -40,8 +48,12 @@ pub struct PlanOptions {
     pub qd_max: Option<Vec<f64>>,
     /// Joint acceleration limits, rad/s^2 (default: none).
     pub qdd_max: Option<Vec<f64>>,
-    /// Joint jerk limits, rad/s^3 (used by [`Method::Jerk`]).
+    /// Joint jerk limits, rad/s^3, finite and > 0 (required by [`Method::Jerk`]).
     pub jerk_max: Option<Vec<f64>>,
+    /// Servo period at which a jerk-limited plan is verified, s.
+    pub servo_period: f64,
+    /// Step of the jerk-limited integration, s (at most the servo period).
+    pub integration_step: f64,
     /// Path velocity sdot at the start and at the end (0 = rest).
     pub sdot_start: f64,
     pub sdot_end: f64,
@@ -57,6 +69,8 @@ impl Default for PlanOptions {
             qd_max: None,
             qdd_max: None,
             jerk_max: None,
+            servo_period: DEFAULT_SERVO_PERIOD,
+            integration_step: DEFAULT_INTEGRATION_STEP,
             sdot_start: 0.0,
             sdot_end: 0.0,
         }
@@ -142,6 +156,24 @@ impl PlanOptions {
                 ),
             ));
         }
+        if !(self.servo_period.is_finite() && (1e-6..=1.0).contains(&self.servo_period)) {
+            return Err(Error::invalid(
+                "servo_period",
+                format!("must be in [1e-6, 1] s, got {}", self.servo_period),
+            ));
+        }
+        if !(self.integration_step.is_finite()
+            && self.integration_step >= 1e-6
+            && self.integration_step <= self.servo_period)
+        {
+            return Err(Error::invalid(
+                "integration_step",
+                format!(
+                    "must be in [1e-6 s, servo_period = {} s], got {}",
+                    self.servo_period, self.integration_step
+                ),
+            ));
+        }
         for (name, v) in [("sdot_start", self.sdot_start), ("sdot_end", self.sdot_end)] {
             if !v.is_finite() || v < 0.0 {
                 return Err(Error::invalid(
@@ -160,11 +192,16 @@ pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Resu
     options.check_scalars()?;
     crate::validate::same_joints(path, robot)?;
     let limits = options.limits(robot)?;
-    if options.method == Method::Jerk {
-        return Err(Error::Unsupported(
-            "method jerk (TPJ_METHOD_JERK) is not implemented in this build; use torque".into(),
-        ));
-    }
+    let jerk_max = match (options.method, &options.jerk_max) {
+        (Method::Jerk, None) => {
+            return Err(Error::invalid(
+                "jerk_max",
+                "is required by the jerk method (one limit per joint, rad/s^3)",
+            ));
+        }
+        (Method::Jerk, Some(j)) => Some(j.clone()),
+        (Method::Torque, _) => None,
+    };
     let constraints = PathConstraints::build(robot, path, &limits, options.grid_points)?;
     let coefficients_done = Instant::now();
     let profile = topp::reachability(
@@ -173,7 +210,19 @@ pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Resu
         options.sdot_end * options.sdot_end,
     )?;
     let passes_done = Instant::now();
-    let trajectory = Trajectory::from_profile(robot.clone(), path.clone(), &profile)?;
+    let trajectory = match jerk_max {
+        None => Trajectory::from_profile(robot.clone(), path.clone(), &profile)?,
+        Some(jerk_max) => {
+            let jerk_options = JerkOptions {
+                jerk_max,
+                dt: options.integration_step,
+                servo_period: options.servo_period,
+                sdot_start: options.sdot_start,
+                sdot_end: options.sdot_end,
+            };
+            jerk::refine(robot, path, &limits, &profile, &jerk_options)?.0
+        }
+    };
     let timing = PlanTiming {
         coefficients: (coefficients_done - started).as_secs_f64(),
         passes: (passes_done - coefficients_done).as_secs_f64(),

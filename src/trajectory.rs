@@ -127,7 +127,7 @@ impl TimeLaw {
                 ));
             }
             let end = eval_segment(prev, next.t - prev.t);
-            if next.s < prev.s || (end.s - next.s).abs() > tol_s {
+            if next.s < prev.s - tol_s || (end.s - next.s).abs() > tol_s {
                 return Err(Error::invalid(
                     format!("knots[{k}].s"),
                     format!(

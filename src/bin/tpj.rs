@@ -31,7 +31,37 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Plan a trajectory and report its duration, planning time and limit usage.
-    Plan(PlanArgs),
+    Plan(Box<PlanArgs>),
+    /// Write the natural cubic spline through joint waypoints as PPoly JSON (for --ppoly).
+    Spline(SplineArgs),
+}
+
+#[derive(clap::Args)]
+struct SplineArgs {
+    /// Joint waypoints, CSV, one row per waypoint, optional header.
+    #[arg(long)]
+    waypoints: PathBuf,
+    /// Output JSON file {"breaks": [...], "c": [...]} (scipy PPoly layout).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn spline(args: &SplineArgs) -> Result<(), Error> {
+    let w = tpj::io::read_waypoints_csv(&args.waypoints)?;
+    let (breaks, coeffs) = tpj::path::cubic::natural_cubic(&w.values, w.n, w.dof)?;
+    let k = breaks.len() - 1;
+    let c: Vec<Vec<&[f64]>> = (0..4)
+        .map(|m| {
+            (0..k)
+                .map(|seg| &coeffs[(m * k + seg) * w.dof..][..w.dof])
+                .collect()
+        })
+        .collect();
+    let json = serde_json::json!({ "breaks": breaks, "c": c });
+    std::fs::write(&args.out, json.to_string() + "\n").map_err(|source| Error::Io {
+        path: args.out.display().to_string(),
+        source,
+    })
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -85,9 +115,13 @@ struct PlanArgs {
     /// Planner.
     #[arg(long, value_enum, default_value = "torque")]
     method: MethodArg,
-    /// Sampling period of the output and of the limit report, s (1e-6 to 1).
+    /// Sampling period of the output and of the limit report, and the servo period at
+    /// which a jerk-limited plan is verified, s (1e-6 to 1).
     #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
     dt: f64,
+    /// Step of the jerk-limited integration, s (default: dt / 4).
+    #[arg(long, allow_negative_numbers = true)]
+    integration_step: Option<f64>,
     /// Write the sampled trajectory here as CSV (t, q, qd, qdd, qddd, tau per joint).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -155,6 +189,8 @@ fn options(args: &PlanArgs, dof: usize) -> Result<PlanOptions, Error> {
         qd_max: per_joint("qd-max", &args.qd_max, dof)?,
         qdd_max: per_joint("qdd-max", &args.qdd_max, dof)?,
         jerk_max: per_joint("jerk-max", &args.jerk_max, dof)?,
+        servo_period: args.dt,
+        integration_step: args.integration_step.unwrap_or(args.dt / 4.0),
         ..PlanOptions::default()
     })
 }
@@ -304,6 +340,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Plan(args) => plan(args),
+        Command::Spline(args) => spline(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,7 +6,9 @@ use super::path::TpjPath;
 use super::robot::TpjRobot;
 use super::trajectory::TpjTrajectory;
 use crate::error::Error;
-use crate::plan::{DEFAULT_GRID_POINTS, Method, PlanOptions};
+use crate::plan::{
+    DEFAULT_GRID_POINTS, DEFAULT_INTEGRATION_STEP, DEFAULT_SERVO_PERIOD, Method, PlanOptions,
+};
 
 /// Torque-limited time-optimal baseline (TOPP-RA with Seidel LPs): bang-bang torque.
 pub const TPJ_METHOD_TORQUE: i32 = 0;
@@ -41,6 +43,11 @@ pub struct TpjPlanOptions {
     pub sdot_start: f64,
     /// Path velocity ds/dt at the end, >= 0 (default 0: stop at rest).
     pub sdot_end: f64,
+    /// Servo period at which a jerk-limited plan is verified, s (default 0.001).
+    pub servo_period: f64,
+    /// Step of the jerk-limited integration, s, at most `servo_period` (default
+    /// servo_period / 4 = 0.00025).
+    pub integration_step: f64,
 }
 
 impl TpjPlanOptions {
@@ -56,6 +63,8 @@ impl TpjPlanOptions {
             jerk_max: std::ptr::null(),
             sdot_start: 0.0,
             sdot_end: 0.0,
+            servo_period: DEFAULT_SERVO_PERIOD,
+            integration_step: DEFAULT_INTEGRATION_STEP,
         }
     }
 
@@ -87,6 +96,8 @@ impl TpjPlanOptions {
             jerk_max: array(self.jerk_max),
             sdot_start: self.sdot_start,
             sdot_end: self.sdot_end,
+            servo_period: self.servo_period,
+            integration_step: self.integration_step,
         })
     }
 }

@@ -10,6 +10,8 @@ mod banded;
 mod ppoly;
 mod quintic;
 
+pub mod cubic;
+
 use crate::error::{Error, Result};
 use crate::robot::MAX_DOF;
 use crate::validate;

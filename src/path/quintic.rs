@@ -28,8 +28,9 @@ const MIN_CHORD_ABS: f64 = 1e-12;
 /// Chords below this fraction of the total length make a waypoint a repeat.
 const MIN_CHORD_REL: f64 = 1e-9;
 
-/// Builds the quintic spline pieces; see [`super::Path::from_waypoints`].
-pub(crate) fn interpolate(waypoints: &[f64], n: usize, dof: usize) -> Result<Pieces> {
+/// Checks waypoints (n x dof, row-major) and returns their breakpoints: s_0 = 0 and the
+/// cumulative joint-space chord lengths; errors as [`super::Path::from_waypoints`].
+pub(crate) fn chord_breaks(waypoints: &[f64], n: usize, dof: usize) -> Result<Vec<f64>> {
     if n < 2 {
         return Err(Error::invalid(
             "n_waypoints",
@@ -71,6 +72,13 @@ pub(crate) fn interpolate(waypoints: &[f64], n: usize, dof: usize) -> Result<Pie
     for c in &chords {
         breaks.push(breaks[breaks.len() - 1] + c);
     }
+    Ok(breaks)
+}
+
+/// Builds the quintic spline pieces; see [`super::Path::from_waypoints`].
+pub(crate) fn interpolate(waypoints: &[f64], n: usize, dof: usize) -> Result<Pieces> {
+    let breaks = chord_breaks(waypoints, n, dof)?;
+    let w = |i: usize, j: usize| waypoints[i * dof + j];
     // Segment lengths as the evaluation sees them (breaks differences, not raw chords),
     // so that every piece meets the next waypoint exactly at its breakpoint.
     let h: Vec<f64> = breaks.windows(2).map(|b| b[1] - b[0]).collect();

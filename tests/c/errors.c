@@ -103,8 +103,18 @@ int main(int argc, char **argv) {
     opt.sdot_end = 0.0;
     opt.method = 7;
     CHECK_ERROR(tpj_plan(robot, path, &opt, &traj), TPJ_ERR_INVALID_ARGUMENT, "method");
+    /* The jerk method needs a jerk limit per joint, each finite and > 0. */
     opt.method = TPJ_METHOD_JERK;
-    CHECK_ERROR(tpj_plan(robot, path, &opt, &traj), TPJ_ERR_UNSUPPORTED, "jerk");
+    CHECK_ERROR(tpj_plan(robot, path, &opt, &traj), TPJ_ERR_INVALID_ARGUMENT, "jerk_max");
+    double jerk[6] = {250, 250, 250, 250, 250, 250};
+    opt.jerk_max = jerk;
+    const double bad_jerk[] = {0.0, -250.0, NAN};
+    for (int k = 0; k < 3; ++k) {
+        jerk[2] = bad_jerk[k];
+        CHECK_ERROR(tpj_plan(robot, path, &opt, &traj), TPJ_ERR_INVALID_ARGUMENT, "jerk_max[2]");
+        CHECK(traj == NULL, "trajectory handle not reset after a bad jerk limit");
+    }
+    opt.jerk_max = NULL;
     opt.method = TPJ_METHOD_TORQUE;
     opt.struct_size = 8;
     CHECK_ERROR(tpj_plan(robot, path, &opt, &traj), TPJ_ERR_INVALID_ARGUMENT, "struct_size");

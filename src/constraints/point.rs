@@ -1,0 +1,298 @@
+//! The limits at one arbitrary path point, evaluated exactly (path derivatives and RNEA
+//! at that s) rather than interpolated from the grid: what an integrator in time needs
+//! when its steps land between grid points.
+
+use super::Limits;
+use super::jerk::{STATE_ROW_EPS, StateViolation, path_jerk_bounds};
+use crate::robot::MAX_DOF;
+use crate::{LimitKind, Path, Robot};
+
+/// The path and its dynamics at one s: q and its first three derivatives, and the torque
+/// coefficients a = M q', b = M q'' + C q', c = g + F sign(q') (Eq. 3-4), each `dof` long.
+#[derive(Debug, Clone, Copy)]
+pub struct PointData {
+    pub s: f64,
+    pub dof: usize,
+    pub dq: [f64; MAX_DOF],
+    pub ddq: [f64; MAX_DOF],
+    pub dddq: [f64; MAX_DOF],
+    pub a: [f64; MAX_DOF],
+    pub b: [f64; MAX_DOF],
+    pub c: [f64; MAX_DOF],
+}
+
+/// The bound of one linear row `k u + r` in `[lo, hi]` on u, or the state violation.
+fn row_bounds(k: f64, r: f64, lo: f64, hi: f64, eps: f64) -> Result<(f64, f64), f64> {
+    if k.abs() <= eps {
+        return if r > hi {
+            Err(r / hi - 1.0)
+        } else if r < lo {
+            Err(r / lo - 1.0)
+        } else {
+            Ok((f64::NEG_INFINITY, f64::INFINITY))
+        };
+    }
+    let (u0, u1) = ((lo - r) / k, (hi - r) / k);
+    Ok(if k > 0.0 { (u0, u1) } else { (u1, u0) })
+}
+
+impl PointData {
+    /// Evaluates `path` and the path dynamics of `robot` at `s` (clamped to the domain).
+    /// Never allocates.
+    pub fn new(robot: &Robot, path: &Path, s: f64) -> PointData {
+        let n = path.dof();
+        let mut p = PointData {
+            s,
+            dof: n,
+            dq: [0.0; MAX_DOF],
+            ddq: [0.0; MAX_DOF],
+            dddq: [0.0; MAX_DOF],
+            a: [0.0; MAX_DOF],
+            b: [0.0; MAX_DOF],
+            c: [0.0; MAX_DOF],
+        };
+        let mut q = [0.0; MAX_DOF];
+        path.eval(
+            s,
+            Some(&mut q[..n]),
+            Some(&mut p.dq[..n]),
+            Some(&mut p.ddq[..n]),
+            Some(&mut p.dddq[..n]),
+        );
+        robot.path_dynamics(
+            &q[..n],
+            &p.dq[..n],
+            &p.ddq[..n],
+            &mut p.a[..n],
+            &mut p.b[..n],
+            &mut p.c[..n],
+        );
+        p
+    }
+
+    /// The admissible path acceleration [beta, alpha] (Eq. 6-7, plus the joint
+    /// acceleration limits) at squared path velocity `x`, or the limit that `x` itself
+    /// violates (a joint velocity limit, a torque that no sddot can bring into range, or
+    /// beta > alpha: x is above the maximum velocity curve here).
+    pub fn accel_bounds(&self, limits: &Limits, x: f64) -> Result<(f64, f64), StateViolation> {
+        let n = self.dof;
+        let a_scale = self.a[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let dq_scale = self.dq[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let (mut beta, mut alpha) = (f64::NEG_INFINITY, f64::INFINITY);
+        let (mut beta_of, mut alpha_of) = ((0, LimitKind::Torque), (0, LimitKind::Torque));
+        let violation = |joint, kind, excess| StateViolation {
+            joint,
+            kind,
+            excess,
+        };
+        for j in 0..n {
+            if self.dq[j] * self.dq[j] * x > limits.qd_max[j] * limits.qd_max[j] {
+                let excess = self.dq[j].abs() * x.sqrt() / limits.qd_max[j] - 1.0;
+                return Err(violation(j, LimitKind::Velocity, excess));
+            }
+            let rows = [
+                (
+                    self.a[j],
+                    self.b[j] * x + self.c[j],
+                    limits.tau_min[j],
+                    limits.tau_max[j],
+                    1e-12 * a_scale,
+                    LimitKind::Torque,
+                ),
+                (
+                    self.dq[j],
+                    self.ddq[j] * x,
+                    -limits.qdd_max[j],
+                    limits.qdd_max[j],
+                    1e-12 * dq_scale,
+                    LimitKind::Acceleration,
+                ),
+            ];
+            for (k, r, lo, hi, eps, kind) in rows {
+                if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
+                    continue;
+                }
+                let (u0, u1) = row_bounds(k, r, lo, hi, eps).map_err(|e| violation(j, kind, e))?;
+                if u0 > beta {
+                    beta = u0;
+                    beta_of = (j, kind);
+                }
+                if u1 < alpha {
+                    alpha = u1;
+                    alpha_of = (j, kind);
+                }
+            }
+        }
+        if beta > alpha {
+            let (joint, kind) = if alpha_of.1 == LimitKind::Torque {
+                alpha_of
+            } else {
+                beta_of
+            };
+            let width = (beta - alpha) * self.a[joint].abs();
+            let scale = limits.tau_max[joint].abs().min(limits.tau_min[joint].abs());
+            return Err(violation(joint, kind, width / scale.max(f64::MIN_POSITIVE)));
+        }
+        Ok((beta, alpha))
+    }
+
+    /// The largest squared path velocity that the joint velocity limits allow here
+    /// (`+inf` when none binds).
+    pub fn x_velocity_max(&self, limits: &Limits) -> f64 {
+        (0..self.dof)
+            .filter(|&j| self.dq[j] != 0.0)
+            .map(|j| (limits.qd_max[j] / self.dq[j]).powi(2))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// [`Self::x_velocity_max`] and its derivative along s, 1/s^2 per unit s (0 when no
+    /// limit binds).
+    pub fn x_velocity_max_slope(&self, limits: &Limits) -> (f64, f64) {
+        let mut best = (f64::INFINITY, 0.0);
+        for j in 0..self.dof {
+            if self.dq[j] == 0.0 {
+                continue;
+            }
+            let x = (limits.qd_max[j] / self.dq[j]).powi(2);
+            if x < best.0 {
+                best = (x, -2.0 * x * self.ddq[j] / self.dq[j]);
+            }
+        }
+        best
+    }
+
+    /// Per joint, J_k + |q'_k| j_room: the jerk that the state terms of joint k may take
+    /// when path jerk is as large as the other joints allow (see [`Self::x_jerk_cap`]).
+    fn jerk_budgets(&self, jerk_max: &[f64]) -> [f64; MAX_DOF] {
+        let n = self.dof;
+        // The two smallest J_l / |q'_l| (path jerk authority of joint l), with their joints.
+        let (mut first, mut second) = ((f64::INFINITY, usize::MAX), f64::INFINITY);
+        for (l, (&limit, dq)) in jerk_max[..n].iter().zip(&self.dq).enumerate() {
+            let room = limit / dq.abs();
+            if room < first.0 {
+                second = first.0;
+                first = (room, l);
+            } else if room < second {
+                second = room;
+            }
+        }
+        let mut out = [f64::INFINITY; MAX_DOF];
+        for k in 0..n {
+            let room = if k == first.1 { second } else { first.0 };
+            let extra = self.dq[k].abs() * room;
+            // 0 * inf where q'_k = 0 or no other joint limits the path jerk.
+            out[k] = jerk_max[k] + if extra.is_nan() { 0.0 } else { extra };
+        }
+        out
+    }
+
+    /// The path accelerations sdd at path velocity `sd` for which the jerk interval
+    /// [eta, gamma] of [`Self::jerk_bounds`] is not empty, as [lo, hi] (lo > hi: none, sd is
+    /// too high here).
+    ///
+    /// Every joint k with q'_k != 0 bounds sddd to [L_k, U_k], both affine in sdd through
+    /// the state term r_k = q'''_k sd^3 + 3 q''_k sd sdd; the interval is not empty iff
+    /// L_k <= U_l for every pair (k, l), one linear inequality in sdd per pair. A
+    /// stationary joint adds |r_k| <= J_k directly.
+    pub fn jerk_accel_bounds(&self, jerk_max: &[f64], sd: f64) -> (f64, f64) {
+        let n = self.dof;
+        let scale = self.dq[..n].iter().fold(0.0f64, |m, d| m.max(d.abs()));
+        let eps = STATE_ROW_EPS * scale.max(f64::MIN_POSITIVE);
+        let sd3 = sd * sd * sd;
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut bound = |c0: f64, c1: f64| {
+            // c0 + c1 sdd <= 0
+            if c1 > 0.0 {
+                hi = hi.min(-c0 / c1);
+            } else if c1 < 0.0 {
+                lo = lo.max(-c0 / c1);
+            } else if c0 > 0.0 {
+                (lo, hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            }
+        };
+        // Affine forms (constant, coefficient of sdd) of L_k and U_k.
+        let mut lower = [(0.0, 0.0); MAX_DOF];
+        let mut upper = [(0.0, 0.0); MAX_DOF];
+        let mut moving = [false; MAX_DOF];
+        for k in 0..n {
+            let limit = jerk_max[k];
+            if limit == f64::INFINITY {
+                continue;
+            }
+            let (r0, r1) = (self.dddq[k] * sd3, 3.0 * self.ddq[k] * sd);
+            if self.dq[k].abs() <= eps {
+                bound(r0 - limit, r1);
+                bound(-r0 - limit, -r1);
+                continue;
+            }
+            moving[k] = true;
+            let inv = 1.0 / self.dq[k];
+            let a = ((-limit - r0) * inv, -r1 * inv);
+            let b = ((limit - r0) * inv, -r1 * inv);
+            (lower[k], upper[k]) = if inv > 0.0 { (a, b) } else { (b, a) };
+        }
+        for k in (0..n).filter(|&k| moving[k]) {
+            for l in (0..n).filter(|&l| moving[l] && l != k) {
+                bound(lower[k].0 - upper[l].0, lower[k].1 - upper[l].1);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// A squared path velocity up to which the jerk limits leave room for every joint at
+    /// path acceleration `sdd`, 1/s^2 (`+inf` when no joint limits it): each joint k keeps
+    /// |q'''_k| sd^3 + 3 |q''_k| sd |sdd| <= J_k + |q'_k| j_room, where j_room is the
+    /// path jerk that the other joints' limits leave (min over l != k of J_l / |q'_l|).
+    /// Where every q' vanishes (the ends of a waypoint path) or one joint stops and
+    /// reverses, this is what bounds sd; elsewhere path jerk can cancel the state terms and
+    /// the bound is loose. A guide for tracking, not a limit: the jerk interval itself
+    /// ([`Self::jerk_bounds`]) is what steps are checked against.
+    pub fn x_jerk_cap(&self, jerk_max: &[f64], sdd: f64) -> f64 {
+        let n = self.dof;
+        let budgets = self.jerk_budgets(jerk_max);
+        let mut v_cap = f64::INFINITY;
+        for (k, &budget) in budgets[..n].iter().enumerate() {
+            let (c3, c1) = (self.dddq[k].abs(), 3.0 * self.ddq[k].abs() * sdd.abs());
+            if !budget.is_finite() || (c3 == 0.0 && c1 == 0.0) {
+                continue;
+            }
+            // The root of c3 v^3 + c1 v = budget (increasing in v), by Newton from above.
+            let mut v = if c3 > 0.0 {
+                (budget / c3)
+                    .cbrt()
+                    .min(if c1 > 0.0 { budget / c1 } else { f64::INFINITY })
+            } else {
+                budget / c1
+            };
+            for _ in 0..8 {
+                let f = c3 * v * v * v + c1 * v - budget;
+                let df = 3.0 * c3 * v * v + c1;
+                if df <= 0.0 {
+                    break;
+                }
+                v -= f / df;
+            }
+            v_cap = v_cap.min(v.max(0.0));
+        }
+        v_cap * v_cap
+    }
+
+    /// The admissible path jerk [eta, gamma] at (sd, sdd) (Eq. 12); see
+    /// [`path_jerk_bounds`].
+    pub fn jerk_bounds(
+        &self,
+        jerk_max: &[f64],
+        sd: f64,
+        sdd: f64,
+    ) -> Result<(f64, f64), StateViolation> {
+        let n = self.dof;
+        path_jerk_bounds(
+            &self.dq[..n],
+            &self.ddq[..n],
+            &self.dddq[..n],
+            jerk_max,
+            sd,
+            sdd,
+        )
+    }
+}

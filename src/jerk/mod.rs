@@ -1,0 +1,439 @@
+//! Jerk-limited near-time-optimal planning: the refinement of the torque-limited baseline
+//! under joint jerk limits (Section III of the paper), applied to the whole profile.
+//!
+//! # Method
+//!
+//! 1. **Target.** The torque-limited baseline x*(s) bounds every torque-feasible profile
+//!    from above; it is the [`target::Target`] that the integration tracks.
+//! 2. **Bounded-jerk integration** ([`sweep`]): in time, with a constant path jerk on
+//!    every step of `dt` (by default the servo period / 4), each step tracking the target
+//!    as closely as the torque interval [beta, alpha] and the jerk interval [eta, gamma]
+//!    (Eq. 7 and 13) allow, every step end checked against all limits. A *backward* sweep
+//!    runs from the end of the path (rest, zero path acceleration) until it has settled on
+//!    the target; the *forward* sweep runs from the start (rest, zero path acceleration)
+//!    and lands on the backward one, ending exactly on one of its knots.
+//! 3. **Shooting.** Tracking cannot anticipate: where the target turns faster than the
+//!    jerk limits can follow (every alpha->beta switch, MVC tangent points, torque arcs
+//!    whose own jerk exceeds the limit, a stationary joint whose jerk bounds the state),
+//!    a later step fails. The failed stretch is integrated again under a *dent*, a smooth
+//!    local lowering of the target around the failure, whose depth is found by bisection:
+//!    the shallowest dent under which the sweep passes the stretch, so the profile stays as
+//!    close to the baseline as the limits allow. Dents widen when no depth works.
+//! 4. **Verification and repair** ([`verify`]): the assembled trajectory is checked at
+//!    every servo sample, at every knot and at every path breakpoint, with RNEA for the
+//!    torque; every violation gets a dent of its own and the plan is integrated again,
+//!    until nothing is violated.
+//!
+//! The paper's sigmoid fusion (Eq. 21-22) blends two profiles that meet at different
+//! accelerations and cannot by itself keep the jerk bounded; here the forward sweep
+//! instead tracks the backward one and joins it at equal s, sdot and sddot, so no blending
+//! is needed and the bounds hold by construction at every step.
+
+pub mod sweep;
+pub mod target;
+pub mod verify;
+
+use std::sync::Arc;
+
+use crate::constraints::Limits;
+use crate::error::{Error, Result};
+use crate::topp::Profile;
+use crate::trajectory::Knot;
+use crate::{LimitKind, Path, Robot, Trajectory};
+use sweep::{Cause, Direction, Failure, Landing, Outcome, Problem, Sample, Sweep};
+use target::{Dent, Target};
+
+/// Relative margin of the limits the tracking law aims at (torque, velocity,
+/// acceleration), and of the jerk limits; a step fails at half of each.
+const LIMIT_MARGIN: f64 = 1e-4;
+const JERK_MARGIN: f64 = 1e-3;
+
+/// A dent of width w passes when the sweep gets this far beyond the failure it repairs,
+/// in units of w (a failure further on is repaired by a dent of its own).
+const PASS_MARGIN: f64 = 0.25;
+/// See [`jerk_cap`].
+const JERK_CAP_FACTOR: f64 = 1e3;
+/// Deepest dent tried (relative lowering of x).
+const MAX_DEPTH: f64 = 0.6;
+/// Bisection steps on a dent's depth.
+const DEPTH_BISECTIONS: usize = 7;
+/// Times a dent is widened (x2) before the stretch is declared infeasible.
+const MAX_WIDENINGS: usize = 8;
+/// Verification rounds before giving up.
+const MAX_ROUNDS: usize = 8;
+/// Total dents before giving up.
+const MAX_DENTS: usize = 2000;
+
+/// Options of the jerk-limited refinement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JerkOptions {
+    /// Joint jerk limits, rad/s^3, one per joint, > 0.
+    pub jerk_max: Vec<f64>,
+    /// Integration step, s (> 0).
+    pub dt: f64,
+    /// Servo period at which the result is verified, s.
+    pub servo_period: f64,
+    /// Path velocity at the start and end, 1/s.
+    pub sdot_start: f64,
+    pub sdot_end: f64,
+}
+
+/// What the refinement did, for reports.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RefineStats {
+    pub dents: usize,
+    pub rounds: usize,
+    pub steps: usize,
+}
+
+fn shrink(limits: &Limits, margin: f64) -> Limits {
+    let f = |v: &Vec<f64>| v.iter().map(|x| x * (1.0 - margin)).collect();
+    Limits {
+        tau_min: f(&limits.tau_min),
+        tau_max: f(&limits.tau_max),
+        qd_max: f(&limits.qd_max),
+        qdd_max: f(&limits.qdd_max),
+    }
+}
+
+/// The jerk-limited trajectory of `robot` along `path` from the torque-limited
+/// `baseline` (on the same limits). Errors: [`Error::Infeasible`] naming the path point,
+/// joint and limit where no dent makes the integration pass.
+pub fn refine(
+    robot: &Arc<Robot>,
+    path: &Arc<Path>,
+    limits: &Limits,
+    baseline: &Profile,
+    options: &JerkOptions,
+) -> Result<(Trajectory, RefineStats)> {
+    let plan = shrink(limits, LIMIT_MARGIN);
+    let check = shrink(limits, 0.5 * LIMIT_MARGIN);
+    let jerk_of = |m: f64| -> Vec<f64> { options.jerk_max.iter().map(|j| j * (1.0 - m)).collect() };
+    let (plan_jerk, check_jerk) = (jerk_of(JERK_MARGIN), jerk_of(0.5 * JERK_MARGIN));
+    let problem = Problem {
+        robot,
+        path,
+        plan: &plan,
+        plan_jerk: &plan_jerk,
+        check: &check,
+        check_jerk: &check_jerk,
+        dt: options.dt,
+        jerk_cap: jerk_cap(path, baseline, &options.jerk_max),
+    };
+    let mut target = Target::new(baseline);
+    let mut stats = RefineStats::default();
+    for round in 0..MAX_ROUNDS {
+        stats.rounds = round + 1;
+        let knots = integrate(&problem, &mut target, options, baseline, &mut stats)?;
+        let trajectory = Trajectory::from_segments(robot.clone(), path.clone(), knots)?;
+        let found =
+            verify::violations(&trajectory, limits, &options.jerk_max, options.servo_period);
+        if found.is_empty() {
+            stats.dents = target.dents().len();
+            return Ok((trajectory, stats));
+        }
+        let mut last_s = f64::NEG_INFINITY;
+        for v in &found {
+            let width = (v.sd * 0.02).max(2.0 * grid_spacing(baseline));
+            if v.s - last_s < 0.5 * width {
+                continue;
+            }
+            last_s = v.s;
+            target.push(Dent {
+                center: v.s,
+                width,
+                depth: (4.0 * (v.ratio - 1.0) + 1e-3).min(0.2),
+            });
+        }
+    }
+    let v = verify::violations(
+        &Trajectory::from_segments(
+            robot.clone(),
+            path.clone(),
+            integrate(&problem, &mut target, options, baseline, &mut stats)?,
+        )?,
+        limits,
+        &options.jerk_max,
+        options.servo_period,
+    );
+    match v.first() {
+        None => unreachable!("the last round is returned above"),
+        Some(v) => Err(infeasible(
+            baseline,
+            v.s,
+            Some(v.joint),
+            Some(v.kind),
+            format!(
+                "after {MAX_ROUNDS} rounds of repair the trajectory still reaches {:.6} of the \
+                 limit at t = {:.6} s",
+                v.ratio, v.t
+            ),
+        )),
+    }
+}
+
+/// [`Problem::jerk_cap`]: [`JERK_CAP_FACTOR`] times the path jerk that the tightest
+/// jerk limit allows where the path moves fastest in s.
+fn jerk_cap(path: &Path, baseline: &Profile, jerk_max: &[f64]) -> f64 {
+    let n = path.dof();
+    let mut dq = vec![0.0; n];
+    let mut dq_max = 0.0f64;
+    for &s in &baseline.s {
+        path.eval(s, None, Some(&mut dq), None, None);
+        dq_max = dq.iter().fold(dq_max, |m, d| m.max(d.abs()));
+    }
+    let j_min = jerk_max.iter().copied().fold(f64::INFINITY, f64::min);
+    JERK_CAP_FACTOR * j_min / dq_max.max(f64::MIN_POSITIVE)
+}
+
+/// The s of the baseline's first interior local minimum (where the stretch that rises
+/// from the start ends), or the end of the path.
+fn first_valley(baseline: &Profile) -> f64 {
+    let x = &baseline.x;
+    (1..x.len() - 1)
+        .find(|&i| x[i] <= x[i - 1] && x[i] < x[i + 1])
+        .map_or(baseline.s[x.len() - 1], |i| baseline.s[i])
+}
+
+fn grid_spacing(baseline: &Profile) -> f64 {
+    let s = &baseline.s;
+    (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64
+}
+
+fn infeasible(
+    baseline: &Profile,
+    s: f64,
+    joint: Option<usize>,
+    limit: Option<LimitKind>,
+    detail: String,
+) -> Error {
+    let grid_point = baseline
+        .s
+        .partition_point(|&g| g < s)
+        .min(baseline.s.len() - 1);
+    Error::Infeasible {
+        grid_point,
+        s,
+        joint,
+        limit,
+        detail,
+    }
+}
+
+/// Backward sweep, forward sweep landing on it, assembled into knots.
+fn integrate(
+    problem: &Problem,
+    target: &mut Target,
+    options: &JerkOptions,
+    baseline: &Profile,
+    stats: &mut RefineStats,
+) -> Result<Vec<Knot>> {
+    let path = problem.path;
+    let (backward, _) = sweep_with_repair(
+        problem,
+        Direction::Backward,
+        None,
+        options.sdot_end,
+        target,
+        baseline,
+        stats,
+    )?;
+    let landing = Landing::from_backward(&backward, path.s_end());
+    let (forward, outcome) = sweep_with_repair(
+        problem,
+        Direction::Forward,
+        Some(&landing),
+        options.sdot_start,
+        target,
+        baseline,
+        stats,
+    )?;
+    let Outcome::Landed { knot, h, jerks } = outcome else {
+        unreachable!("sweep_with_repair only returns a forward sweep that landed")
+    };
+    let mut knots: Vec<Knot> = forward
+        .iter()
+        .map(|z| Knot {
+            t: z.tau,
+            s: path.s_start() + z.sigma,
+            sd: z.v,
+            sdd: z.a,
+            sddd: z.j,
+        })
+        .collect();
+    let last = knots.last_mut().expect("a sweep has samples");
+    last.sddd = jerks[0];
+    let z = forward.last().expect("a sweep has samples");
+    let mid = Knot {
+        t: last.t + h,
+        s: last.s + h * (last.sd + h * (0.5 * last.sdd + h * jerks[0] / 6.0)),
+        sd: last.sd + h * (last.sdd + 0.5 * h * jerks[0]),
+        sdd: last.sdd + h * jerks[0],
+        sddd: jerks[1],
+    };
+    debug_assert_eq!(z.tau, last.t);
+    knots.push(mid);
+    let offset = mid.t + h - landing.knots[knot].t;
+    knots.extend(landing.knots[knot..].iter().map(|kn| Knot {
+        t: kn.t + offset,
+        ..*kn
+    }));
+    Ok(knots)
+}
+
+/// One sweep, with dents added to `target` wherever it fails, until it ends: a backward
+/// sweep settled on the target or at the start, a forward sweep landed.
+fn sweep_with_repair(
+    problem: &Problem,
+    direction: Direction,
+    landing: Option<&Landing>,
+    v_start: f64,
+    target: &mut Target,
+    baseline: &Profile,
+    stats: &mut RefineStats,
+) -> Result<(Vec<Sample>, Outcome)> {
+    let mut samples = vec![Sample {
+        tau: 0.0,
+        sigma: 0.0,
+        v: v_start,
+        a: 0.0,
+        j: 0.0,
+    }];
+    loop {
+        let sweep = Sweep {
+            problem,
+            direction,
+            target,
+            landing,
+        };
+        let result = sweep.run(&mut samples, f64::INFINITY);
+        stats.steps += samples.len();
+        let failure = match result {
+            Ok(Outcome::Reached) if direction == Direction::Forward => Failure {
+                s: problem.path.s_end(),
+                cause: Cause::Ceiling,
+            },
+            Ok(outcome) => return Ok((samples, outcome)),
+            Err(f) => f,
+        };
+        if target.dents().len() >= MAX_DENTS {
+            return Err(failure_error(baseline, &failure, "too many repairs"));
+        }
+        // Above the baseline's first rise from the start, the backward profile cannot be
+        // reached from the start: the forward sweep lands on it before this point (the
+        // paper's S*). Elsewhere a crossing is repaired like any failure.
+        let ends_here = direction == Direction::Backward
+            && failure.cause == Cause::Ceiling
+            && failure.s <= first_valley(baseline);
+        if ends_here {
+            return Ok((samples, Outcome::Reached));
+        }
+        let widenings = MAX_WIDENINGS;
+        dent(
+            problem,
+            direction,
+            landing,
+            target,
+            &mut samples,
+            &failure,
+            baseline,
+            stats,
+            widenings,
+        )?;
+    }
+}
+
+/// Adds the shallowest dent under which the sweep passes the stretch around `failure`,
+/// leaving in `samples` the sweep integrated to the end of that stretch; the dent's width
+/// doubles up to `widenings - 1` times when no depth works.
+#[allow(clippy::too_many_arguments)]
+fn dent(
+    problem: &Problem,
+    direction: Direction,
+    landing: Option<&Landing>,
+    target: &mut Target,
+    samples: &mut Vec<Sample>,
+    failure: &Failure,
+    baseline: &Profile,
+    stats: &mut RefineStats,
+    widenings: usize,
+) -> Result<()> {
+    let v_f = samples.last().map_or(0.0, |z| z.v);
+    let mut width = (0.05 * v_f).max(4.0 * grid_spacing(baseline));
+    for _ in 0..widenings {
+        let sigma_f = Sweep {
+            problem,
+            direction,
+            target,
+            landing,
+        }
+        .sigma_of(failure.s);
+        let keep = samples
+            .partition_point(|z| z.sigma < sigma_f - width)
+            .max(1);
+        let mut attempt = |target: &mut Target, depth: f64| -> Option<Vec<Sample>> {
+            target.push(Dent {
+                center: failure.s,
+                width,
+                depth,
+            });
+            let mut trial = samples[..keep].to_vec();
+            let sweep = Sweep {
+                problem,
+                direction,
+                target,
+                landing,
+            };
+            let ok = sweep.run(&mut trial, sigma_f + PASS_MARGIN * width).is_ok();
+            stats.steps += trial.len() - keep;
+            target.pop();
+            ok.then_some(trial)
+        };
+        let Some(mut best) = attempt(target, MAX_DEPTH) else {
+            width *= 2.0;
+            continue;
+        };
+        let (mut lo, mut hi) = (0.0, MAX_DEPTH);
+        for _ in 0..DEPTH_BISECTIONS {
+            let mid = 0.5 * (lo + hi);
+            match attempt(target, mid) {
+                Some(trial) => {
+                    hi = mid;
+                    best = trial;
+                }
+                None => lo = mid,
+            }
+        }
+        target.push(Dent {
+            center: failure.s,
+            width,
+            depth: hi,
+        });
+        *samples = best;
+        // The stretch's last step carries no jerk yet: the sweep continues from it.
+        if let Some(z) = samples.last_mut() {
+            z.j = 0.0;
+        }
+        return Ok(());
+    }
+    Err(failure_error(
+        baseline,
+        failure,
+        "no slow-down around this point keeps the jerk-limited profile within the limits",
+    ))
+}
+
+fn failure_error(baseline: &Profile, failure: &Failure, why: &str) -> Error {
+    let (joint, limit, what) = match failure.cause {
+        Cause::Limit(v) => (Some(v.joint), Some(v.kind), "a joint limit"),
+        Cause::Ceiling => (None, None, "the torque-limited velocity profile"),
+        Cause::Stall => (None, None, "a stop of the path velocity"),
+    };
+    infeasible(
+        baseline,
+        failure.s,
+        joint,
+        limit,
+        format!("jerk-limited integration meets {what}: {why}"),
+    )
+}

@@ -1,0 +1,692 @@
+//! Bounded-jerk integration in time (Section III.B.2 of the paper): from one end of the
+//! path, constant path jerk on every step of `dt`, each step chosen to track the
+//! [`Target`] profile as closely as the third-order admissible region allows, and every
+//! step end checked against the torque, velocity, acceleration and jerk limits.
+//!
+//! # Frames
+//!
+//! A sweep runs *forward* from the start of the path or *backward* from its end (the
+//! backward integration of the paper). Both are written once, in the sweep's own frame:
+//! sigma = distance travelled from where the sweep starts (s - s_start forward,
+//! s_end - s backward), v = sdot, a = d^2 sigma / d tau^2 (sddot forward, -sddot
+//! backward) and j = d^3 sigma / d tau^3, which equals the forward-time path jerk sddd in
+//! both directions. In the frame, the admissible acceleration is [beta, alpha] forward
+//! and [-alpha, -beta] backward; the jerk interval [eta, gamma] is the same.
+//!
+//! # Tracking law
+//!
+//! With e = x_T - x the gap below the target (x = v^2, per unit sigma de/dsigma =
+//! 2 (u_T - a)) and r the rate at which a can still fall (|eta| / v per unit sigma), the
+//! gap can be closed without overshoot while a - u_T <= sqrt(r e): the step aims at
+//! a = u_T + sqrt(KAPPA r e) (a linear law k e near e = 0, so the closed loop does not
+//! chatter), clamped to the torque interval, and reaches it with the jerk the interval
+//! [eta, gamma] allows. The target's corners are not anticipated by the law itself; where
+//! that makes a later step fail, the caller dents the target and integrates again.
+
+use super::target::Target;
+use crate::constraints::Limits;
+use crate::constraints::jerk::StateViolation;
+use crate::constraints::point::PointData;
+use crate::trajectory::Knot;
+use crate::{LimitKind, Path, Robot};
+
+/// Fraction of the braking rate the tracking law plans with.
+const KAPPA: f64 = 0.5;
+
+/// Gain of the linear part of the law, per step: the gap closes by about this fraction
+/// of itself per step.
+const LINEAR_GAIN: f64 = 0.1;
+
+/// Path velocity below which rates use this value instead (1/s), to avoid dividing by 0
+/// at rest.
+const V_FLOOR: f64 = 1e-9;
+
+/// Relative overshoot of the baseline (or landing profile) that counts as a failure:
+/// beyond it the profile is above every torque-feasible profile (up to the baseline's
+/// discretization) and would fail further on anyway.
+const CEILING_TOLERANCE: f64 = 2e-3;
+
+/// Fraction of the width of the jerk-feasible path accelerations that the aim keeps
+/// away from either edge.
+const GUIDE_BACKOFF: f64 = 0.2;
+
+/// A forward sweep tries to land once its x is this close to the landing profile's.
+const LANDING_GAP: f64 = 0.05;
+
+/// Number of lookahead distances (doubling from one step) of the tracking law.
+const LOOKAHEAD: usize = 10;
+
+/// Relative distance (of the path length) from a breakpoint at which the piece on one
+/// side of it is evaluated.
+const BREAK_NUDGE: f64 = 1e-12;
+
+/// Halvings of a failing step before its failure counts.
+const MAX_HALVINGS: u32 = 6;
+
+/// A backward sweep stops once it has tracked the undented baseline this closely ...
+const SETTLE_GAP: f64 = 1e-6;
+/// ... for this many consecutive steps.
+const SETTLE_STEPS: usize = 16;
+
+/// The limits one sweep works with. The tracking law uses `plan` limits; a step fails
+/// when it leaves the (slightly wider) `check` limits, so that the law's aim at a bound
+/// never fails on rounding.
+pub struct Problem<'a> {
+    pub robot: &'a Robot,
+    pub path: &'a Path,
+    pub plan: &'a Limits,
+    pub plan_jerk: &'a [f64],
+    pub check: &'a Limits,
+    pub check_jerk: &'a [f64],
+    /// Integration step, s.
+    pub dt: f64,
+    /// Largest |path jerk| a step uses, 1/s^3: where q' vanishes (the ends of a waypoint
+    /// path) the jerk limits allow any path jerk, which one step of `dt` cannot follow.
+    pub jerk_cap: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    Forward,
+    Backward,
+}
+
+/// One state of a sweep, in its frame (see the module docs), and the jerk `j` of the
+/// step that starts here (0 on the last sample).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    pub tau: f64,
+    pub sigma: f64,
+    pub v: f64,
+    pub a: f64,
+    pub j: f64,
+}
+
+/// Why a sweep could not continue, and where (path coordinate s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Failure {
+    pub s: f64,
+    pub cause: Cause,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cause {
+    /// A limit of a joint that no admissible jerk could keep.
+    Limit(StateViolation),
+    /// The profile went above the target by more than [`CEILING_TOLERANCE`].
+    Ceiling,
+    /// The path velocity reached zero before the end of the path.
+    Stall,
+}
+
+/// How a successful sweep ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// sigma reached the stop distance given to [`Sweep::run`].
+    Reached,
+    /// A backward sweep has settled on the target (see [`SETTLE_STEPS`]).
+    Settled,
+    /// A forward sweep joins the landing profile from its last sample by two steps of
+    /// length `h` and jerks `jerks`, ending exactly on landing knot `knot`.
+    Landed {
+        knot: usize,
+        h: f64,
+        jerks: [f64; 2],
+    },
+}
+
+/// The backward sweep from the end, seen forward in time: where the forward sweep lands.
+#[derive(Debug, Clone)]
+pub struct Landing {
+    /// Forward-time knots, t from 0, s increasing.
+    pub knots: Vec<Knot>,
+}
+
+impl Landing {
+    /// The backward sweep's samples as forward knots.
+    pub fn from_backward(samples: &[Sample], s_end: f64) -> Landing {
+        let total = samples.last().map_or(0.0, |z| z.tau);
+        let knots = (0..samples.len())
+            .rev()
+            .map(|i| {
+                let z = &samples[i];
+                Knot {
+                    t: total - z.tau,
+                    s: s_end - z.sigma,
+                    sd: z.v,
+                    sdd: -z.a,
+                    sddd: if i > 0 { samples[i - 1].j } else { 0.0 },
+                }
+            })
+            .collect();
+        Landing { knots }
+    }
+
+    fn first_s(&self) -> f64 {
+        self.knots[0].s
+    }
+
+    /// (x, sdd) of the landing profile at s >= its first knot, linear between knots.
+    fn at(&self, s: f64) -> (f64, f64) {
+        let k = self
+            .knots
+            .partition_point(|kn| kn.s <= s)
+            .clamp(1, self.knots.len() - 1);
+        let (k0, k1) = (&self.knots[k - 1], &self.knots[k]);
+        let w = if k1.s > k0.s {
+            ((s - k0.s) / (k1.s - k0.s)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let v = k0.sd + w * (k1.sd - k0.sd);
+        (v * v, k0.sdd + w * (k1.sdd - k0.sdd))
+    }
+}
+
+/// One integration over the path in one direction.
+pub struct Sweep<'a> {
+    pub problem: &'a Problem<'a>,
+    pub direction: Direction,
+    pub target: &'a Target,
+    /// Forward sweeps only: the profile to join near the end.
+    pub landing: Option<&'a Landing>,
+}
+
+/// The state after `dt` of constant jerk `j` (exact: s is cubic in time).
+fn advance(z: &Sample, j: f64, dt: f64) -> Sample {
+    Sample {
+        tau: z.tau + dt,
+        sigma: z.sigma + dt * (z.v + dt * (0.5 * z.a + dt * j / 6.0)),
+        v: z.v + dt * (z.a + 0.5 * dt * j),
+        a: z.a + dt * j,
+        j: 0.0,
+    }
+}
+
+/// The aim a - u_T for a gap e >= 0 that a can close at rate `rate` per unit sigma,
+/// with linear gain `gain` near 0.
+fn approach(e: f64, rate: f64, gain: f64) -> f64 {
+    let e_lin = KAPPA * rate / (gain * gain);
+    if rate > 0.0 && e > e_lin {
+        (KAPPA * rate * e).sqrt()
+    } else {
+        gain * e
+    }
+}
+
+impl Sweep<'_> {
+    /// Total path length.
+    pub fn length(&self) -> f64 {
+        self.problem.path.s_end() - self.problem.path.s_start()
+    }
+
+    /// Path coordinate of a frame distance.
+    pub fn s_of(&self, sigma: f64) -> f64 {
+        let path = self.problem.path;
+        match self.direction {
+            Direction::Forward => (path.s_start() + sigma).min(path.s_end()),
+            Direction::Backward => (path.s_end() - sigma).max(path.s_start()),
+        }
+    }
+
+    /// Frame distance of a path coordinate.
+    pub fn sigma_of(&self, s: f64) -> f64 {
+        let path = self.problem.path;
+        match self.direction {
+            Direction::Forward => s - path.s_start(),
+            Direction::Backward => path.s_end() - s,
+        }
+    }
+
+    fn to_forward(&self, a: f64) -> f64 {
+        match self.direction {
+            Direction::Forward => a,
+            Direction::Backward => -a,
+        }
+    }
+
+    fn point(&self, sigma: f64) -> PointData {
+        PointData::new(self.problem.robot, self.problem.path, self.s_of(sigma))
+    }
+
+    /// [`PointData::jerk_accel_bounds`] in the frame.
+    fn jerk_guide(&self, p: &PointData, v: f64) -> (f64, f64) {
+        let (lo, hi) = p.jerk_accel_bounds(self.problem.plan_jerk, v);
+        match self.direction {
+            Direction::Forward => (lo, hi),
+            Direction::Backward => (-hi, -lo),
+        }
+    }
+
+    /// The admissible frame acceleration at x under `limits`.
+    fn accel_bounds(&self, p: &PointData, limits: &Limits, x: f64) -> Result<(f64, f64), Failure> {
+        let (beta, alpha) = p.accel_bounds(limits, x).map_err(|v| Failure {
+            s: p.s,
+            cause: Cause::Limit(v),
+        })?;
+        Ok(match self.direction {
+            Direction::Forward => (beta, alpha),
+            Direction::Backward => (-alpha, -beta),
+        })
+    }
+
+    fn jerk_bounds(&self, p: &PointData, jerk: &[f64], z: &Sample) -> Result<(f64, f64), Failure> {
+        let cap = self.problem.jerk_cap;
+        p.jerk_bounds(jerk, z.v, self.to_forward(z.a))
+            .map(|(eta, gamma)| {
+                // Narrow the interval to the cap where it reaches into it; an interval wholly
+                // beyond the cap (the path needs that much jerk) stays as it is.
+                let (lo, hi) = (eta.max(-cap), gamma.min(cap));
+                if lo <= hi { (lo, hi) } else { (eta, gamma) }
+            })
+            .map_err(|v| Failure {
+                s: p.s,
+                cause: Cause::Limit(v),
+            })
+    }
+
+    /// The target (x_T, u_T) in the frame at sigma, capped by the joint velocity limits
+    /// and the jerk cap at `p` (for forward path acceleration `a`) and, forward, by the
+    /// landing profile.
+    fn target(&self, sigma: f64, p: &PointData, a: f64) -> (f64, f64) {
+        let (x, u, _) = self.target_and_source(sigma, p, a);
+        (x, u)
+    }
+
+    /// [`Self::target`], and whether the undented baseline is what sets it (rather than a
+    /// cap, the landing profile or a dent).
+    fn target_and_source(&self, sigma: f64, p: &PointData, a: f64) -> (f64, f64, bool) {
+        let s = self.s_of(sigma);
+        let (mut x, mut u) = self.target.baseline(s);
+        let x_base = x;
+        let (x_vel, dx_vel) = p.x_velocity_max_slope(self.problem.plan);
+        let x_vel = x_vel + dx_vel * (s - p.s);
+        if x_vel < x {
+            (x, u) = (x_vel, 0.5 * dx_vel);
+        }
+        let x_jerk = p.x_jerk_cap(self.problem.plan_jerk, a);
+        if x_jerk < x {
+            (x, u) = (x_jerk, 0.0);
+        }
+        if let Some(landing) = self.landing
+            && s >= landing.first_s()
+        {
+            let (xb, ab) = landing.at(s);
+            if xb < x {
+                (x, u) = (xb, ab);
+            }
+        }
+        let (f, df) = self.target.dent_factor(s);
+        (
+            x * f,
+            self.to_forward(u * f + 0.5 * x * df),
+            x == x_base && f == 1.0,
+        )
+    }
+
+    /// The largest frame acceleration from which, lowering it at `KAPPA rate` per unit
+    /// sigma, the profile stays below the (dented) baseline and landing profile at the
+    /// lookahead distances v dt 2^k, k < [`LOOKAHEAD`]: x + 2 a d - KAPPA rate d^2 <=
+    /// x_T(sigma + d). This is what anticipates the target's corners (an alpha -> beta
+    /// switch of the baseline, the start of a velocity limit) that the local law cannot.
+    fn lookahead_bound(&self, z: &Sample, rate: f64) -> f64 {
+        let x = z.v * z.v;
+        let step = z.v.max(V_FLOOR) * self.problem.dt;
+        let mut bound = f64::INFINITY;
+        let mut d = step;
+        for _ in 0..LOOKAHEAD {
+            let sigma = z.sigma + d;
+            if sigma > self.length() {
+                break;
+            }
+            let s = self.s_of(sigma);
+            let mut xt = self.target.baseline(s).0;
+            if let Some(landing) = self.landing
+                && s >= landing.first_s()
+            {
+                xt = xt.min(landing.at(s).0);
+            }
+            xt *= self.target.dent_factor(s).0;
+            bound = bound.min((xt - x + KAPPA * rate * d * d) / (2.0 * d));
+            d *= 2.0;
+        }
+        bound
+    }
+
+    /// The undented baseline, and forward the landing profile: being above it means
+    /// failing further on.
+    fn ceiling(&self, sigma: f64, p: &PointData) -> f64 {
+        let s = self.s_of(sigma);
+        let mut x = self.target.baseline(s).0;
+        x = x.min(p.x_velocity_max(self.problem.plan));
+        if let Some(landing) = self.landing
+            && s >= landing.first_s()
+        {
+            x = x.min(landing.at(s).0);
+        }
+        x
+    }
+
+    /// Integrates from the last of `samples` (which must not be empty), appending one
+    /// sample per step, until sigma reaches `sigma_stop`, a backward sweep settles, or a
+    /// forward sweep lands. On failure the samples up to the last good one are kept.
+    ///
+    /// A step that fails is retried at half its length, down to `dt / 2^MAX_HALVINGS`,
+    /// before the failure is reported: where the path degenerates (q' -> 0 at the ends of
+    /// a waypoint path) the jerk interval moves too fast for a full step.
+    pub fn run(&self, samples: &mut Vec<Sample>, sigma_stop: f64) -> Result<Outcome, Failure> {
+        let length = self.length();
+        let mut z = *samples.last().expect("a sweep starts from a sample");
+        let mut p = self.point(z.sigma);
+        let mut settled = 0;
+        while z.sigma < sigma_stop.min(length) {
+            let mut h = self.problem.dt;
+            let (z1, p1, j) = loop {
+                match self.step(&z, &p, h) {
+                    Ok(done) => break done,
+                    Err(f) if h > self.problem.dt / f64::from(1 << MAX_HALVINGS) => {
+                        let _ = f;
+                        h *= 0.5;
+                    }
+                    Err(f) => return Err(f),
+                }
+            };
+            if let Some(landed) = self.try_land(&z, &p) {
+                return Ok(landed);
+            }
+            samples.last_mut().expect("not empty").j = j;
+            samples.push(z1);
+            if self.direction == Direction::Backward && self.landing.is_none() {
+                let (xt1, ut1, on_baseline) =
+                    self.target_and_source(z1.sigma, &p1, self.to_forward(z1.a));
+                let x1 = z1.v * z1.v;
+                let close = on_baseline
+                    && (xt1 - x1).abs() <= SETTLE_GAP * xt1
+                    && (z1.a - ut1).abs() <= SETTLE_GAP.sqrt() * (ut1.abs() + 1.0);
+                settled = if close { settled + 1 } else { 0 };
+                if settled >= SETTLE_STEPS {
+                    return Ok(Outcome::Settled);
+                }
+            }
+            z = z1;
+            p = p1;
+        }
+        Ok(Outcome::Reached)
+    }
+
+    /// One step of length `h` from `z` (path data `p`): the state it ends in, the path
+    /// data there, its jerk and the plan-limit jerk interval at its end; or why it fails.
+    fn step(&self, z: &Sample, p: &PointData, h: f64) -> Result<(Sample, PointData, f64), Failure> {
+        let pr = self.problem;
+        let length = self.length();
+        let x = z.v * z.v;
+        // A state that ended the last step inside the check limits but outside the plan
+        // limits starts this one under the check limits.
+        let (lo, hi) = self
+            .accel_bounds(p, pr.plan, x)
+            .or_else(|_| self.accel_bounds(p, pr.check, x))?;
+        let (eta, gamma) = self
+            .jerk_bounds(p, pr.plan_jerk, z)
+            .or_else(|_| self.jerk_bounds(p, pr.check_jerk, z))?;
+        // Aim at the target where this step ends.
+        let v_next = z.v + z.a * h;
+        let sigma_next = z.sigma + h * (z.v + 0.5 * h * z.a);
+        let (xt, ut) = self.target(sigma_next, p, self.to_forward(z.a));
+        let e = xt - v_next * v_next;
+        let vv = z.v.max(V_FLOOR);
+        let gain = LINEAR_GAIN / (vv * self.problem.dt);
+        let aim = if e >= 0.0 {
+            approach(e, (-eta).max(0.0) / vv, gain)
+        } else {
+            -approach(-e, gamma.max(0.0) / vv, gain)
+        };
+        let (g_lo, g_hi) = self.jerk_guide(p, z.v);
+        // Keep off the edges of the jerk-feasible accelerations: at an edge the jerk
+        // interval is a point, and riding it traps the state (the one admissible jerk
+        // drives sddot past the edge as it moves).
+        let width = g_hi - g_lo;
+        let (g_lo, g_hi) = if width.is_finite() {
+            let back = GUIDE_BACKOFF * width.max(0.0);
+            (g_lo + back, (g_hi - back).max(g_lo + back))
+        } else {
+            (g_lo, g_hi)
+        };
+        let a_aim = (ut + aim)
+            .min(self.lookahead_bound(z, (-eta).max(0.0) / vv))
+            .max(g_lo)
+            .min(g_hi)
+            .max(lo)
+            .min(hi);
+        let mut j = ((a_aim - z.a) / h).clamp(eta, gamma);
+        let (mut z1, mut p1, mut p_next) = self.end_of(z, j, h);
+        // The jerk must also be admissible where the step ends.
+        let end_bounds = |p1: &PointData, z1: &Sample| {
+            self.jerk_bounds(p1, pr.plan_jerk, z1)
+                .or_else(|_| self.jerk_bounds(p1, pr.check_jerk, z1))
+        };
+        let (eta1, gamma1) = end_bounds(&p1, &z1)?;
+        let (lo_j, hi_j) = (eta.max(eta1), gamma.min(gamma1));
+        if (j < eta1 || j > gamma1) && lo_j <= hi_j {
+            j = j.clamp(lo_j, hi_j);
+            (z1, p1, p_next) = self.end_of(z, j, h);
+        }
+        let (c_eta, c_gamma) = self.jerk_bounds(&p1, pr.check_jerk, &z1)?;
+        if j < c_eta || j > c_gamma {
+            return Err(self.jerk_failure(&p1, &z1, j));
+        }
+        if z1.v <= 0.0 && z1.sigma < length {
+            return Err(Failure {
+                s: p1.s,
+                cause: Cause::Stall,
+            });
+        }
+        let x1 = z1.v * z1.v;
+        let (lo1, hi1) = self.accel_bounds(&p1, pr.check, x1)?;
+        if z1.a > hi1 || z1.a < lo1 {
+            let forward_a = self.to_forward(z1.a);
+            return Err(Failure {
+                s: p1.s,
+                cause: Cause::Limit(self.torque_violation(&p1, x1, forward_a)),
+            });
+        }
+        let ceiling = self.ceiling(z1.sigma, &p1);
+        if x1 > ceiling * (1.0 + CEILING_TOLERANCE) + f64::EPSILON * ceiling.max(1.0) {
+            return Err(Failure {
+                s: p1.s,
+                cause: Cause::Ceiling,
+            });
+        }
+        // Where the step ends on a breakpoint, the next one starts on the next piece.
+        Ok((z1, p_next, j))
+    }
+
+    /// The end of a step of jerk `j` and length `h` from `z`, cut short where it would
+    /// cross a path breakpoint (where a spline's q''' jumps): the state, the path data to
+    /// check it against (on the piece the step ran on) and the path data the next step
+    /// starts from (the next piece, when the step ends on a breakpoint).
+    fn end_of(&self, z: &Sample, j: f64, h: f64) -> (Sample, PointData, PointData) {
+        let z1 = advance(z, j, h);
+        let path = self.problem.path;
+        let breaks = path.breaks();
+        let interior = &breaks[1..breaks.len() - 1];
+        let (s0, s1) = (self.s_of(z.sigma), self.s_of(z1.sigma));
+        let nudge = BREAK_NUDGE * (path.s_end() - path.s_start());
+        // A breakpoint the step starts on (to rounding) is behind it.
+        let crossed = match self.direction {
+            Direction::Forward => {
+                let first = interior.partition_point(|&b| b <= s0 + nudge);
+                interior.get(first).copied().filter(|&b| b < s1)
+            }
+            Direction::Backward => interior[..interior.partition_point(|&b| b < s0 - nudge)]
+                .last()
+                .copied()
+                .filter(|&b| b > s1),
+        };
+        let Some(b) = crossed else {
+            let p1 = self.point(z1.sigma);
+            return (z1, p1, p1);
+        };
+        let sigma_b = self.sigma_of(b);
+        let (mut h_lo, mut h_hi) = (0.0, h);
+        for _ in 0..60 {
+            let mid = 0.5 * (h_lo + h_hi);
+            if advance(z, j, mid).sigma < sigma_b {
+                h_lo = mid;
+            } else {
+                h_hi = mid;
+            }
+        }
+        let mut end = advance(z, j, h_hi);
+        end.sigma = sigma_b;
+        let (arriving, leaving) = match self.direction {
+            Direction::Forward => (b - nudge, b),
+            Direction::Backward => (b + nudge, b - nudge),
+        };
+        let robot = self.problem.robot;
+        (
+            end,
+            PointData::new(robot, path, arriving),
+            PointData::new(robot, path, leaving),
+        )
+    }
+
+    /// Forward sweeps near the landing profile: a bridge of two constant-jerk steps of
+    /// equal length h from `z` that ends exactly (s, sdot, sddot) on a landing knot, if
+    /// one with admissible jerks exists within two to four steps ahead; `None` to go on.
+    ///
+    /// For a given h the two jerks follow linearly from the end sdot and sddot; h is then
+    /// found by bisection so that the end s matches.
+    fn try_land(&self, z: &Sample, p: &PointData) -> Option<Outcome> {
+        let landing = self.landing?;
+        if self.direction != Direction::Forward {
+            return None;
+        }
+        let s0 = self.s_of(z.sigma);
+        if s0 < landing.first_s() {
+            return None;
+        }
+        let (xb, _) = landing.at(s0);
+        if (z.v * z.v - xb).abs() > LANDING_GAP * xb {
+            return None;
+        }
+        let dt = self.problem.dt;
+        let first = landing.knots.partition_point(|kn| kn.s <= s0 + z.v * dt);
+        for k in first..landing.knots.len().min(first + 8) {
+            let kn = &landing.knots[k];
+            let jerks = |h: f64| {
+                // a_k = a + (j1 + j2) h; v_k = v + 2 a h + (3 j1 + j2) h^2 / 2.
+                let sum = (kn.sdd - z.a) / h;
+                let weighted = 2.0 * (kn.sd - z.v - 2.0 * z.a * h) / (h * h);
+                let j1 = 0.5 * (weighted - sum);
+                (j1, sum - j1)
+            };
+            let s_end = |h: f64| {
+                let (j1, j2) = jerks(h);
+                s0 + 2.0 * z.v * h + 2.0 * z.a * h * h + (7.0 * j1 + j2) * h * h * h / 6.0
+            };
+            let (mut lo, mut hi) = (0.25 * dt, 4.0 * dt);
+            if (s_end(lo) - kn.s) * (s_end(hi) - kn.s) > 0.0 {
+                continue;
+            }
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if (s_end(mid) - kn.s) * (s_end(lo) - kn.s) > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let h = 0.5 * (lo + hi);
+            let (j1, j2) = jerks(h);
+            let mid = advance(z, j1, h);
+            let p_mid = self.point(mid.sigma);
+            let end = advance(&mid, j2, h);
+            let p_end = self.point(end.sigma);
+            let pr = self.problem;
+            let admissible = |pt: &PointData, st: &Sample, j: f64| {
+                self.jerk_bounds(pt, pr.plan_jerk, st)
+                    .is_ok_and(|(eta, gamma)| j >= eta && j <= gamma)
+            };
+            let torque_ok = |pt: &PointData, st: &Sample| {
+                self.accel_bounds(pt, pr.plan, st.v * st.v)
+                    .is_ok_and(|(lo, hi)| st.a >= lo && st.a <= hi)
+            };
+            if admissible(p, z, j1)
+                && admissible(&p_mid, &mid, j1)
+                && admissible(&p_mid, &mid, j2)
+                && admissible(&p_end, &end, j2)
+                && torque_ok(&p_mid, &mid)
+                && mid.v > 0.0
+            {
+                return Some(Outcome::Landed {
+                    knot: k,
+                    h,
+                    jerks: [j1, j2],
+                });
+            }
+        }
+        None
+    }
+
+    /// The failure of a step whose jerk `j` is outside the check-limit interval at its
+    /// end `z`: the joint whose jerk exceeds its limit the most.
+    fn jerk_failure(&self, p: &PointData, z: &Sample, j: f64) -> Failure {
+        let a = self.to_forward(z.a);
+        let mut worst = StateViolation {
+            joint: 0,
+            kind: LimitKind::Jerk,
+            excess: f64::NEG_INFINITY,
+        };
+        for k in 0..p.dof {
+            let jerk = p.dddq[k] * z.v.powi(3) + 3.0 * p.ddq[k] * z.v * a + p.dq[k] * j;
+            let excess = jerk.abs() / self.problem.check_jerk[k] - 1.0;
+            if excess > worst.excess {
+                worst.joint = k;
+                worst.excess = excess;
+            }
+        }
+        Failure {
+            s: p.s,
+            cause: Cause::Limit(worst),
+        }
+    }
+
+    /// The torque or acceleration row that forward sddot `a` violates at x.
+    fn torque_violation(&self, p: &PointData, x: f64, a: f64) -> StateViolation {
+        let lim = self.problem.check;
+        let mut worst = StateViolation {
+            joint: 0,
+            kind: LimitKind::Torque,
+            excess: f64::NEG_INFINITY,
+        };
+        for j in 0..p.dof {
+            let tau = p.a[j] * a + p.b[j] * x + p.c[j];
+            let qdd = p.dq[j] * a + p.ddq[j] * x;
+            for (value, lo, hi, kind) in [
+                (tau, lim.tau_min[j], lim.tau_max[j], LimitKind::Torque),
+                (
+                    qdd,
+                    -lim.qdd_max[j],
+                    lim.qdd_max[j],
+                    LimitKind::Acceleration,
+                ),
+            ] {
+                let excess = if value > hi {
+                    value / hi - 1.0
+                } else if value < lo {
+                    value / lo - 1.0
+                } else {
+                    continue;
+                };
+                if excess > worst.excess {
+                    worst = StateViolation {
+                        joint: j,
+                        kind,
+                        excess,
+                    };
+                }
+            }
+        }
+        worst
+    }
+}

@@ -1,0 +1,144 @@
+//! Verification of an assembled trajectory against the limits it was planned for, as the
+//! drives will see it: joint torque by RNEA (not the linearized coefficients), joint
+//! velocity, acceleration and analytic jerk, at every servo sample, at both sides of every
+//! knot of the time law (where the path jerk switches) and at both sides of every path
+//! breakpoint crossed (where a spline's q''' jumps).
+
+use crate::constraints::Limits;
+use crate::metrics::servo_times;
+use crate::robot::MAX_DOF;
+use crate::trajectory::{PathState, joint_state};
+use crate::{LimitKind, Trajectory};
+
+/// Relative tolerance of the verification (tighter than the 1e-6 that callers are
+/// promised; the planner keeps margins well inside it).
+pub const VERIFY_TOLERANCE: f64 = 1e-7;
+
+/// A limit exceeded at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Violation {
+    pub t: f64,
+    pub s: f64,
+    pub sd: f64,
+    pub joint: usize,
+    pub kind: LimitKind,
+    /// |value| / limit (> 1 + [`VERIFY_TOLERANCE`]).
+    pub ratio: f64,
+}
+
+/// Every instant (see the module docs) where `trajectory` exceeds `limits` or `jerk_max`
+/// (the worst joint and limit at each), in time order.
+pub fn violations(
+    trajectory: &Trajectory,
+    limits: &Limits,
+    jerk_max: &[f64],
+    servo_period: f64,
+) -> Vec<Violation> {
+    let law = trajectory.time_law();
+    let knots = law.knots();
+    let mut found = Vec::new();
+    let mut check = |t: f64, state: PathState| {
+        if let Some(v) = check_state(trajectory, limits, jerk_max, t, &state) {
+            found.push(v);
+        }
+    };
+    for t in servo_times(trajectory.duration(), servo_period) {
+        check(t, law.state(t).0);
+    }
+    for (k, kn) in knots.iter().enumerate() {
+        let state = PathState {
+            s: kn.s,
+            sd: kn.sd,
+            sdd: kn.sdd,
+            sddd: kn.sddd,
+        };
+        if k + 1 < knots.len() {
+            check(kn.t, state);
+        }
+        if k > 0 {
+            // The end of the segment before, just short of the knot: on the path piece
+            // that segment ran on, should the knot sit on a breakpoint.
+            let t = kn.t - 1e-9 * (kn.t - knots[k - 1].t);
+            check(t, law.state(t).0);
+        }
+    }
+    let path = trajectory.path();
+    for &b in &path.breaks()[1..path.breaks().len() - 1] {
+        let k = knots.partition_point(|kn| kn.s <= b);
+        if k == 0 || k >= knots.len() {
+            continue;
+        }
+        let (mut lo, mut hi) = (knots[k - 1].t, knots[k].t);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if law.state(mid).0.s < b {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        // Just before and just after the crossing: each side on its own piece and its
+        // own segment of the time law.
+        check(lo, law.state(lo).0);
+        check(hi, law.state(hi).0);
+    }
+    found.sort_by(|a, b| a.t.total_cmp(&b.t));
+    found
+}
+
+/// The worst limit exceeded at one path state, if any.
+fn check_state(
+    trajectory: &Trajectory,
+    limits: &Limits,
+    jerk_max: &[f64],
+    t: f64,
+    state: &PathState,
+) -> Option<Violation> {
+    let n = trajectory.dof();
+    let path = trajectory.path();
+    let (mut q, mut qd, mut qdd, mut qddd, mut tau) = (
+        [0.0; MAX_DOF],
+        [0.0; MAX_DOF],
+        [0.0; MAX_DOF],
+        [0.0; MAX_DOF],
+        [0.0; MAX_DOF],
+    );
+    joint_state(
+        path,
+        state,
+        Some(&mut q[..n]),
+        Some(&mut qd[..n]),
+        Some(&mut qdd[..n]),
+        Some(&mut qddd[..n]),
+    );
+    trajectory
+        .robot()
+        .inverse_dynamics(&q[..n], &qd[..n], &qdd[..n], &mut tau[..n]);
+    let mut worst: Option<Violation> = None;
+    for j in 0..n {
+        let tau_limit = if tau[j] >= 0.0 {
+            limits.tau_max[j]
+        } else {
+            -limits.tau_min[j]
+        };
+        for (value, limit, kind) in [
+            (tau[j].abs(), tau_limit, LimitKind::Torque),
+            (qd[j].abs(), limits.qd_max[j], LimitKind::Velocity),
+            (qdd[j].abs(), limits.qdd_max[j], LimitKind::Acceleration),
+            (qddd[j].abs(), jerk_max[j], LimitKind::Jerk),
+        ] {
+            let ratio = value / limit;
+            if ratio > 1.0 + VERIFY_TOLERANCE && worst.is_none_or(|w| ratio > w.ratio) {
+                worst = Some(Violation {
+                    t,
+                    s: state.s,
+                    sd: state.sd,
+                    joint: j,
+                    kind,
+                    ratio,
+                });
+            }
+        }
+    }
+    worst
+}
