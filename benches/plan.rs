@@ -1,11 +1,14 @@
-//! Planning-time benchmark: `tpj_plan` (torque method) through the C ABI on the 6-axis
-//! industrial arm along the Fig. 6-like path, at N = 100 ... 20000 grid points, with the
-//! time split into path/dynamics coefficients and the TOPP passes.
+//! Planning-time benchmark: `tpj_plan` through the C ABI on the 6-axis industrial arm
+//! along the Fig. 6-like path, at N = 100 ... 20000 grid points: the torque method, with
+//! the time split into path/dynamics coefficients and the TOPP passes, then the jerk
+//! method (250 rad/s^3 on every joint) and its overhead over the torque method, measured
+//! in the same run.
 //!
 //!     cargo bench --bench plan
 //!
-//! Each figure is the median of repeated runs (at least 20, or 0.5 s per figure); the
-//! last column, time per grid point, shows whether the growth is linear in N.
+//! Each figure is the median of repeated runs (at least 20 for the torque method, 5 for
+//! the jerk method, or 0.5 s per figure); time per grid point shows whether the growth
+//! is linear in N.
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -21,12 +24,12 @@ use tpj::{Path, PlanOptions, Robot, topp};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-/// Median wall time of `f` in seconds.
-fn median_seconds(mut f: impl FnMut()) -> f64 {
+/// Median wall time of `f` in seconds over at least `runs` runs (and 0.5 s).
+fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
     f(); // warm-up
     let mut times = Vec::new();
     let started = Instant::now();
-    while times.len() < 20 || (started.elapsed().as_secs_f64() < 0.5 && times.len() < 10_000) {
+    while times.len() < runs || (started.elapsed().as_secs_f64() < 0.5 && times.len() < 10_000) {
         let t = Instant::now();
         f();
         times.push(t.elapsed().as_secs_f64());
@@ -74,11 +77,11 @@ fn main() {
     println!("| N | tpj_plan | coefficients | TOPP passes | per grid point | duration T |");
     println!("|---:|---:|---:|---:|---:|---:|");
     for n in [100usize, 500, 1000, 5000, 20000] {
-        let coefficients = median_seconds(|| {
+        let coefficients = median_seconds(20, || {
             black_box(PathConstraints::build(&robot, &path, &limits, n).expect("constraints"));
         });
         let pc = PathConstraints::build(&robot, &path, &limits, n).expect("constraints");
-        let passes = median_seconds(|| {
+        let passes = median_seconds(20, || {
             black_box(topp::reachability(&pc, 0.0, 0.0).expect("profile"));
         });
         let duration = topp::reachability(&pc, 0.0, 0.0)
@@ -91,7 +94,7 @@ fn main() {
             options.assume_init()
         };
         options.grid_points = n as u32;
-        let total = median_seconds(|| {
+        let total = median_seconds(20, || {
             let mut traj: *mut TpjTrajectory = std::ptr::null_mut();
             // SAFETY: live handles, filled options, writable out-pointer.
             unsafe {
@@ -109,6 +112,58 @@ fn main() {
             ms(coefficients),
             ms(passes),
             total / n as f64 * 1e6
+        );
+    }
+    println!();
+    println!("tpj_plan, jerk method (250 rad/s^3 per joint), same robot and path");
+    println!();
+    println!("| N | tpj_plan | per grid point | over torque method | duration T |");
+    println!("|---:|---:|---:|---:|---:|");
+    let jerk = vec![250.0; robot.dof()];
+    for n in [100usize, 500, 1000, 5000, 20000] {
+        let mut options = std::mem::MaybeUninit::<TpjPlanOptions>::uninit();
+        // SAFETY: the default function fills the struct.
+        let mut options = unsafe {
+            tpj_plan_options_default(options.as_mut_ptr());
+            options.assume_init()
+        };
+        options.grid_points = n as u32;
+        let plan_once = |options: &TpjPlanOptions| -> Result<f64, String> {
+            let mut traj: *mut TpjTrajectory = std::ptr::null_mut();
+            let mut duration = 0.0;
+            // SAFETY: live handles, filled options, writable out-pointers and buffer.
+            unsafe {
+                if tpj_plan(c_robot, c_path, options, &mut traj) != TpjStatus::TPJ_OK {
+                    let mut buffer = [0 as std::ffi::c_char; 512];
+                    tpj::ffi::last_error::tpj_last_error(buffer.as_mut_ptr(), buffer.len());
+                    let message = std::ffi::CStr::from_ptr(buffer.as_ptr());
+                    return Err(message.to_string_lossy().into_owned());
+                }
+                tpj::ffi::trajectory::tpj_trajectory_duration(traj, &mut duration);
+                tpj_trajectory_free(black_box(traj));
+            }
+            Ok(duration)
+        };
+        let torque = median_seconds(20, || {
+            plan_once(&options).expect("torque plan");
+        });
+        options.method = tpj::ffi::plan::TPJ_METHOD_JERK;
+        options.jerk_max = jerk.as_ptr();
+        let duration = match plan_once(&options) {
+            Ok(d) => d,
+            Err(message) => {
+                println!("| {n} | failed: {message} | | | |");
+                continue;
+            }
+        };
+        let total = median_seconds(5, || {
+            plan_once(&options).expect("jerk plan");
+        });
+        println!(
+            "| {n} | {:.1} ms | {:.2} µs | {:.0}x | {duration:.4} s |",
+            total * 1e3,
+            total / n as f64 * 1e6,
+            total / torque
         );
     }
     // SAFETY: handles made above, freed once.

@@ -24,6 +24,14 @@
 // Torque- and jerk-limited near-time-optimal planning (the paper's method).
 #define TPJ_METHOD_JERK 1
 
+// Torque- and jerk-limited planning by sequential convex programming (clarabel): the
+// slow reference that `TPJ_METHOD_JERK` is measured against.
+#define TPJ_METHOD_JERK_CONVEX 2
+
+// Largest number of joints of a robot, and the length of the per-joint arrays of
+// `TpjTrajectoryStats` (only the first `dof` entries are meaningful).
+#define TPJ_MAX_DOF 32
+
 // ABI major version: the `N` of the SONAME `libtpj.so.N`. Bumped on any incompatible
 // change of `tpj.h`.
 #define TPJ_VERSION_MAJOR 0
@@ -82,7 +90,7 @@ typedef struct TpjTrajectory TpjTrajectory;
 typedef struct TpjPlanOptions {
   // `sizeof(TpjPlanOptions)` as the caller knows it; set by the default function.
   uint32_t struct_size;
-  // `TPJ_METHOD_TORQUE` or `TPJ_METHOD_JERK`.
+  // `TPJ_METHOD_TORQUE`, `TPJ_METHOD_JERK` or `TPJ_METHOD_JERK_CONVEX`.
   int32_t method;
   // Number of grid points along the path, >= 2 (default 500).
   uint32_t grid_points;
@@ -94,7 +102,7 @@ typedef struct TpjPlanOptions {
   const double *qd_max;
   // Joint acceleration limits, rad/s^2, each > 0.
   const double *qdd_max;
-  // Joint jerk limits, rad/s^3, each > 0 (`TPJ_METHOD_JERK`).
+  // Joint jerk limits, rad/s^3, each finite and > 0 (required by the jerk methods).
   const double *jerk_max;
   // Path velocity ds/dt at the start, >= 0 (default 0: start at rest).
   double sdot_start;
@@ -106,6 +114,66 @@ typedef struct TpjPlanOptions {
   // servo_period / 4 = 0.00025).
   double integration_step;
 } TpjPlanOptions;
+
+// Options of `tpj_trajectory_stats`. Fill with `tpj_stats_options_default`, then change
+// fields. Pass the limits the trajectory was planned with: every limit array is NULL (the
+// default) or holds one value per joint; NULL `tau_max` means the URDF effort, NULL
+// `tau_min` means -tau_max, NULL `qd_max` the URDF velocity limit, NULL `jerk_max` no
+// jerk limit (the jerk fractions are then NaN). Arrays are read during the call only.
+typedef struct TpjStatsOptions {
+  // `sizeof(TpjStatsOptions)` as the caller knows it; set by the default function.
+  uint32_t struct_size;
+  // Sampling period, s, finite and in [1e-6, 1] (default 0.001: 1 kHz).
+  double dt;
+  // Lower torque limits, N*m, each < 0.
+  const double *tau_min;
+  // Upper torque limits, N*m, each > 0.
+  const double *tau_max;
+  // Joint velocity limits, rad/s, each > 0.
+  const double *qd_max;
+  // Joint jerk limits, rad/s^3, each finite and > 0.
+  const double *jerk_max;
+} TpjStatsOptions;
+
+// Per-joint statistics of a trajectory sampled at t_k = 0, dt, 2 dt, ..., T (the last
+// interval may be shorter than dt), filled by `tpj_trajectory_stats`. Torques are by RNEA
+// (as `tpj_trajectory_torque`). With h_k = t_{k+1} - t_k and tau_k = tau(t_k), the
+// torque rate of interval k is taudot_k = (tau_{k+1} - tau_k) / h_k. Entries `dof` and
+// beyond of every array are NaN.
+typedef struct TpjTrajectoryStats {
+  // Set by the caller to `sizeof(TpjTrajectoryStats)` before the call; checked.
+  uint32_t struct_size;
+  // Number of joints: the valid length of each array.
+  uint32_t dof;
+  // Sampling period used, s.
+  double dt;
+  // Number of samples (intervals + 1).
+  size_t samples;
+  // Duration T of the trajectory, s.
+  double duration;
+  // Wall-clock time `tpj_plan` took to plan the trajectory, s (0 for a trajectory not
+  // made by `tpj_plan`).
+  double planning_time;
+  // Peak |tau|, N*m.
+  double tau_abs[TPJ_MAX_DOF];
+  // Peak of tau / tau_max (tau >= 0) or tau / tau_min (tau < 0): 1 = at the limit.
+  double tau_fraction[TPJ_MAX_DOF];
+  // Peak |qd| / qd_max.
+  double qd_fraction[TPJ_MAX_DOF];
+  // Peak |qdd|, rad/s^2.
+  double qdd_abs[TPJ_MAX_DOF];
+  // Peak analytic jerk |qddd(t_k)| (as `tpj_trajectory_sample` gives it), rad/s^3.
+  double jerk_abs[TPJ_MAX_DOF];
+  // `jerk_abs / jerk_max`; NaN when no jerk limit was given.
+  double jerk_fraction[TPJ_MAX_DOF];
+  // Peak servo-rate jerk |qdd(t_{k+1}) - qdd(t_k)| / h_k, rad/s^3: what a drive
+  // commanded every dt sees (grows as 1/dt where the acceleration jumps).
+  double servo_jerk_abs[TPJ_MAX_DOF];
+  // RMS torque rate sqrt((1/M) sum_k taudot_k^2) over the M intervals, N*m/s.
+  double rms_torque_rate[TPJ_MAX_DOF];
+  // Integrated squared torque rate (ISTR) sum_k taudot_k^2 h_k, N^2*m^2/s.
+  double istr[TPJ_MAX_DOF];
+} TpjTrajectoryStats;
 
 #ifdef __cplusplus
 extern "C" {
@@ -268,6 +336,31 @@ enum TpjStatus tpj_robot_inverse_dynamics(const struct TpjRobot *robot,
 // # Safety
 // `robot` is NULL or a live handle, not used after this call.
 void tpj_robot_free(struct TpjRobot *robot);
+
+// Fills `*options` with the defaults (dt = 0.001 s, URDF limits, no jerk limit) and its
+// `struct_size`.
+//
+// # Safety
+// `options` is NULL or writable.
+enum TpjStatus tpj_stats_options_default(struct TpjStatsOptions *options);
+
+// Samples `trajectory` every `options->dt` and writes its per-joint statistics to
+// `*stats` (`options` NULL = defaults): peak torque, velocity and jerk as fractions of
+// their limits, the RMS torque rate and the ISTR (see `TpjTrajectoryStats`), the
+// duration and the planning time. The caller sets `stats->struct_size =
+// sizeof(TpjTrajectoryStats)` first; a wrong size, a `dt` that is not finite or outside
+// [1e-6, 1] s, or a bad limit is `TPJ_ERR_INVALID_ARGUMENT` naming it, and `*stats` is
+// then left as it was (only its `struct_size` is read).
+//
+// Not for the real-time loop: it evaluates the trajectory and RNEA at every sample
+// (T / dt of them) and allocates.
+//
+// # Safety
+// `trajectory` is NULL or a live handle; `options` is NULL or a filled struct whose
+// arrays hold `dof` doubles; `stats` is NULL or a writable `TpjTrajectoryStats`.
+enum TpjStatus tpj_trajectory_stats(const struct TpjTrajectory *trajectory,
+                                    const struct TpjStatsOptions *options,
+                                    struct TpjTrajectoryStats *stats);
 
 // The name of a status value (e.g. `"TPJ_ERR_INFEASIBLE"`), or `"TPJ_UNKNOWN_STATUS"`
 // for a value that is not a `TpjStatus`. The string is static: never free it.

@@ -1,13 +1,27 @@
 //! Measurements of a trajectory at the servo rate, as a drive would see it: peak torque
-//! and velocity per joint as fractions of their limits, peak acceleration and jerk.
+//! and velocity per joint as fractions of their limits, peak acceleration and jerk
+//! ([`Peaks`]), and the torque-rate statistics of Table III of the paper ([`Stats`]).
 //!
-//! Jerk is measured as the difference of consecutive joint accelerations divided by the
-//! servo period: for a trajectory whose acceleration jumps (the bang-bang baseline) this
-//! is the jerk the drive is commanded; for a jerk-limited trajectory it never exceeds the
-//! analytic jerk bound (mean value theorem).
+//! Everything is computed on the samples t_0 = 0, t_1 = dt, ..., t_M = T of
+//! [`servo_times`] (the last interval may be shorter than dt), with torques by RNEA
+//! ([`Trajectory::torque`]).
+//!
+//! Two jerks are reported. The *servo-rate* jerk is the difference of consecutive joint
+//! accelerations divided by the sample interval: for a trajectory whose acceleration jumps
+//! (the bang-bang baseline) this is the jerk the drive is commanded, and it grows as 1/dt;
+//! for a jerk-limited trajectory it never exceeds the analytic jerk bound (mean value
+//! theorem). The *analytic* jerk is qddd(t_k) of [`Trajectory::sample`] (Eq. 9 of the
+//! paper), which is finite even where the acceleration jumps.
 
 use crate::Trajectory;
 use crate::constraints::Limits;
+use crate::error::{Error, Result};
+use crate::robot::MAX_DOF;
+
+/// Smallest sampling period [`Stats::measure`] accepts, s.
+pub const MIN_SAMPLE_PERIOD: f64 = 1e-6;
+/// Largest sampling period [`Stats::measure`] accepts, s.
+pub const MAX_SAMPLE_PERIOD: f64 = 1.0;
 
 /// Sample times 0, dt, 2 dt, ... up to and including exactly `duration` (the last interval
 /// may be shorter than dt). `dt` > 0 and `duration` >= 0 finite; the caller keeps
@@ -17,6 +31,19 @@ pub fn servo_times(duration: f64, dt: f64) -> impl Iterator<Item = f64> {
     let last_is_grid = (full as f64 * dt - duration).abs() <= 1e-12 * duration.max(1.0);
     let steps = if last_is_grid { full } else { full + 1 };
     (0..=steps).map(move |k| if k == steps { duration } else { k as f64 * dt })
+}
+
+/// Checks a sampling period: finite and in [[`MIN_SAMPLE_PERIOD`], [`MAX_SAMPLE_PERIOD`]]
+/// s; the error names the argument `name`.
+pub fn check_sample_period(name: &str, dt: f64) -> Result<()> {
+    if dt.is_finite() && (MIN_SAMPLE_PERIOD..=MAX_SAMPLE_PERIOD).contains(&dt) {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            name,
+            format!("must be in [{MIN_SAMPLE_PERIOD:e}, {MAX_SAMPLE_PERIOD}] s, got {dt}"),
+        ))
+    }
 }
 
 /// The fraction of a two-sided limit [lo, hi] (lo < 0 < hi) that `v` uses.
@@ -45,7 +72,87 @@ pub struct Peaks {
 
 impl Peaks {
     /// Samples `trajectory` every `dt` (see [`servo_times`]) against `limits`.
+    ///
+    /// `dt` > 0 finite and `limits` of `trajectory.dof()` values each are the caller's to
+    /// ensure; [`Stats::measure`] checks them and measures these peaks too.
     pub fn measure(trajectory: &Trajectory, limits: &Limits, dt: f64) -> Peaks {
+        Stats::sample(trajectory, limits, None, dt).peaks
+    }
+}
+
+/// Per-joint statistics of a trajectory sampled every `dt`, as in Table III of the paper
+/// (RMS torque rate and integrated squared torque rate), with the [`Peaks`] of the same
+/// samples.
+///
+/// With samples t_0 = 0 < t_1 < ... < t_M = T ([`servo_times`]), h_k = t_{k+1} - t_k and
+/// tau_k = tau(t_k) by RNEA, the torque rate on interval k is the finite difference
+/// taudot_k = (tau_{k+1} - tau_k) / h_k (N·m/s), and per joint
+///
+/// - RMS torque rate = sqrt((1/M) sum_k taudot_k^2), N·m/s (the unweighted mean over the
+///   M intervals; with uniform intervals, RMS^2 T = ISTR);
+/// - ISTR = sum_k taudot_k^2 h_k, N^2·m^2/s (the integral of taudot^2 over [0, T]).
+///
+/// Where the torque jumps (a bang-bang profile switching), taudot_k ~ jump / dt, so both
+/// grow without bound as dt shrinks; for a trajectory with continuous torque (bounded
+/// jerk) they converge to the integrals of the true torque rate.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Stats {
+    /// Peaks of the same samples (servo-rate jerk in `peaks.jerk_abs`).
+    pub peaks: Peaks,
+    /// Duration T of the trajectory, s.
+    pub duration: f64,
+    /// Wall-clock planning time recorded by `plan` ([`Trajectory::timing`]`.total`), s;
+    /// 0 for a trajectory not built by `plan`.
+    pub planning_time: f64,
+    /// Per joint, RMS of the finite-difference torque rate over the sample intervals,
+    /// N·m/s. 0 when there is no interval (T = 0).
+    pub rms_torque_rate: Vec<f64>,
+    /// Per joint, the integrated squared torque rate sum_k taudot_k^2 h_k, N^2·m^2/s.
+    pub istr: Vec<f64>,
+    /// Per joint, peak analytic jerk |qddd(t_k)| over the samples, rad/s^3.
+    pub jerk_abs: Vec<f64>,
+    /// Per joint, `jerk_abs / jerk_max`; `None` when no jerk limit was given.
+    pub jerk_fraction: Option<Vec<f64>>,
+}
+
+impl Stats {
+    /// Samples `trajectory` every `dt` (see [`servo_times`]); `limits` give the torque
+    /// and velocity fractions, `jerk_max` (rad/s^3, one per joint, optional) the jerk
+    /// fractions.
+    ///
+    /// Errors ([`Error::InvalidArgument`]): `dt` not finite or outside [1e-6, 1] s
+    /// (naming `dt`), a `limits` array or `jerk_max` without one value per joint, a
+    /// `jerk_max` value not finite and > 0. Allocates only the returned vectors.
+    pub fn measure(
+        trajectory: &Trajectory,
+        limits: &Limits,
+        jerk_max: Option<&[f64]>,
+        dt: f64,
+    ) -> Result<Stats> {
+        check_sample_period("dt", dt)?;
+        let n = trajectory.dof();
+        for (name, v) in [
+            ("tau_min", &limits.tau_min),
+            ("tau_max", &limits.tau_max),
+            ("qd_max", &limits.qd_max),
+        ] {
+            crate::validate::length(name, v, n)?;
+        }
+        if let Some(jerk_max) = jerk_max {
+            crate::validate::length("jerk_max", jerk_max, n)?;
+            crate::validate::positive("jerk_max", jerk_max)?;
+        }
+        Ok(Stats::sample(trajectory, limits, jerk_max, dt))
+    }
+
+    /// The one sampling loop behind [`Stats::measure`] and [`Peaks::measure`]; arguments
+    /// as checked by `measure`.
+    fn sample(
+        trajectory: &Trajectory,
+        limits: &Limits,
+        jerk_max: Option<&[f64]>,
+        dt: f64,
+    ) -> Stats {
         let n = trajectory.dof();
         let mut p = Peaks {
             dt,
@@ -56,12 +163,25 @@ impl Peaks {
             qdd_abs: vec![0.0; n],
             jerk_abs: vec![0.0; n],
         };
-        let (mut qd, mut qdd, mut qdd_prev, mut tau) =
-            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut sum_rate2 = vec![0.0; n];
+        let mut istr = vec![0.0; n];
+        let mut jerk_abs = vec![0.0; n];
+        // The current and the previous sample, on the stack (dof <= MAX_DOF).
+        let [mut qd, mut qddd] = [[0.0; MAX_DOF]; 2];
+        let [mut qdd, mut qdd_prev, mut tau, mut tau_prev] = [[0.0; MAX_DOF]; 4];
         let mut t_prev = f64::NAN;
+        let mut intervals = 0usize;
         for t in servo_times(trajectory.duration(), dt) {
-            trajectory.sample(t, None, Some(&mut qd), Some(&mut qdd), None);
-            trajectory.torque(t, &mut tau);
+            trajectory.sample(
+                t,
+                None,
+                Some(&mut qd[..n]),
+                Some(&mut qdd[..n]),
+                Some(&mut qddd[..n]),
+            );
+            trajectory.torque(t, &mut tau[..n]);
+            let h = t - t_prev; // NaN at the first sample
+            let interval = p.samples > 0 && h > 0.0;
             for j in 0..n {
                 p.tau_abs[j] = p.tau_abs[j].max(tau[j].abs());
                 p.tau_fraction[j] = p.tau_fraction[j].max(limit_fraction(
@@ -71,21 +191,49 @@ impl Peaks {
                 ));
                 p.qd_fraction[j] = p.qd_fraction[j].max(qd[j].abs() / limits.qd_max[j]);
                 p.qdd_abs[j] = p.qdd_abs[j].max(qdd[j].abs());
-                if p.samples > 0 && t > t_prev {
-                    p.jerk_abs[j] = p.jerk_abs[j].max((qdd[j] - qdd_prev[j]).abs() / (t - t_prev));
+                jerk_abs[j] = f64::max(jerk_abs[j], qddd[j].abs());
+                if interval {
+                    p.jerk_abs[j] = p.jerk_abs[j].max((qdd[j] - qdd_prev[j]).abs() / h);
+                    let rate = (tau[j] - tau_prev[j]) / h;
+                    sum_rate2[j] += rate * rate;
+                    istr[j] += rate * rate * h;
                 }
             }
+            if interval {
+                intervals += 1;
+            }
             std::mem::swap(&mut qdd, &mut qdd_prev);
+            std::mem::swap(&mut tau, &mut tau_prev);
             t_prev = t;
             p.samples += 1;
         }
-        p
+        let rms_torque_rate = sum_rate2
+            .iter()
+            .map(|&s| {
+                if intervals > 0 {
+                    (s / intervals as f64).sqrt()
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let jerk_fraction =
+            jerk_max.map(|m| jerk_abs.iter().zip(m).map(|(&a, &l)| a / l).collect());
+        Stats {
+            peaks: p,
+            duration: trajectory.duration(),
+            planning_time: trajectory.timing().total,
+            rms_torque_rate,
+            istr,
+            jerk_abs,
+            jerk_fraction,
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::servo_times;
+    use super::{check_sample_period, servo_times};
 
     #[test]
     fn servo_times_end_exactly_at_the_duration() {
@@ -95,5 +243,17 @@ mod tests {
         assert_eq!(t.len(), 4);
         assert_eq!(*t.last().unwrap(), 0.003);
         assert_eq!(servo_times(0.0, 0.001).collect::<Vec<_>>(), vec![0.0]);
+    }
+
+    #[test]
+    fn sample_periods_outside_the_range_are_rejected_by_name() {
+        assert!(check_sample_period("dt", 1e-6).is_ok());
+        assert!(check_sample_period("dt", 1.0).is_ok());
+        for bad in [0.0, -1e-3, 9e-7, 1.5, f64::NAN, f64::INFINITY] {
+            let e = check_sample_period("options->dt", bad)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("options->dt"), "{e}");
+        }
     }
 }

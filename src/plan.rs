@@ -31,6 +31,12 @@ pub enum Method {
     /// Torque and jerk limits: the torque-limited baseline refined by bounded-jerk
     /// integration and shooting over the whole profile ([`crate::jerk`]).
     Jerk,
+    /// Torque and jerk limits, the convex reference: the third-order problem on the grid
+    /// with the jerk limits linearized around the previous iterate, solved by a sequence
+    /// of clarabel SOCPs until the duration changes by less than 1e-4
+    /// ([`crate::jerk::convex`]); its profile is then tracked and verified like
+    /// [`Method::Jerk`]'s. Seconds rather than milliseconds: the yardstick of `Jerk`.
+    JerkConvex,
 }
 
 /// Options of one plan. `None` limits mean: the URDF's limit (torque, velocity) or
@@ -193,14 +199,14 @@ pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Resu
     crate::validate::same_joints(path, robot)?;
     let limits = options.limits(robot)?;
     let jerk_max = match (options.method, &options.jerk_max) {
-        (Method::Jerk, None) => {
+        (Method::Torque, _) => None,
+        (_, None) => {
             return Err(Error::invalid(
                 "jerk_max",
-                "is required by the jerk method (one limit per joint, rad/s^3)",
+                "is required by the jerk methods (one limit per joint, rad/s^3)",
             ));
         }
-        (Method::Jerk, Some(j)) => Some(j.clone()),
-        (Method::Torque, _) => None,
+        (_, Some(j)) => Some(j.clone()),
     };
     let constraints = PathConstraints::build(robot, path, &limits, options.grid_points)?;
     let coefficients_done = Instant::now();
@@ -213,6 +219,17 @@ pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Resu
     let trajectory = match jerk_max {
         None => Trajectory::from_profile(robot.clone(), path.clone(), &profile)?,
         Some(jerk_max) => {
+            let target = match options.method {
+                Method::JerkConvex => {
+                    let (x0, x1) = (
+                        options.sdot_start * options.sdot_start,
+                        options.sdot_end * options.sdot_end,
+                    );
+                    jerk::convex::solve(&constraints, path, &jerk_max, x0, x1)?.profile
+                }
+                _ => profile,
+            };
+            let profile = &target;
             let jerk_options = JerkOptions {
                 jerk_max,
                 dt: options.integration_step,
@@ -220,7 +237,7 @@ pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Resu
                 sdot_start: options.sdot_start,
                 sdot_end: options.sdot_end,
             };
-            jerk::refine(robot, path, &limits, &profile, &jerk_options)?.0
+            jerk::refine(robot, path, &limits, profile, &jerk_options)?.0
         }
     };
     let timing = PlanTiming {

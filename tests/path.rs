@@ -1,7 +1,8 @@
 //! Path: quintic spline through waypoints (interpolation, analytic derivatives, C^4,
-//! rest ends, conditioning), the scipy `PPoly` layout, argument errors, and the shipped
+//! chord and rest ends, conditioning), the scipy `PPoly` layout, argument errors, and the shipped
 //! benchmark paths.
 
+use tpj::path::SplineEnds;
 use tpj::{Error, Path};
 
 /// A small deterministic generator (xorshift64*), uniform in [lo, hi).
@@ -152,11 +153,11 @@ fn spline_is_c4_at_interior_knots() {
 }
 
 #[test]
-fn ends_are_at_rest() {
+fn rest_ends_are_at_rest() {
     let mut rng = Rng(99);
     let (n, dof) = (6, 7);
     let w = random_waypoints(&mut rng, n, dof);
-    let path = Path::from_waypoints(&w, n, dof).unwrap();
+    let path = Path::from_waypoints_with(&w, n, dof, SplineEnds::Rest).unwrap();
     for s in [path.s_start(), path.s_end()] {
         for order in 1..=2 {
             let sc = scale(&path, order);
@@ -168,9 +169,56 @@ fn ends_are_at_rest() {
 }
 
 #[test]
+fn chord_ends_follow_the_end_chords() {
+    let mut rng = Rng(7);
+    let (n, dof) = (6, 7);
+    let w = random_waypoints(&mut rng, n, dof);
+    let path = Path::from_waypoints(&w, n, dof).unwrap();
+    assert_c4(&path, 1e-9);
+    let b = path.breaks().to_vec();
+    for (s, (i0, i1)) in [(b[0], (0, 1)), (b[n - 1], (n - 2, n - 1))] {
+        let chord = b[i1] - b[i0];
+        let dq = d(&path, s, 1);
+        for j in 0..dof {
+            let direction = (w[i1 * dof + j] - w[i0 * dof + j]) / chord;
+            assert!(
+                (dq[j] - direction).abs() < 1e-12,
+                "q' of joint {j} at s={s}"
+            );
+        }
+        let norm = dq.iter().map(|v| v * v).sum::<f64>().sqrt();
+        assert!((norm - 1.0).abs() < 1e-12, "|q'| = {norm} at s={s}");
+        let sc = scale(&path, 2);
+        for v in d(&path, s, 2) {
+            assert!(v.abs() <= 1e-12 * sc, "q'' at s={s}: {v}");
+        }
+    }
+}
+
+#[test]
+fn chord_ends_reproduce_a_straight_line() {
+    // Collinear waypoints at uneven spacing: the chord-length spline is the line itself.
+    let (dir, ts) = ([0.6, -0.8, 0.0], [0.0, 0.1, 0.5, 0.55, 2.0]);
+    let w: Vec<f64> = ts
+        .iter()
+        .flat_map(|&t| dir.iter().enumerate().map(move |(j, &c)| j as f64 + c * t))
+        .collect();
+    let path = Path::from_waypoints(&w, ts.len(), 3).unwrap();
+    for i in 0..=200 {
+        let s = 2.0 * i as f64 / 200.0;
+        let (q, dq, ddq) = (d(&path, s, 0), d(&path, s, 1), d(&path, s, 2));
+        for j in 0..3 {
+            assert!((q[j] - (j as f64 + dir[j] * s)).abs() < 1e-12, "q at s={s}");
+            assert!((dq[j] - dir[j]).abs() < 1e-11, "q' at s={s}");
+            assert!(ddq[j].abs() < 1e-9, "q'' at s={s}");
+        }
+    }
+}
+
+#[test]
 fn two_waypoints_give_the_smoothstep_quintic() {
     let w = [0.5, -1.0, 1.5, 1.0];
-    let path = Path::from_waypoints(&w, 2, 2).unwrap();
+    let path = Path::from_waypoints_with(&w, 2, 2, SplineEnds::Rest).unwrap();
     let len = 5f64.sqrt();
     assert!((path.s_end() - len).abs() < 1e-15);
     for i in 0..=20 {
@@ -208,7 +256,7 @@ fn uneven_case(s: &[f64]) -> [f64; 3] {
     let n = s.len();
     let (len, amp) = (s[n - 1], 2.0);
     let w = smoothstep_samples(s, amp);
-    let path = Path::from_waypoints(&w, n, 2).unwrap();
+    let path = Path::from_waypoints_with(&w, n, 2, SplineEnds::Rest).unwrap();
     for (i, &b) in path.breaks().iter().enumerate() {
         assert!((b - s[i]).abs() < 1e-14, "break {i}: {b}");
         let q = d(&path, b, 0);

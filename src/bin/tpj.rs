@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use tpj::metrics::{Peaks, servo_times};
+use tpj::metrics::{Peaks, Stats, servo_times};
 use tpj::{Error, Method, Path, PlanOptions, Robot, Trajectory};
 
 const DEFAULT_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/industrial6.urdf");
@@ -34,6 +34,97 @@ enum Command {
     Plan(Box<PlanArgs>),
     /// Write the natural cubic spline through joint waypoints as PPoly JSON (for --ppoly).
     Spline(SplineArgs),
+    /// Plan torque-only and jerk-limited on the same inputs and print the paper's Table III
+    /// (RMS torque rate and ISTR per joint, sampled every --dt) with the durations; the
+    /// jerk limit defaults to 250 rad/s^3 on every joint, --method is ignored.
+    Compare(Box<PlanArgs>),
+}
+
+/// The paper's jerk limit (Section IV.A), rad/s^3, used by `compare` by default.
+const PAPER_JERK_LIMIT: f64 = 250.0;
+
+fn compare(args: &PlanArgs) -> Result<(), Error> {
+    let loaded = load(args)?;
+    let (robot, path) = (&loaded.robot, &loaded.path);
+    let n = robot.dof();
+    let mut torque = options(args, n)?;
+    torque.method = Method::Torque;
+    let jerk_max = torque
+        .jerk_max
+        .clone()
+        .unwrap_or_else(|| vec![PAPER_JERK_LIMIT; n]);
+    let jerk = PlanOptions {
+        method: Method::Jerk,
+        jerk_max: Some(jerk_max.clone()),
+        ..torque.clone()
+    };
+    let limits = torque.limits(robot)?;
+    let stats = |options: &PlanOptions| -> Result<Stats, Error> {
+        let trajectory = tpj::plan(robot, path, options)?;
+        Stats::measure(&trajectory, &limits, Some(&jerk_max), args.dt)
+    };
+    let (base, refined) = (stats(&torque)?, stats(&jerk)?);
+    let mut out = format!(
+        "{} on {}, samples every {} s, jerk limit {} rad/s^3\n\n\
+         | Method | duration | planning | peak servo-rate jerk / limit |\n|---|---:|---:|---:|\n",
+        loaded.path_file.display(),
+        loaded.urdf.display(),
+        args.dt,
+        jerk_max
+            .iter()
+            .map(|j| format!("{j}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for (name, st) in [("torque-only (TOPP-RA)", &base), ("jerk-limited", &refined)] {
+        // Servo-rate jerk, as the drives see it (the analytic jerk of a bang-bang profile
+        // misses its acceleration steps).
+        let peak = st
+            .peaks
+            .jerk_abs
+            .iter()
+            .zip(&jerk_max)
+            .map(|(p, l)| p / l)
+            .fold(0.0, f64::max);
+        out += &format!(
+            "| {name} | {:.4} s ({:+.1}%) | {:.1} ms | {peak:.3} |\n",
+            st.duration,
+            100.0 * (st.duration / base.duration - 1.0),
+            st.planning_time * 1e3,
+        );
+    }
+    let header: String = (1..=n).map(|j| format!(" J{j} |")).collect();
+    let rule: String = (0..n).map(|_| "---:|").collect();
+    for (title, unit, get) in [
+        (
+            "(A) RMS torque rate",
+            "N·m/s",
+            (|s: &Stats| s.rms_torque_rate.clone()) as fn(&Stats) -> Vec<f64>,
+        ),
+        (
+            "(B) ISTR (integral of torque rate squared)",
+            "N²·m²/s",
+            |s: &Stats| s.istr.clone(),
+        ),
+    ] {
+        out += &format!(
+            "\n{title}, {unit}, reduction relative to torque-only\n\n| Method |{header}\n|---|{rule}\n"
+        );
+        let (b, r) = (get(&base), get(&refined));
+        out += &format!(
+            "| torque-only (TOPP-RA) |{}\n",
+            b.iter().map(|v| format!(" {v:.3e} |")).collect::<String>()
+        );
+        out += &format!(
+            "| jerk-limited |{}\n",
+            b.iter()
+                .zip(&r)
+                .map(|(b, r)| format!(" {r:.3e} ({:.1}%) |", 100.0 * (1.0 - r / b)))
+                .collect::<String>()
+        );
+    }
+    let _ = std::io::Write::write_all(&mut std::io::stdout().lock(), out.as_bytes());
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -68,6 +159,7 @@ fn spline(args: &SplineArgs) -> Result<(), Error> {
 enum MethodArg {
     Torque,
     Jerk,
+    JerkConvex,
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq)]
@@ -182,6 +274,7 @@ fn options(args: &PlanArgs, dof: usize) -> Result<PlanOptions, Error> {
         method: match args.method {
             MethodArg::Torque => Method::Torque,
             MethodArg::Jerk => Method::Jerk,
+            MethodArg::JerkConvex => Method::JerkConvex,
         },
         grid_points: args.gridpoints,
         tau_min,
@@ -310,6 +403,7 @@ fn plan(args: &PlanArgs) -> Result<(), Error> {
         method: match options.method {
             Method::Torque => "torque",
             Method::Jerk => "jerk",
+            Method::JerkConvex => "jerk-convex",
         },
         grid_points: options.grid_points,
         duration_s: trajectory.duration(),
@@ -341,6 +435,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Plan(args) => plan(args),
         Command::Spline(args) => spline(args),
+        Command::Compare(args) => compare(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

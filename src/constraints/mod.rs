@@ -282,6 +282,7 @@ impl PathConstraints {
             pc.fill_kinematic(i, &dq, &ddq, limits);
         }
         pc.check_finite()?;
+        pc.release_end_friction();
         pc.fill_midpoints();
         Ok(pc)
     }
@@ -441,6 +442,21 @@ impl PathConstraints {
         }
     }
 
+    /// At the first and the last grid point a plan may be at rest, where Coulomb friction
+    /// takes any value in [-F, F] (RNEA gives 0 at qd = 0): their c loses the friction
+    /// term and sign(q') becomes 0, so that the end segments carry the friction as a
+    /// spread of F (see [`Form::spread`]) and hold for either sign and for none.
+    fn release_end_friction(&mut self) {
+        let (n, m, dof) = (self.grid.len(), self.rows.len(), self.dof);
+        for i in [0, n - 1] {
+            for k in 0..m {
+                let f = self.friction_term(i, k);
+                self.c[i * m + k] -= f;
+            }
+            self.dq_sign[i * dof..(i + 1) * dof].fill(0.0);
+        }
+    }
+
     /// The friction term F sign(q') of row `k` at grid point `i` (0 for non-torque rows).
     fn friction_term(&self, i: usize, k: usize) -> f64 {
         let f = self.friction[k];
@@ -593,7 +609,8 @@ impl PathConstraints {
         &self.b[i * m..(i + 1) * m]
     }
 
-    /// Constant terms `c_k` of every row at grid point `i`, length m.
+    /// Constant terms `c_k` of every row at grid point `i`, length m (for torque rows of
+    /// a built problem: g + F sign(q'), without the friction at the two end points).
     pub fn c(&self, i: usize) -> &[f64] {
         let m = self.rows.len();
         &self.c[i * m..(i + 1) * m]

@@ -161,9 +161,10 @@ impl PointData {
         best
     }
 
-    /// Per joint, J_k + |q'_k| j_room: the jerk that the state terms of joint k may take
-    /// when path jerk is as large as the other joints allow (see [`Self::x_jerk_cap`]).
-    fn jerk_budgets(&self, jerk_max: &[f64]) -> [f64; MAX_DOF] {
+    /// Per joint, J_k + |q'_k| share j_room: the jerk that the state terms of joint k may
+    /// take when path jerk uses `share` of what the other joints allow, j_room (the
+    /// smallest J_l / |q'_l| over l != k).
+    fn jerk_budgets(&self, jerk_max: &[f64], share: f64) -> [f64; MAX_DOF] {
         let n = self.dof;
         // The two smallest J_l / |q'_l| (path jerk authority of joint l), with their joints.
         let (mut first, mut second) = ((f64::INFINITY, usize::MAX), f64::INFINITY);
@@ -179,11 +180,39 @@ impl PointData {
         let mut out = [f64::INFINITY; MAX_DOF];
         for k in 0..n {
             let room = if k == first.1 { second } else { first.0 };
-            let extra = self.dq[k].abs() * room;
+            let extra = self.dq[k].abs() * share * room;
             // 0 * inf where q'_k = 0 or no other joint limits the path jerk.
             out[k] = jerk_max[k] + if extra.is_nan() { 0.0 } else { extra };
         }
         out
+    }
+
+    /// The path accelerations sdd at path velocity `sd` for which every joint's state
+    /// terms, q'''_k sd^3 + 3 q''_k sd sdd, stay within its budget of
+    /// [`Self::jerk_budgets`] with `share` of the path-jerk room, as [lo, hi] (lo > hi:
+    /// none). With `share` < 1 the path jerk is never forced to one sign by some joint's
+    /// state terms: a state inside keeps room to raise and to lower sdd.
+    pub fn jerk_room_accel_bounds(&self, jerk_max: &[f64], sd: f64, share: f64) -> (f64, f64) {
+        let budgets = self.jerk_budgets(jerk_max, share);
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for (k, &budget) in budgets[..self.dof].iter().enumerate() {
+            let k1 = 3.0 * self.ddq[k] * sd;
+            let r0 = self.dddq[k] * sd * sd * sd;
+            if !budget.is_finite() {
+                continue;
+            }
+            if k1 == 0.0 {
+                if r0.abs() > budget {
+                    return (f64::INFINITY, f64::NEG_INFINITY);
+                }
+                continue;
+            }
+            let (u0, u1) = ((-budget - r0) / k1, (budget - r0) / k1);
+            let (u0, u1) = if k1 > 0.0 { (u0, u1) } else { (u1, u0) };
+            lo = lo.max(u0);
+            hi = hi.min(u1);
+        }
+        (lo, hi)
     }
 
     /// The path accelerations sdd at path velocity `sd` for which the jerk interval
@@ -247,9 +276,9 @@ impl PointData {
     /// reverses, this is what bounds sd; elsewhere path jerk can cancel the state terms and
     /// the bound is loose. A guide for tracking, not a limit: the jerk interval itself
     /// ([`Self::jerk_bounds`]) is what steps are checked against.
-    pub fn x_jerk_cap(&self, jerk_max: &[f64], sdd: f64) -> f64 {
+    pub fn x_jerk_cap(&self, jerk_max: &[f64], sdd: f64, share: f64) -> f64 {
         let n = self.dof;
-        let budgets = self.jerk_budgets(jerk_max);
+        let budgets = self.jerk_budgets(jerk_max, share);
         let mut v_cap = f64::INFINITY;
         for (k, &budget) in budgets[..n].iter().enumerate() {
             let (c3, c1) = (self.dddq[k].abs(), 3.0 * self.ddq[k].abs() * sdd.abs());

@@ -167,6 +167,26 @@ pub(crate) unsafe fn free_handle<T>(ptr: *mut T) {
     }
 }
 
+/// Rejects a `struct_size` (the argument `name`) other than `expected`, this library's
+/// size of the struct (one layout so far), telling the caller how to fill it.
+pub(crate) fn check_struct_size(
+    name: &str,
+    size: u32,
+    expected: usize,
+    how: &str,
+) -> Result<(), Failure> {
+    if size as usize == expected {
+        return Ok(());
+    }
+    Err(Error::invalid(
+        name,
+        format!(
+            "is {size} but this libtpj expects {expected}: {how} from the tpj.h this library ships"
+        ),
+    )
+    .into())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -12,6 +12,7 @@ pub mod last_error;
 pub mod path;
 pub mod plan;
 pub mod robot;
+pub mod stats;
 pub mod status;
 pub mod trajectory;
 pub mod version;

@@ -1,7 +1,9 @@
 //! `TpjPlanOptions` and `tpj_plan`.
 
 use super::TpjStatus;
-use super::boundary::{Failure, call, create, optional_input, reference, reference_mut};
+use super::boundary::{
+    Failure, call, check_struct_size, create, optional_input, reference, reference_mut,
+};
 use super::path::TpjPath;
 use super::robot::TpjRobot;
 use super::trajectory::TpjTrajectory;
@@ -14,6 +16,9 @@ use crate::plan::{
 pub const TPJ_METHOD_TORQUE: i32 = 0;
 /// Torque- and jerk-limited near-time-optimal planning (the paper's method).
 pub const TPJ_METHOD_JERK: i32 = 1;
+/// Torque- and jerk-limited planning by sequential convex programming (clarabel): the
+/// slow reference that `TPJ_METHOD_JERK` is measured against.
+pub const TPJ_METHOD_JERK_CONVEX: i32 = 2;
 
 /// Options of `tpj_plan`. Fill with `tpj_plan_options_default`, then change fields.
 /// Every limit array is NULL (the default) or holds one value per joint:
@@ -25,7 +30,7 @@ pub const TPJ_METHOD_JERK: i32 = 1;
 pub struct TpjPlanOptions {
     /// `sizeof(TpjPlanOptions)` as the caller knows it; set by the default function.
     pub struct_size: u32,
-    /// `TPJ_METHOD_TORQUE` or `TPJ_METHOD_JERK`.
+    /// `TPJ_METHOD_TORQUE`, `TPJ_METHOD_JERK` or `TPJ_METHOD_JERK_CONVEX`.
     pub method: i32,
     /// Number of grid points along the path, >= 2 (default 500).
     pub grid_points: u32,
@@ -37,7 +42,7 @@ pub struct TpjPlanOptions {
     pub qd_max: *const f64,
     /// Joint acceleration limits, rad/s^2, each > 0.
     pub qdd_max: *const f64,
-    /// Joint jerk limits, rad/s^3, each > 0 (`TPJ_METHOD_JERK`).
+    /// Joint jerk limits, rad/s^3, each finite and > 0 (required by the jerk methods).
     pub jerk_max: *const f64,
     /// Path velocity ds/dt at the start, >= 0 (default 0: start at rest).
     pub sdot_start: f64,
@@ -76,10 +81,14 @@ impl TpjPlanOptions {
         let method = match self.method {
             TPJ_METHOD_TORQUE => Method::Torque,
             TPJ_METHOD_JERK => Method::Jerk,
+            TPJ_METHOD_JERK_CONVEX => Method::JerkConvex,
             other => {
                 return Err(Error::invalid(
                     "options->method",
-                    format!("unknown method {other} (TPJ_METHOD_TORQUE = 0, TPJ_METHOD_JERK = 1)"),
+                    format!(
+                        "unknown method {other} (TPJ_METHOD_TORQUE = 0, TPJ_METHOD_JERK = 1, \
+                         TPJ_METHOD_JERK_CONVEX = 2)"
+                    ),
                 )
                 .into());
             }
@@ -100,23 +109,6 @@ impl TpjPlanOptions {
             integration_step: self.integration_step,
         })
     }
-}
-
-/// Rejects a `struct_size` other than this library's `sizeof(TpjPlanOptions)` (there is
-/// one layout so far; later versions will accept the sizes of earlier ones).
-fn check_struct_size(size: u32) -> Result<(), Failure> {
-    let expected = std::mem::size_of::<TpjPlanOptions>();
-    if size as usize == expected {
-        return Ok(());
-    }
-    Err(Error::invalid(
-        "options->struct_size",
-        format!(
-            "is {size} but this libtpj expects {expected}: fill the options with \
-             tpj_plan_options_default() from the tpj.h this library ships"
-        ),
-    )
-    .into())
 }
 
 /// Fills `*options` with the defaults (torque method, 500 grid points, URDF limits,
@@ -158,7 +150,12 @@ pub unsafe extern "C" fn tpj_plan(
                     // Only the leading `struct_size` is read before it is checked: a caller
                     // built against another layout may have passed a smaller struct. Every
                     // TpjPlanOptions starts with it.
-                    check_struct_size(std::ptr::read(options.cast::<u32>()))?;
+                    check_struct_size(
+                        "options->struct_size",
+                        std::ptr::read(options.cast::<u32>()),
+                        std::mem::size_of::<TpjPlanOptions>(),
+                        "fill the options with tpj_plan_options_default()",
+                    )?;
                     *options
                 };
                 let options = c_options.to_options(robot.robot.dof())?;

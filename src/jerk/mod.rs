@@ -22,13 +22,16 @@
 //! 4. **Verification and repair** ([`verify`]): the assembled trajectory is checked at
 //!    every servo sample, at every knot and at every path breakpoint, with RNEA for the
 //!    torque; every violation gets a dent of its own and the plan is integrated again,
-//!    until nothing is violated.
+//!    until nothing is violated. Should some stretch admit no dent at all, the whole
+//!    target is lowered uniformly ([`GLOBAL_SCALES`]) and the refinement starts over; only
+//!    when that fails too is the plan infeasible.
 //!
 //! The paper's sigmoid fusion (Eq. 21-22) blends two profiles that meet at different
 //! accelerations and cannot by itself keep the jerk bounded; here the forward sweep
 //! instead tracks the backward one and joins it at equal s, sdot and sddot, so no blending
 //! is needed and the bounds hold by construction at every step.
 
+pub mod convex;
 pub mod sweep;
 pub mod target;
 pub mod verify;
@@ -61,6 +64,10 @@ const DEPTH_BISECTIONS: usize = 7;
 const MAX_WIDENINGS: usize = 8;
 /// Verification rounds before giving up.
 const MAX_ROUNDS: usize = 8;
+/// Last resort: when no dent makes the integration pass, the whole target is lowered to
+/// these fractions of the baseline's x in turn (a uniform slow-down of the guide, not of
+/// the limits) and the refinement starts again.
+const GLOBAL_SCALES: [f64; 4] = [1.0, 0.9, 0.75, 0.5];
 /// Total dents before giving up.
 const MAX_DENTS: usize = 2000;
 
@@ -81,9 +88,15 @@ pub struct JerkOptions {
 /// What the refinement did, for reports.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RefineStats {
+    /// Dents in the target that produced the result.
     pub dents: usize,
+    /// Integration and verification rounds of the last target tried.
     pub rounds: usize,
+    /// Integration steps taken in all, trials included.
     pub steps: usize,
+    /// The factor on the baseline's x of the target that produced the result (1 unless
+    /// the last resort of [`GLOBAL_SCALES`] was needed).
+    pub scale: f64,
 }
 
 fn shrink(limits: &Limits, margin: f64) -> Limits {
@@ -120,18 +133,48 @@ pub fn refine(
         dt: options.dt,
         jerk_cap: jerk_cap(path, baseline, &options.jerk_max),
     };
-    let mut target = Target::new(baseline);
     let mut stats = RefineStats::default();
+    let mut failure = None;
+    for &scale in &GLOBAL_SCALES {
+        stats.scale = scale;
+        let scaled = Profile {
+            s: baseline.s.clone(),
+            x: baseline.x.iter().map(|x| x * scale).collect(),
+            u: baseline.u.iter().map(|u| u * scale).collect(),
+        };
+        match refine_target(robot, path, limits, &problem, &scaled, options, &mut stats) {
+            Ok(trajectory) => return Ok((trajectory, stats)),
+            Err(e @ Error::Infeasible { .. }) => failure = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(failure.expect("at least one scale is tried"))
+}
+
+/// Integration and verification rounds on the target `baseline` (the baseline itself,
+/// or scaled down by [`refine`]'s last resort).
+fn refine_target(
+    robot: &Arc<Robot>,
+    path: &Arc<Path>,
+    limits: &Limits,
+    problem: &Problem,
+    baseline: &Profile,
+    options: &JerkOptions,
+    stats: &mut RefineStats,
+) -> Result<Trajectory> {
+    let mut target = Target::new(baseline);
+    let mut last = None;
     for round in 0..MAX_ROUNDS {
         stats.rounds = round + 1;
-        let knots = integrate(&problem, &mut target, options, baseline, &mut stats)?;
+        let knots = integrate(problem, &mut target, options, baseline, stats)?;
         let trajectory = Trajectory::from_segments(robot.clone(), path.clone(), knots)?;
         let found =
             verify::violations(&trajectory, limits, &options.jerk_max, options.servo_period);
-        if found.is_empty() {
-            stats.dents = target.dents().len();
-            return Ok((trajectory, stats));
-        }
+        stats.dents = target.dents().len();
+        let Some(&first) = found.first() else {
+            return Ok(trajectory);
+        };
+        last = Some(first);
         let mut last_s = f64::NEG_INFINITY;
         for v in &found {
             let width = (v.sd * 0.02).max(2.0 * grid_spacing(baseline));
@@ -146,30 +189,18 @@ pub fn refine(
             });
         }
     }
-    let v = verify::violations(
-        &Trajectory::from_segments(
-            robot.clone(),
-            path.clone(),
-            integrate(&problem, &mut target, options, baseline, &mut stats)?,
-        )?,
-        limits,
-        &options.jerk_max,
-        options.servo_period,
-    );
-    match v.first() {
-        None => unreachable!("the last round is returned above"),
-        Some(v) => Err(infeasible(
-            baseline,
-            v.s,
-            Some(v.joint),
-            Some(v.kind),
-            format!(
-                "after {MAX_ROUNDS} rounds of repair the trajectory still reaches {:.6} of the \
-                 limit at t = {:.6} s",
-                v.ratio, v.t
-            ),
-        )),
-    }
+    let v = last.expect("a round that found nothing has returned");
+    Err(infeasible(
+        baseline,
+        v.s,
+        Some(v.joint),
+        Some(v.kind),
+        format!(
+            "after {MAX_ROUNDS} rounds of repair the trajectory still reaches {:.6} of the \
+             limit at t = {:.6} s",
+            v.ratio, v.t
+        ),
+    ))
 }
 
 /// [`Problem::jerk_cap`]: [`JERK_CAP_FACTOR`] times the path jerk that the tightest
@@ -319,12 +350,10 @@ fn sweep_with_repair(
         if target.dents().len() >= MAX_DENTS {
             return Err(failure_error(baseline, &failure, "too many repairs"));
         }
-        // Above the baseline's first rise from the start, the backward profile cannot be
-        // reached from the start: the forward sweep lands on it before this point (the
-        // paper's S*). Elsewhere a crossing is repaired like any failure.
-        let ends_here = direction == Direction::Backward
-            && failure.cause == Cause::Ceiling
-            && failure.s <= first_valley(baseline);
+        // On the baseline's first rise from the start, the forward sweep takes over: it
+        // lands on the backward profile before this point (the paper's S*). Elsewhere a
+        // failure of the backward sweep is repaired like any other.
+        let ends_here = direction == Direction::Backward && failure.s <= first_valley(baseline);
         if ends_here {
             return Ok((samples, Outcome::Reached));
         }

@@ -48,10 +48,12 @@ const CEILING_TOLERANCE: f64 = 2e-3;
 
 /// Fraction of the width of the jerk-feasible path accelerations that the aim keeps
 /// away from either edge.
-const GUIDE_BACKOFF: f64 = 0.2;
+const GUIDE_BACKOFF: f64 = 0.1;
 
 /// A forward sweep tries to land once its x is this close to the landing profile's.
 const LANDING_GAP: f64 = 0.05;
+/// Longest bridge step onto the landing profile, in integration steps.
+const LANDING_STEPS: f64 = 32.0;
 
 /// Number of lookahead distances (doubling from one step) of the tracking law.
 const LOOKAHEAD: usize = 10;
@@ -59,6 +61,10 @@ const LOOKAHEAD: usize = 10;
 /// Relative distance (of the path length) from a breakpoint at which the piece on one
 /// side of it is evaluated.
 const BREAK_NUDGE: f64 = 1e-12;
+
+/// Share of the other joints' path-jerk authority that a joint's state terms may rely on
+/// in the tracking guides ([`PointData::jerk_room_accel_bounds`]).
+const JERK_ROOM_SHARE: f64 = 0.8;
 
 /// Halvings of a failing step before its failure counts.
 const MAX_HALVINGS: u32 = 6;
@@ -249,9 +255,17 @@ impl Sweep<'_> {
         PointData::new(self.problem.robot, self.problem.path, self.s_of(sigma))
     }
 
-    /// [`PointData::jerk_accel_bounds`] in the frame.
+    /// [`PointData::jerk_accel_bounds`] narrowed by
+    /// [`PointData::jerk_room_accel_bounds`] (where that leaves anything), in the frame.
     fn jerk_guide(&self, p: &PointData, v: f64) -> (f64, f64) {
-        let (lo, hi) = p.jerk_accel_bounds(self.problem.plan_jerk, v);
+        let jerk = self.problem.plan_jerk;
+        let (lo, hi) = p.jerk_accel_bounds(jerk, v);
+        let (r_lo, r_hi) = p.jerk_room_accel_bounds(jerk, v, JERK_ROOM_SHARE);
+        let (lo, hi) = if lo.max(r_lo) <= hi.min(r_hi) {
+            (lo.max(r_lo), hi.min(r_hi))
+        } else {
+            (lo, hi)
+        };
         match self.direction {
             Direction::Forward => (lo, hi),
             Direction::Backward => (-hi, -lo),
@@ -304,7 +318,7 @@ impl Sweep<'_> {
         if x_vel < x {
             (x, u) = (x_vel, 0.5 * dx_vel);
         }
-        let x_jerk = p.x_jerk_cap(self.problem.plan_jerk, a);
+        let x_jerk = p.x_jerk_cap(self.problem.plan_jerk, a, JERK_ROOM_SHARE);
         if x_jerk < x {
             (x, u) = (x_jerk, 0.0);
         }
@@ -551,8 +565,9 @@ impl Sweep<'_> {
     }
 
     /// Forward sweeps near the landing profile: a bridge of two constant-jerk steps of
-    /// equal length h from `z` that ends exactly (s, sdot, sddot) on a landing knot, if
-    /// one with admissible jerks exists within two to four steps ahead; `None` to go on.
+    /// equal length h (at most [`LANDING_STEPS`] integration steps) from `z` that ends
+    /// exactly (s, sdot, sddot) on a landing knot, if one with admissible jerks (checked at
+    /// both ends of both steps) exists; `None` to go on.
     ///
     /// For a given h the two jerks follow linearly from the end sdot and sddot; h is then
     /// found by bisection so that the end s matches.
@@ -570,8 +585,14 @@ impl Sweep<'_> {
             return None;
         }
         let dt = self.problem.dt;
+        // Candidate knots from two steps ahead to about 2 LANDING_STEPS steps ahead.
         let first = landing.knots.partition_point(|kn| kn.s <= s0 + z.v * dt);
-        for k in first..landing.knots.len().min(first + 8) {
+        let last = landing
+            .knots
+            .partition_point(|kn| kn.s <= s0 + 2.0 * LANDING_STEPS * z.v * dt)
+            .min(landing.knots.len());
+        let stride = ((last - first) / 16).max(1);
+        for k in (first..last).step_by(stride) {
             let kn = &landing.knots[k];
             let jerks = |h: f64| {
                 // a_k = a + (j1 + j2) h; v_k = v + 2 a h + (3 j1 + j2) h^2 / 2.
@@ -584,7 +605,7 @@ impl Sweep<'_> {
                 let (j1, j2) = jerks(h);
                 s0 + 2.0 * z.v * h + 2.0 * z.a * h * h + (7.0 * j1 + j2) * h * h * h / 6.0
             };
-            let (mut lo, mut hi) = (0.25 * dt, 4.0 * dt);
+            let (mut lo, mut hi) = (0.25 * dt, LANDING_STEPS * dt);
             if (s_end(lo) - kn.s) * (s_end(hi) - kn.s) > 0.0 {
                 continue;
             }
@@ -598,6 +619,13 @@ impl Sweep<'_> {
             }
             let h = 0.5 * (lo + hi);
             let (j1, j2) = jerks(h);
+            // Cheap rejection before evaluating the path: beyond the jerk interval here.
+            let Ok((eta0, gamma0)) = self.jerk_bounds(p, self.problem.plan_jerk, z) else {
+                return None;
+            };
+            if j1 < eta0 || j1 > gamma0 {
+                continue;
+            }
             let mid = advance(z, j1, h);
             let p_mid = self.point(mid.sigma);
             let end = advance(&mid, j2, h);

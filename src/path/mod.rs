@@ -28,15 +28,40 @@ pub struct Path {
     pieces: ppoly::Pieces,
 }
 
+/// End conditions of the waypoint spline ([`Path::from_waypoints_with`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SplineEnds {
+    /// q' at each end is the direction of the end chord (unit length, as everywhere along
+    /// the chords) and q'' = 0. The default: the path keeps moving through its ends, so
+    /// sdot stays of the order of the joint speeds there and the jerk limits constrain
+    /// the path jerk (rather than, through q' = 0, the state) right up to the ends. With
+    /// two waypoints it is the straight line q(s) = w_0 + (w_1 - w_0) s / s_end.
+    #[default]
+    Chord,
+    /// q' = q'' = 0 at both ends: the joints stop at the ends whatever sdot does. With two
+    /// waypoints it is the quintic "smoothstep" q(s) = w_0 + (w_1 - w_0)
+    /// (10 r^3 - 15 r^4 + 6 r^5), r = s / s_end. Near the ends sdot grows without bound
+    /// for the same joint speed, which makes the jerk-limited problem ill-conditioned.
+    Rest,
+}
+
 impl Path {
-    /// Interpolating spline through `waypoints` (row-major, `n_waypoints x dof`),
-    /// q'(s) = q''(s) = 0 at both ends.
+    /// Interpolating spline through `waypoints` (row-major, `n_waypoints x dof`) with the
+    /// default end conditions, [`SplineEnds::Chord`]; see [`Path::from_waypoints_with`].
+    pub fn from_waypoints(
+        waypoints: &[f64],
+        n_waypoints: usize,
+        dof: usize,
+    ) -> crate::Result<Path> {
+        Self::from_waypoints_with(waypoints, n_waypoints, dof, SplineEnds::Chord)
+    }
+
+    /// Interpolating spline through `waypoints` (row-major, `n_waypoints x dof`).
     ///
     /// The spline is a quintic on every segment between consecutive waypoints, C^4 on the
-    /// whole domain (q, q', q'', q''' and q'''' are continuous at the waypoints), with
-    /// q' = q'' = 0 at the first and the last waypoint (rest, and zero path acceleration
-    /// of the joints, at both ends). With two waypoints it is the single quintic
-    /// "smoothstep" q(s) = w_0 + (w_1 - w_0) (10 r^3 - 15 r^4 + 6 r^5), r = s / s_end.
+    /// whole domain (q, q', q'', q''' and q'''' are continuous at the waypoints), with the
+    /// end conditions `ends` at the first and the last waypoint. Either way the joints are
+    /// at rest at both ends of a plan that starts and stops with sdot = sddot = 0.
     ///
     /// **Domain of s:** s is the cumulative Euclidean chord length in joint space, in rad
     /// (m for prismatic joints): s_0 = 0 at the first waypoint and
@@ -48,12 +73,13 @@ impl Path {
     /// `n_waypoints * dof` (naming `waypoints`), a non-finite value (naming
     /// `waypoints[i][j]`), and a waypoint that repeats its predecessor, i.e. whose chord is
     /// below 1e-12 rad or below 1e-9 of the total length ([`Error::Path`] with both indices).
-    pub fn from_waypoints(
+    pub fn from_waypoints_with(
         waypoints: &[f64],
         n_waypoints: usize,
         dof: usize,
+        ends: SplineEnds,
     ) -> crate::Result<Path> {
-        quintic::interpolate(waypoints, n_waypoints, dof).map(|pieces| Path { pieces })
+        quintic::interpolate(waypoints, n_waypoints, dof, ends).map(|pieces| Path { pieces })
     }
 
     /// A given piecewise polynomial, scipy `PPoly` layout: `breaks` s_0 < ... < s_K,

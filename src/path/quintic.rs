@@ -1,8 +1,8 @@
-//! The interpolating quintic spline through joint waypoints: C^4, q' = q'' = 0 at both
-//! ends, parameterized by cumulative joint-space chord length.
+//! The interpolating quintic spline through joint waypoints: C^4, parameterized by
+//! cumulative joint-space chord length, with the end conditions of [`super::SplineEnds`].
 //!
 //! Method. The unknowns are the slope v_k = q'(s_k) and curvature a_k = q''(s_k) at the
-//! interior knots (both are zero at the end knots). Given (y, v, a) at both ends, each
+//! interior knots (at the end knots both are given by the end conditions). Given (y, v, a) at both ends, each
 //! segment is the quintic Hermite interpolant, so the spline is C^2 by construction.
 //! Requiring q''' and q'''' to be continuous at each interior knot gives two equations per
 //! knot that involve only the neighbouring knots. These are, up to sign, the gradient of
@@ -76,16 +76,28 @@ pub(crate) fn chord_breaks(waypoints: &[f64], n: usize, dof: usize) -> Result<Ve
 }
 
 /// Builds the quintic spline pieces; see [`super::Path::from_waypoints`].
-pub(crate) fn interpolate(waypoints: &[f64], n: usize, dof: usize) -> Result<Pieces> {
+pub(crate) fn interpolate(
+    waypoints: &[f64],
+    n: usize,
+    dof: usize,
+    ends: super::SplineEnds,
+) -> Result<Pieces> {
     let breaks = chord_breaks(waypoints, n, dof)?;
     let w = |i: usize, j: usize| waypoints[i * dof + j];
     // Segment lengths as the evaluation sees them (breaks differences, not raw chords),
     // so that every piece meets the next waypoint exactly at its breakpoint.
     let h: Vec<f64> = breaks.windows(2).map(|b| b[1] - b[0]).collect();
 
-    // v[i * dof + j], a[i * dof + j]: knot slopes and curvatures, zero at the ends.
+    // v[i * dof + j], a[i * dof + j]: knot slopes and curvatures; at the end knots the
+    // curvature is zero and the slope zero or the direction of the end chord.
     let mut v = vec![0.0; n * dof];
     let mut a = vec![0.0; n * dof];
+    if ends == super::SplineEnds::Chord {
+        for j in 0..dof {
+            v[j] = (w(1, j) - w(0, j)) / h[0];
+            v[(n - 1) * dof + j] = (w(n - 1, j) - w(n - 2, j)) / h[n - 2];
+        }
+    }
     let interior = n - 2;
     if interior > 0 {
         let mut m = SymBand::zeros(2 * interior, 3);
@@ -119,6 +131,13 @@ pub(crate) fn interpolate(waypoints: &[f64], n: usize, dof: usize) -> Result<Pie
                 rhs[2 * (k - 1)] = 360.0 * (dl / hl.powi(3) + dr / hr.powi(3));
                 rhs[2 * (k - 1) + 1] = 60.0 * (dr / (hr * hr) - dl / (hl * hl));
             }
+            // The known end slopes, moved to the right-hand side (the end curvatures are 0).
+            let (v_first, v_last) = (v[j], v[(n - 1) * dof + j]);
+            rhs[0] -= 168.0 * h[0].powi(-3) * v_first;
+            rhs[1] -= -24.0 * h[0].powi(-2) * v_first;
+            let last = 2 * (interior - 1);
+            rhs[last] -= 168.0 * h[n - 2].powi(-3) * v_last;
+            rhs[last + 1] -= 24.0 * h[n - 2].powi(-2) * v_last;
             chol.solve(&mut rhs);
             for k in 1..=interior {
                 v[k * dof + j] = rhs[2 * (k - 1)];

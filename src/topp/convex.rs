@@ -50,18 +50,19 @@ fn col_t(i: usize) -> usize {
     3 * i + 2
 }
 
-/// Sparse rows of `A z + s = b`, collected as triplets (never dense).
+/// Sparse rows of `A z + s = b`, collected as triplets (never dense). Also used by the
+/// jerk-limited convex reference ([`crate::jerk::convex`]).
 #[derive(Default)]
-struct Rows {
-    i: Vec<usize>,
-    j: Vec<usize>,
-    v: Vec<f64>,
-    b: Vec<f64>,
+pub(crate) struct Rows {
+    pub(crate) i: Vec<usize>,
+    pub(crate) j: Vec<usize>,
+    pub(crate) v: Vec<f64>,
+    pub(crate) b: Vec<f64>,
 }
 
 impl Rows {
     /// Appends one row `sum v_j z_j + s = rhs`.
-    fn push(&mut self, entries: &[(usize, f64)], rhs: f64) {
+    pub(crate) fn push(&mut self, entries: &[(usize, f64)], rhs: f64) {
         let r = self.b.len();
         for &(j, v) in entries {
             if v != 0.0 {
@@ -75,10 +76,10 @@ impl Rows {
 }
 
 /// The SOCP data `A z + s = b, s in cones`.
-struct Problem {
-    a: CscMatrix<f64>,
-    b: Vec<f64>,
-    cones: Vec<SupportedConeT<f64>>,
+pub(crate) struct Problem {
+    pub(crate) a: CscMatrix<f64>,
+    pub(crate) b: Vec<f64>,
+    pub(crate) cones: Vec<SupportedConeT<f64>>,
 }
 
 /// Builds the SOCP (see the module docs), or the infeasibility of a constant row.
@@ -168,12 +169,19 @@ fn assemble(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Problem> {
 /// Solves one SOCP; the primal solution, or the error its status means.
 fn run(pc: &PathConstraints, problem: &Problem) -> Result<Vec<f64>> {
     let n = pc.num_points();
-    let n_var = 3 * n - 1;
-    let p = CscMatrix::zeros((n_var, n_var));
-    let mut q = vec![0.0; n_var];
+    let mut q = vec![0.0; 3 * n - 1];
     for i in 0..n - 1 {
         q[col_t(i)] = 1.0;
     }
+    run_linear(&q, problem, pc.grid()[0])
+}
+
+/// Minimizes `q . z` subject to `problem` with clarabel; the primal solution, or the error
+/// its status means (`s0`, the first grid point, is the placeholder location of an
+/// infeasibility). Also used by [`crate::jerk::convex`].
+pub(crate) fn run_linear(q: &[f64], problem: &Problem, s0: f64) -> Result<Vec<f64>> {
+    let n_var = q.len();
+    let p = CscMatrix::zeros((n_var, n_var));
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(500)
@@ -182,16 +190,23 @@ fn run(pc: &PathConstraints, problem: &Problem) -> Result<Vec<f64>> {
         .tol_feas(1e-10)
         .build()
         .map_err(|e| Error::Solver(format!("clarabel settings: {e}")))?;
-    let mut solver = DefaultSolver::new(&p, &q, &problem.a, &problem.b, &problem.cones, settings)
+    let mut solver = DefaultSolver::new(&p, q, &problem.a, &problem.b, &problem.cones, settings)
         .map_err(|e| Error::Solver(format!("clarabel setup: {e}")))?;
     solver.solve();
     let status = solver.solution.status;
     match status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(solver.solution.x),
+        // InsufficientProgress: stalled at the tolerances asked (1e-10), which the rows
+        // scaled by x_max near the ends can prevent; the iterate is kept, and callers
+        // compare its duration against the reachability passes.
+        SolverStatus::Solved | SolverStatus::AlmostSolved | SolverStatus::InsufficientProgress
+            if solver.solution.x.iter().all(|v| v.is_finite()) =>
+        {
+            Ok(solver.solution.x)
+        }
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
             Err(Error::Infeasible {
                 grid_point: 0,
-                s: pc.grid()[0],
+                s: s0,
                 joint: None,
                 limit: None,
                 detail: "the convex (clarabel) formulation is primal infeasible; it cannot tell \

@@ -18,7 +18,7 @@
 //! constant term or bounds on x alone. Files: `reachability.rs` (the two passes and the
 //! infeasibility diagnosis), `seidel.rs` (the 2-variable LP), `convex.rs` (clarabel).
 
-mod convex;
+pub(crate) mod convex;
 mod reachability;
 mod seidel;
 

@@ -15,7 +15,7 @@ set(TPJ_REQUIRE_KDL ON CACHE BOOL "fail when KDL or kdl_parser is missing" FORCE
 add_subdirectory("${TPJ_ROOT}/examples-c" examples)
 enable_testing()
 
-foreach(test plan_limits errors)
+foreach(test plan_limits errors stats)
   add_executable(${test} ${test}.c)
   target_include_directories(${test} PRIVATE "${TPJ_ROOT}/examples-c")
   target_compile_options(${test} PRIVATE -Wall -Wextra -Werror -pedantic)
@@ -32,6 +32,7 @@ add_test(NAME plan_limits COMMAND plan_limits
   ${R}/panda.urdf ${R}/paths/panda_pick.csv
   ${R}/panda.urdf ${R}/paths/panda_short.csv)
 add_test(NAME errors COMMAND errors ${R}/industrial6.urdf)
+add_test(NAME stats COMMAND stats ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv)
 add_test(NAME example_plan_and_sample COMMAND 01_plan_and_sample ${R}/industrial6.urdf)
 add_test(NAME example_controller_loop COMMAND 03_controller_loop ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv --no-sleep)
 foreach(robot industrial6 ur5e panda)

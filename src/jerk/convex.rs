@@ -1,0 +1,789 @@
+//! The convex reference of the jerk-limited problem ("TOPP3" by sequential convex
+//! programming): the yardstick that the fast planner of [`crate::jerk`] is measured
+//! against. Slow (one clarabel SOCP per iteration, 4-6 iterations), not a planner.
+//!
+//! # Discretization
+//!
+//! On the grid s_0 < ... < s_{N-1} of a [`PathConstraints`], the variables are x_i = sdot^2
+//! and u_i = sddot at the grid points, u piecewise linear in s, so that (exactly, for
+//! linear u, since dx/ds = 2u)
+//!
+//! ```text
+//! x_{i+1} = x_i + Δ_i (u_i + u_{i+1}),   Δ_i = s_{i+1} - s_i.
+//! ```
+//!
+//! At every grid point the torque and acceleration rows hold, lo <= a_i u_i + b_i x_i + c_i
+//! <= hi (the coefficients of the [`PathConstraints`], Coulomb friction included as
+//! there), and 0 <= x_i, x_i / x_max_i <= 1 (the velocity limits). Unlike the
+//! torque-only planners, nothing is imposed on these rows *between* grid points, so with
+//! a jerk limit out of reach the result may be slightly (~0.5 % at N = 150) faster than
+//! [`crate::topp::convex_min_time`].
+//!
+//! Joint jerk (Eq. 9) is qddd_j = q'''_j sd^3 + 3 q''_j sd sdd + q'_j sddd with
+//! sddd = sd du/ds, i.e.
+//!
+//! ```text
+//! qddd_j = sqrt(x) L_j,   L_j = q'''_j x + 3 q''_j u + q'_j du/ds,
+//! ```
+//!
+//! limited at the sample points of [`JerkPoints`] (q', q'', q''' from [`Path::eval`]
+//! there). The default, [`JerkPoints::Midpoints`], is second order in Δ: at every segment
+//! midpoint (x_m = x_i + Δ_i (3 u_i + u_{i+1}) / 4 and u_m = (u_i + u_{i+1}) / 2, exact for
+//! linear u, du/ds = (u_{i+1} - u_i) / Δ_i) and at every grid point (du/ds the mean of the
+//! slopes on both sides, i.e. the central difference). [`JerkPoints::SegmentEnds`]
+//! imposes the segment's (u_{i+1} - u_i) / Δ_i at both of its grid points instead: the
+//! jerk of the piecewise-linear-u motion itself at every grid point (from either side),
+//! first order, about 0.1-0.5 % slower.
+//!
+//! # Rest ends
+//!
+//! Boundary: x_0 = x_start, x_{N-1} = x_end, u_0 = u_{N-1} = 0 (zero path acceleration at
+//! both ends: where q' != 0 at an end, as for the default waypoint splines, a jump of sddot
+//! there would be a jump of the joint accelerations q' sddot).
+//!
+//! From rest with q' != 0 the jerk limit bounds the path jerk itself, sddd <= J / |q'|,
+//! and the optimal start is s ~ t^3: sddot ~ s^(1/3), x ~ s^(4/3), which linear u resolves
+//! badly (du/ds is unbounded at s = 0, and the trapezoidal segment time is a third too
+//! short): with linear u everywhere the durations still drift by 2-4 % between N = 200
+//! and N = 4000. So by default ([`ConvexJerkOptions::cubic_rest_ends`]) the segment next
+//! to such a rest end is that constant-path-jerk start: u = u_1 (s / Δ_0)^(1/3), hence
+//! x_1 = 3/2 Δ_0 u_1, segment time 3 Δ_0 / sqrt(x_1), path jerk sqrt(x_1) u_1 / (3 Δ_0)
+//! (joint jerk q' times it at s_0, and du/ds = u_1 / (3 Δ_0) at s_1), and its mirror image
+//! at a rest end. The durations are then grid independent to ~1e-4 from N = 100 (short
+//! paths) or 500 (`industrial6_fig6`) as long as the jerk limit binds at the rest ends,
+//! which [`ConvexJerk::rest_jerk_ratio`] reports (1 = binding). When it does not (a jerk
+//! limit far out of reach, e.g. 5000 rad/s^3 at N <= 500 on the shipped short paths), the
+//! model spreads a ramp that should be shorter over the whole end segment and is slow by
+//! up to the time of that segment (+8 % at N = 100 with J = 1e9, decaying like
+//! sqrt(Δ)); linear u (`cubic_rest_ends = false`) is as slow there.
+//!
+//! At a rest end where the path itself is stationary (every |q'_j| below [`STATIONARY`]
+//! times the largest |q'| on the grid, as for a waypoint spline with q' = q'' = 0 at its
+//! ends), the joint accelerations q'' x + q' u and jerks vanish whatever u is: u is left
+//! free there and the end segment is linear.
+//!
+//! # Sequential convex programming (convex-concave procedure)
+//!
+//! |qddd_j| <= J_j is |L_j| <= J_j x^{-1/2}: not convex, but its right-hand side is a
+//! *convex* function of x. Around the previous iterate (x̂ at the sample) it is replaced by
+//! its tangent, which lies below it for every x > 0:
+//!
+//! ```text
+//! |L_j| <= J_j x̂^{-1/2} (3/2 - x / (2 x̂))      (<= J_j x^{-1/2}),
+//! ```
+//!
+//! two linear inequalities, written scaled as `± (sqrt(x̂) / J) L + x / (2 x̂) <= 3/2`.
+//! Hence
+//!
+//! - every iterate satisfies the discrete jerk limit exactly (up to the solver
+//!   tolerance), not only at convergence: the linearization is an *inner* approximation;
+//! - the previous iterate is feasible for the next subproblem (the tangent is exact at
+//!   x̂), so the durations never increase from the second iterate on, and the limit is a
+//!   KKT point of the discrete nonconvex problem;
+//! - it carries its own trust region: the bound vanishes at x = 3 x̂, so x grows at most
+//!   threefold per iteration at a jerk sample. No further damping is needed.
+//!
+//! The first linearization point is the torque-limited reachability profile
+//! ([`crate::topp::reachability`]), an upper bound of every feasible x; x̂ is floored at
+//! [`X_HAT_FLOOR`] times its maximum. The iteration stops when the duration changes by
+//! less than [`ConvexJerkOptions::tolerance`] (relative) between two iterates.
+//!
+//! # Objective
+//!
+//! Minimum time, as in the torque-only SOCP of `crate::topp`: with y_i <= sqrt(x_i) and the
+//! segment time t_i (y_i + y_{i+1}) >= 2 Δ_i (3 Δ_i on a cubic end segment; rotated
+//! cones), minimize sum t_i. That is the exact time of a constant-sddot segment, and a
+//! second-order approximation for linear u; the reported durations are that sum for the
+//! result ([`ConvexJerk::duration`]).
+
+use crate::Path;
+use crate::constraints::PathConstraints;
+use crate::error::{Error, LimitKind, Result};
+use crate::topp::convex::{Problem, Rows, run_linear};
+use crate::topp::{self, DEG_TOL, Profile};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::SupportedConeT;
+
+/// Where x̂ is below this fraction of its largest value it is raised to it before the
+/// jerk rows are linearized (the tangent stays an inner approximation, see the module
+/// docs).
+pub const X_HAT_FLOOR: f64 = 1e-9;
+
+/// A rest end whose largest |q'_j| is below this fraction of the largest |q'| on the grid
+/// is stationary: u is free there (module docs).
+pub const STATIONARY: f64 = 1e-9;
+
+/// Where the joint jerk is limited (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JerkPoints {
+    /// At every segment midpoint (with the segment's du/ds) and at every grid point (with
+    /// the mean of the slopes on both sides, the central difference of u): second order in
+    /// the grid spacing.
+    #[default]
+    Midpoints,
+    /// At both grid points of every segment, with the segment's du/ds: first order.
+    SegmentEnds,
+}
+
+/// Options of [`solve_with`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConvexJerkOptions {
+    /// Most SOCPs solved (>= 1).
+    pub max_iterations: usize,
+    /// Converged when |T_k - T_{k-1}| <= tolerance * T_k between two iterates.
+    pub tolerance: f64,
+    /// Where the jerk is limited.
+    pub jerk_points: JerkPoints,
+    /// Model the segment next to a rest end where the path moves (q' != 0) as the
+    /// constant-path-jerk start s ~ t^3 (module docs); `false`: linear u there as
+    /// everywhere else.
+    pub cubic_rest_ends: bool,
+}
+
+impl Default for ConvexJerkOptions {
+    fn default() -> Self {
+        ConvexJerkOptions {
+            max_iterations: 30,
+            tolerance: 1e-4,
+            jerk_points: JerkPoints::default(),
+            cubic_rest_ends: true,
+        }
+    }
+}
+
+/// The result of the sequential convex programme.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConvexJerk {
+    /// The last iterate: x at the grid points, u per segment = the average of the two grid
+    /// values (so x_{i+1} = x_i + 2 Δ_i u_i as in every [`Profile`]), except on a cubic
+    /// end segment, where it is the u of that relation.
+    pub profile: Profile,
+    /// sddot at the grid points (piecewise linear in s), length N.
+    pub u_grid: Vec<f64>,
+    /// SOCPs solved.
+    pub iterations: usize,
+    /// The duration ([`ConvexJerk::duration`]) after each iteration, s.
+    pub durations: Vec<f64>,
+    /// Whether the last relative change of the duration was within the tolerance.
+    pub converged: bool,
+    /// Duration of the torque-limited reachability profile (the first linearization
+    /// point), s.
+    pub torque_duration: f64,
+    /// At a cubic rest end (start, end; `None` elsewhere): the joint jerk there, the
+    /// largest |q'_j| times the constant path jerk of the end segment, as a fraction of
+    /// J_j. 1 when the jerk limit binds right from rest (the cubic model is then the exact
+    /// optimal start); well below 1 when the limit is out of reach there, and the model,
+    /// which spreads the ramp of sddot over the whole segment, is slower than the
+    /// discretized optimum (module docs).
+    pub rest_jerk_ratio: [Option<f64>; 2],
+}
+
+impl ConvexJerk {
+    /// Duration of the result, s: [`Profile::duration`], with the exact time 3 Δ / sqrt(x)
+    /// (rather than 2 Δ / sqrt(x)) of a cubic end segment.
+    pub fn duration(&self) -> f64 {
+        self.durations[self.durations.len() - 1]
+    }
+}
+
+/// [`solve_with`] with the default options (at most 30 iterations, 1e-4 relative,
+/// [`JerkPoints::Midpoints`], cubic rest ends).
+pub fn solve(
+    pc: &PathConstraints,
+    path: &Path,
+    jerk_max: &[f64],
+    x_start: f64,
+    x_end: f64,
+) -> Result<ConvexJerk> {
+    solve_with(
+        pc,
+        path,
+        jerk_max,
+        x_start,
+        x_end,
+        &ConvexJerkOptions::default(),
+    )
+}
+
+/// The minimum-time profile on the grid of `pc` (built from `path`) under its torque,
+/// velocity and acceleration rows and the joint jerk limits `jerk_max` (rad/s^3, one per
+/// joint, > 0, `+inf` = none), from squared path velocity `x_start` to `x_end`, by
+/// sequential convex programming (module docs).
+///
+/// Not converging within `options.max_iterations` is not an error: see
+/// [`ConvexJerk::converged`]. Errors: [`Error::InvalidArgument`] (lengths, limits, end
+/// values, fewer than 4 grid points, options); [`Error::Infeasible`] when the
+/// torque-limited problem already is (from [`topp::reachability`], naming the grid point
+/// and joint), for a row that no u and x can meet, or when clarabel proves a subproblem
+/// infeasible; [`Error::Solver`] for any other solver failure.
+pub fn solve_with(
+    pc: &PathConstraints,
+    path: &Path,
+    jerk_max: &[f64],
+    x_start: f64,
+    x_end: f64,
+    options: &ConvexJerkOptions,
+) -> Result<ConvexJerk> {
+    let n = pc.num_points();
+    let dof = pc.dof();
+    if path.dof() != dof {
+        return Err(Error::invalid(
+            "path",
+            format!("has {} joints, the constraints {dof}", path.dof()),
+        ));
+    }
+    crate::validate::length("jerk_max", jerk_max, dof)?;
+    if let Some(j) = jerk_max.iter().position(|v| v.is_nan() || *v <= 0.0) {
+        return Err(Error::invalid(
+            format!("jerk_max[{j}]"),
+            format!("must be > 0, got {}", jerk_max[j]),
+        ));
+    }
+    for (name, v) in [("x_start", x_start), ("x_end", x_end)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(Error::invalid(
+                name,
+                format!("must be finite and >= 0, got {v}"),
+            ));
+        }
+    }
+    if n < 4 {
+        return Err(Error::invalid(
+            "grid_points",
+            format!("the jerk-limited convex reference needs >= 4, got {n}"),
+        ));
+    }
+    if options.max_iterations == 0 || options.tolerance.is_nan() || options.tolerance < 0.0 {
+        return Err(Error::invalid(
+            "options",
+            format!("max_iterations must be >= 1 and tolerance >= 0, got {options:?}"),
+        ));
+    }
+    let base = topp::reachability(pc, x_start, x_end)?;
+    let torque_duration = base.duration();
+    let ends = end_kinds(pc, path, x_start, x_end, options.cubic_rest_ends);
+    let model = Model { ends, n };
+    let static_rows = StaticRows::new(pc, &model, x_start, x_end)?;
+    let samples = jerk_samples(pc, path, &model, options.jerk_points);
+    let mut q = vec![0.0; VARS * n - 1];
+    for i in 0..n - 1 {
+        q[col_t(i)] = 1.0;
+    }
+
+    // The linearization point as a variable vector (only x and u are read): the
+    // reachability profile, u at a grid point the average of its segments' u.
+    let mut z_hat = vec![0.0; VARS * n - 1];
+    for i in 0..n {
+        z_hat[col_x(i)] = base.x[i];
+        if i > 0 && i < n - 1 {
+            z_hat[col_u(i)] = 0.5 * (base.u[i - 1] + base.u[i]);
+        }
+    }
+    let mut durations: Vec<f64> = Vec::new();
+    let mut converged = false;
+    let mut last = None;
+    for _ in 0..options.max_iterations {
+        let problem = static_rows.with_jerk(pc, &model, &samples, jerk_max, &z_hat);
+        let z = run_linear(&q, &problem, pc.grid()[0])?;
+        let (profile, u_grid, duration) = extract(pc, &model, &z, x_start, x_end);
+        if let Some(&prev) = durations.last() {
+            converged = (duration - prev).abs() <= options.tolerance * duration;
+        }
+        durations.push(duration);
+        z_hat = z;
+        last = Some((profile, u_grid));
+        if converged {
+            break;
+        }
+    }
+    let (profile, u_grid) = last.expect("max_iterations >= 1");
+    let rest_jerk_ratio = rest_jerk_ratios(pc, path, &model, jerk_max, &profile.x, &u_grid);
+    Ok(ConvexJerk {
+        profile,
+        u_grid,
+        iterations: durations.len(),
+        durations,
+        converged,
+        torque_duration,
+        rest_jerk_ratio,
+    })
+}
+
+/// Variables per grid point, interleaved so the matrix is banded: x_i, y_i (<= sqrt x_i),
+/// u_i, and t_i (time of segment i; absent at the last point).
+const VARS: usize = 4;
+fn col_x(i: usize) -> usize {
+    VARS * i
+}
+fn col_y(i: usize) -> usize {
+    VARS * i + 1
+}
+fn col_u(i: usize) -> usize {
+    VARS * i + 2
+}
+fn col_t(i: usize) -> usize {
+    VARS * i + 3
+}
+
+/// A linear expression in the variables: (column, coefficient) pairs, columns distinct.
+type Terms = Vec<(usize, f64)>;
+
+fn eval_terms(terms: &[(usize, f64)], z: &[f64]) -> f64 {
+    terms.iter().map(|&(c, v)| v * z[c]).sum()
+}
+
+/// Adds `w * terms` into `acc`, merging equal columns.
+fn add_terms(acc: &mut Terms, w: f64, terms: &[(usize, f64)]) {
+    for &(c, v) in terms {
+        match acc.iter_mut().find(|(col, _)| *col == c) {
+            Some(entry) => entry.1 += w * v,
+            None => acc.push((c, w * v)),
+        }
+    }
+}
+
+/// How an end of the path is treated (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum End {
+    /// x > 0 there: u = 0, linear u next to it.
+    Moving,
+    /// Rest where the path is stationary: u free, linear u next to it.
+    Stationary,
+    /// Rest where the path moves: u = 0, linear u next to it.
+    Linear,
+    /// Rest where the path moves: u = 0, the constant-path-jerk start next to it.
+    Cubic,
+}
+
+/// The model of u on one segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Segment {
+    /// u linear in s.
+    Linear,
+    /// Segment 0 after a cubic rest start: u = u_1 (s / Δ)^(1/3), x = x_1 (s / Δ)^(4/3).
+    CubicStart,
+    /// Segment N-2 before a cubic rest end, the mirror image.
+    CubicEnd,
+}
+
+/// The treatment of both ends on N grid points.
+struct Model {
+    ends: [End; 2],
+    n: usize,
+}
+
+impl Model {
+    fn segment(&self, i: usize) -> Segment {
+        if i == 0 && self.ends[0] == End::Cubic {
+            Segment::CubicStart
+        } else if i == self.n - 2 && self.ends[1] == End::Cubic {
+            Segment::CubicEnd
+        } else {
+            Segment::Linear
+        }
+    }
+
+    /// Whether x is fixed to 0 at grid point `p`.
+    fn at_rest(&self, p: usize) -> bool {
+        (p == 0 && self.ends[0] != End::Moving) || (p == self.n - 1 && self.ends[1] != End::Moving)
+    }
+
+    /// Segment time = factor Δ / (sqrt(x_i) + sqrt(x_{i+1})).
+    fn time_factor(&self, i: usize) -> f64 {
+        match self.segment(i) {
+            Segment::Linear => 2.0,
+            _ => 3.0,
+        }
+    }
+}
+
+/// The treatment of the start and the end ([`End`]): rest ends where the path is
+/// stationary ([`STATIONARY`]) leave u free.
+fn end_kinds(pc: &PathConstraints, path: &Path, x_start: f64, x_end: f64, cubic: bool) -> [End; 2] {
+    let mut dq = vec![0.0; pc.dof()];
+    let speeds: Vec<f64> = pc
+        .grid()
+        .iter()
+        .map(|&s| {
+            path.eval(s, None, Some(&mut dq), None, None);
+            dq.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+        })
+        .collect();
+    let scale = speeds.iter().fold(0.0_f64, |m, &v| m.max(v));
+    let kind = |x: f64, speed: f64| {
+        if x > 0.0 {
+            End::Moving
+        } else if speed <= STATIONARY * scale {
+            End::Stationary
+        } else if cubic {
+            End::Cubic
+        } else {
+            End::Linear
+        }
+    };
+    [
+        kind(x_start, speeds[0]),
+        kind(x_end, speeds[speeds.len() - 1]),
+    ]
+}
+
+/// One place where the joint jerk sqrt(x) (q''' x + 3 q'' u + q' du/ds) is limited: x, u
+/// and du/ds there as linear expressions, and the path derivatives there.
+struct Sample {
+    x: Terms,
+    u: Terms,
+    slope: Terms,
+    /// q', q'', q''' per joint.
+    dq: Vec<f64>,
+    ddq: Vec<f64>,
+    dddq: Vec<f64>,
+}
+
+/// du/ds on segment `i` next to its grid point `i + side` (side 0 or 1), in the model of
+/// the segment. (Next to the rest end of a cubic segment du/ds is unbounded; its jerk
+/// sample is [`rest_sample`].)
+fn end_slope(model: &Model, grid: &[f64], i: usize, side: usize) -> Terms {
+    let d = grid[i + 1] - grid[i];
+    match (model.segment(i), side) {
+        (Segment::CubicStart, _) => vec![(col_u(i + 1), 1.0 / (3.0 * d))],
+        (Segment::CubicEnd, _) => vec![(col_u(i), -1.0 / (3.0 * d))],
+        _ => vec![(col_u(i), -1.0 / d), (col_u(i + 1), 1.0 / d)],
+    }
+}
+
+/// The jerk at the rest end of cubic segment `i`: there sd = 0 and the path jerk is the
+/// constant sqrt(x) |u| / (3 Δ) of the segment (x, u at its other end), so the joint jerk
+/// is q' times it.
+fn rest_sample(model: &Model, grid: &[f64], i: usize, dq: Vec<f64>) -> Sample {
+    let other = if model.segment(i) == Segment::CubicStart {
+        i + 1
+    } else {
+        i
+    };
+    let dof = dq.len();
+    Sample {
+        x: vec![(col_x(other), 1.0)],
+        u: Vec::new(),
+        slope: end_slope(model, grid, i, 0),
+        dq,
+        ddq: vec![0.0; dof],
+        dddq: vec![0.0; dof],
+    }
+}
+
+/// The jerk samples of `scheme` (see [`JerkPoints`]), without the grid points where x is
+/// fixed to 0 (but with the rest ends of cubic segments).
+fn jerk_samples(
+    pc: &PathConstraints,
+    path: &Path,
+    model: &Model,
+    scheme: JerkPoints,
+) -> Vec<Sample> {
+    let n = pc.num_points();
+    let dof = pc.dof();
+    let grid = pc.grid();
+    let derivatives = |s: f64| {
+        let (mut d1, mut d2, mut d3) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
+        path.eval(s, None, Some(&mut d1), Some(&mut d2), Some(&mut d3));
+        (d1, d2, d3)
+    };
+    let at_point = |p: usize, slope: Terms| {
+        let (dq, ddq, dddq) = derivatives(grid[p]);
+        Sample {
+            x: vec![(col_x(p), 1.0)],
+            u: vec![(col_u(p), 1.0)],
+            slope,
+            dq,
+            ddq,
+            dddq,
+        }
+    };
+    let mut out = Vec::new();
+    for i in 0..n - 1 {
+        let linear = model.segment(i) == Segment::Linear;
+        for side in [0, 1] {
+            let p = i + side;
+            if model.at_rest(p) {
+                if !linear {
+                    out.push(rest_sample(model, grid, i, derivatives(grid[p]).0));
+                }
+            } else if scheme == JerkPoints::SegmentEnds || !linear {
+                // Midpoints: a cubic segment's own slope at its moving end.
+                out.push(at_point(p, end_slope(model, grid, i, side)));
+            }
+        }
+        if scheme == JerkPoints::Midpoints && linear {
+            let d = grid[i + 1] - grid[i];
+            let (dq, ddq, dddq) = derivatives(0.5 * (grid[i] + grid[i + 1]));
+            out.push(Sample {
+                // x at the midpoint, exact for linear u.
+                x: vec![
+                    (col_x(i), 1.0),
+                    (col_u(i), 0.75 * d),
+                    (col_u(i + 1), 0.25 * d),
+                ],
+                u: vec![(col_u(i), 0.5), (col_u(i + 1), 0.5)],
+                slope: end_slope(model, grid, i, 0),
+                dq,
+                ddq,
+                dddq,
+            });
+        }
+    }
+    if scheme == JerkPoints::Midpoints {
+        // Every grid point, du/ds the mean of the slopes on both sides (one-sided at the
+        // ends of the grid): the central difference on linear segments.
+        for p in (0..n).filter(|&p| !model.at_rest(p)) {
+            let mut sides = Vec::new();
+            if p > 0 {
+                sides.push(end_slope(model, grid, p - 1, 1));
+            }
+            if p + 1 < n {
+                sides.push(end_slope(model, grid, p, 0));
+            }
+            let mut slope = Terms::new();
+            for side in &sides {
+                add_terms(&mut slope, 1.0 / sides.len() as f64, side);
+            }
+            out.push(at_point(p, slope));
+        }
+    }
+    out
+}
+
+/// [`ConvexJerk::rest_jerk_ratio`] of a solution.
+fn rest_jerk_ratios(
+    pc: &PathConstraints,
+    path: &Path,
+    model: &Model,
+    jerk_max: &[f64],
+    x: &[f64],
+    u: &[f64],
+) -> [Option<f64>; 2] {
+    let n = pc.num_points();
+    let grid = pc.grid();
+    let mut dq = vec![0.0; pc.dof()];
+    let mut ratio = |i: usize, rest: usize, moving: usize| {
+        if model.segment(i) == Segment::Linear {
+            return None;
+        }
+        // sd du/ds = sqrt(x) |u| / (3 Δ) at the moving end, constant on the segment.
+        let path_jerk = x[moving].sqrt() * u[moving].abs() / (3.0 * (grid[i + 1] - grid[i]));
+        path.eval(grid[rest], None, Some(&mut dq), None, None);
+        Some(
+            dq.iter()
+                .zip(jerk_max)
+                .map(|(d, j)| d.abs() * path_jerk / j)
+                .fold(0.0, f64::max),
+        )
+    };
+    [ratio(0, 0, 1), ratio(n - 2, n - 1, n - 2)]
+}
+
+/// The rows that do not depend on the linearization point: equalities (boundary values,
+/// trapezoid), then the inequalities of the torque, acceleration and velocity limits.
+struct StaticRows {
+    zero: Rows,
+    nonneg: Rows,
+}
+
+impl StaticRows {
+    fn new(pc: &PathConstraints, model: &Model, x_start: f64, x_end: f64) -> Result<StaticRows> {
+        let n = pc.num_points();
+        let grid = pc.grid();
+        let mut zero = Rows::default();
+        zero.push(&[(col_x(0), 1.0)], x_start);
+        zero.push(&[(col_x(n - 1), 1.0)], x_end);
+        for (p, end) in [(0, model.ends[0]), (n - 1, model.ends[1])] {
+            if end != End::Stationary {
+                zero.push(&[(col_u(p), 1.0)], 0.0);
+            }
+        }
+        for i in 0..n - 1 {
+            let d = grid[i + 1] - grid[i];
+            match model.segment(i) {
+                // x_1 = 3/2 Δ u_1 (x_0 = 0), x_{N-2} = -3/2 Δ u_{N-2} (x_{N-1} = 0).
+                Segment::CubicStart => {
+                    zero.push(&[(col_x(i + 1), 1.0), (col_u(i + 1), -1.5 * d)], 0.0)
+                }
+                Segment::CubicEnd => zero.push(&[(col_x(i), 1.0), (col_u(i), 1.5 * d)], 0.0),
+                Segment::Linear => zero.push(
+                    &[
+                        (col_x(i + 1), 1.0),
+                        (col_x(i), -1.0),
+                        (col_u(i), -d),
+                        (col_u(i + 1), -d),
+                    ],
+                    0.0,
+                ),
+            }
+        }
+        let mut nonneg = Rows::default();
+        for (i, &s) in grid.iter().enumerate() {
+            nonneg.push(&[(col_x(i), -1.0)], 0.0);
+            // As a coefficient, not a right-hand side: x_max may reach 1e30 where q' -> 0.
+            let xm = pc.x_max(i);
+            if xm.is_finite() {
+                nonneg.push(&[(col_x(i), 1.0 / xm)], 1.0);
+            }
+            for (k, row) in pc.rows().iter().enumerate() {
+                // Velocity rows at the grid points are x_i <= x_max_i.
+                if row.kind == LimitKind::Velocity {
+                    continue;
+                }
+                let (a, b, c) = (pc.a(i)[k], pc.b(i)[k], pc.c(i)[k]);
+                let scale = [row.lo, row.hi]
+                    .iter()
+                    .filter(|v| v.is_finite())
+                    .fold(0.0_f64, |m, v| m.max(v.abs()));
+                let tol = DEG_TOL * (scale + c.abs());
+                if a * a + b * b <= tol * tol {
+                    if c > row.hi || c < row.lo {
+                        return Err(Error::Infeasible {
+                            grid_point: i,
+                            s,
+                            joint: Some(row.joint),
+                            limit: Some(row.kind),
+                            detail: format!(
+                                "joint {} {} limit [{}, {}] cannot be met whatever the motion: \
+                                 the static term is {c}",
+                                row.joint, row.kind, row.lo, row.hi
+                            ),
+                        });
+                    }
+                    continue;
+                }
+                let (xi, ui) = (col_x(i), col_u(i));
+                if row.hi.is_finite() {
+                    nonneg.push(&[(ui, a), (xi, b)], row.hi - c);
+                }
+                if row.lo.is_finite() {
+                    nonneg.push(&[(ui, -a), (xi, -b)], c - row.lo);
+                }
+            }
+        }
+        Ok(StaticRows { zero, nonneg })
+    }
+
+    /// The SOCP of one iteration: these rows, the jerk rows of `samples` linearized at
+    /// `z_hat` (x and u of the previous iterate), and the cones of the objective.
+    fn with_jerk(
+        &self,
+        pc: &PathConstraints,
+        model: &Model,
+        samples: &[Sample],
+        jerk_max: &[f64],
+        z_hat: &[f64],
+    ) -> Problem {
+        let n = pc.num_points();
+        let grid = pc.grid();
+        let mut rows = Rows::default();
+        append(&mut rows, &self.zero);
+        let n_zero = rows.b.len();
+        append(&mut rows, &self.nonneg);
+
+        let x_hat: Vec<f64> = samples.iter().map(|s| eval_terms(&s.x, z_hat)).collect();
+        let floor = X_HAT_FLOOR * x_hat.iter().fold(0.0_f64, |m, &v| m.max(v));
+        let mut entries = Terms::new();
+        for (sample, &xh) in samples.iter().zip(&x_hat) {
+            let xh = xh.max(floor).max(f64::MIN_POSITIVE);
+            let (sq, half_inv) = (xh.sqrt(), 0.5 / xh);
+            for (j, &limit) in jerk_max.iter().enumerate() {
+                if limit == f64::INFINITY {
+                    continue;
+                }
+                let w = sq / limit;
+                for sign in [1.0, -1.0] {
+                    // sign w (q''' x + 3 q'' u + q' du/ds) + x / (2 x̂) <= 3/2.
+                    entries.clear();
+                    add_terms(
+                        &mut entries,
+                        sign * w * sample.dddq[j] + half_inv,
+                        &sample.x,
+                    );
+                    add_terms(&mut entries, sign * w * 3.0 * sample.ddq[j], &sample.u);
+                    add_terms(&mut entries, sign * w * sample.dq[j], &sample.slope);
+                    rows.push(&entries, 1.5);
+                }
+            }
+        }
+        let n_nonneg = rows.b.len() - n_zero;
+
+        // Second-order cones: y_i <= sqrt(x_i), then t_i (y_i + y_{i+1}) >= 2 Δ_i.
+        for i in 0..n {
+            rows.push(&[(col_x(i), -1.0)], 1.0);
+            rows.push(&[(col_y(i), -2.0)], 0.0);
+            rows.push(&[(col_x(i), -1.0)], -1.0);
+        }
+        for i in 0..n - 1 {
+            // t_i (y_i + y_{i+1}) >= 2 Δ_i, or 3 Δ_i on a cubic end segment.
+            let d = model.time_factor(i) * (grid[i + 1] - grid[i]);
+            let (t, y0, y1) = (col_t(i), col_y(i), col_y(i + 1));
+            rows.push(&[(t, -1.0), (y0, -1.0), (y1, -1.0)], 0.0);
+            rows.push(&[], 2.0 * d.sqrt());
+            rows.push(&[(t, -1.0), (y0, 1.0), (y1, 1.0)], 0.0);
+        }
+        let mut cones = vec![
+            SupportedConeT::ZeroConeT(n_zero),
+            SupportedConeT::NonnegativeConeT(n_nonneg),
+        ];
+        cones.extend(std::iter::repeat_n(
+            SupportedConeT::SecondOrderConeT(3),
+            2 * n - 1,
+        ));
+        let m_rows = rows.b.len();
+        Problem {
+            a: CscMatrix::new_from_triplets(m_rows, VARS * n - 1, rows.i, rows.j, rows.v),
+            b: rows.b,
+            cones,
+        }
+    }
+}
+
+/// Appends the rows of `other` below those of `rows`.
+fn append(rows: &mut Rows, other: &Rows) {
+    let offset = rows.b.len();
+    rows.i.extend(other.i.iter().map(|r| r + offset));
+    rows.j.extend_from_slice(&other.j);
+    rows.v.extend_from_slice(&other.v);
+    rows.b.extend_from_slice(&other.b);
+}
+
+/// The profile, the grid values of u and the duration of a solution vector.
+fn extract(
+    pc: &PathConstraints,
+    model: &Model,
+    z: &[f64],
+    x_start: f64,
+    x_end: f64,
+) -> (Profile, Vec<f64>, f64) {
+    let n = pc.num_points();
+    let grid = pc.grid();
+    let mut x: Vec<f64> = (0..n).map(|i| z[col_x(i)].max(0.0)).collect();
+    x[0] = x_start;
+    x[n - 1] = x_end;
+    let mut u_grid: Vec<f64> = (0..n).map(|i| z[col_u(i)]).collect();
+    // u_0, u_{N-1} are 0 (by a zero-cone row) unless free at a stationary end.
+    for (p, end) in [(0, model.ends[0]), (n - 1, model.ends[1])] {
+        if end != End::Stationary {
+            u_grid[p] = 0.0;
+        }
+    }
+    let mut u: Vec<f64> = u_grid.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let mut extra = 0.0;
+    for (i, ui) in u.iter_mut().enumerate() {
+        if model.segment(i) != Segment::Linear {
+            let d = grid[i + 1] - grid[i];
+            *ui = (x[i + 1] - x[i]) / (2.0 * d);
+            // 3 Δ / sqrt(x) rather than the 2 Δ / sqrt(x) of Profile::duration.
+            extra += d / x[i].max(x[i + 1]).sqrt();
+        }
+    }
+    let profile = Profile {
+        s: grid.to_vec(),
+        x,
+        u,
+    };
+    let duration = profile.duration() + extra;
+    (profile, u_grid, duration)
+}

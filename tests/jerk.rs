@@ -1,0 +1,313 @@
+//! The jerk-limited planner (`Method::Jerk`) on every shipped robot and path, both as
+//! waypoints (quintic spline) and as the natural cubic spline of the same waypoints
+//! (`robots/paths/cubic/*.json`, whose q''' jumps at every waypoint): every 1 kHz sample
+//! within every limit, q, qd, qdd continuous, a huge jerk limit giving back the torque
+//! baseline, lower jerk limits never giving shorter trajectories, and bad jerk limits
+//! rejected by name.
+
+use std::path::{Path as FsPath, PathBuf};
+use std::sync::Arc;
+
+use tpj::constraints::Limits;
+use tpj::metrics::{limit_fraction, servo_times};
+use tpj::{Error, Method, Path, PlanOptions, Robot, Trajectory};
+
+/// The promised tolerance, relative to each limit.
+const TOL: f64 = 1e-6;
+
+/// The paper's jerk limit, rad/s^3, on every joint.
+const JERK: f64 = 250.0;
+
+/// (name, robot, path) for every shipped waypoint file and its cubic spline.
+fn cases() -> Vec<(String, Arc<Robot>, Arc<Path>)> {
+    let root = FsPath::new(env!("CARGO_MANIFEST_DIR")).join("robots");
+    let mut csvs: Vec<PathBuf> = std::fs::read_dir(root.join("paths"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().and_then(|e| e.to_str()) == Some("csv"))
+        .collect();
+    csvs.sort();
+    let mut out = vec![];
+    for csv in csvs {
+        let stem = csv.file_stem().unwrap().to_str().unwrap().to_owned();
+        let robot_name = stem.split('_').next().unwrap();
+        let robot = Arc::new(
+            Robot::from_urdf_file(&root.join(format!("{robot_name}.urdf")), None, None).unwrap(),
+        );
+        let w = tpj::io::read_waypoints_csv(&csv).unwrap();
+        let quintic = Path::from_waypoints(&w.values, w.n, w.dof).unwrap();
+        out.push((
+            format!("{stem} (quintic)"),
+            robot.clone(),
+            Arc::new(quintic),
+        ));
+        let p = tpj::io::read_ppoly_json(&root.join(format!("paths/cubic/{stem}.json"))).unwrap();
+        let cubic = Path::from_ppoly(&p.breaks, &p.coeffs, p.degree, p.dof).unwrap();
+        out.push((format!("{stem} (cubic)"), robot, Arc::new(cubic)));
+    }
+    assert_eq!(out.len(), 14, "seven shipped paths, two forms each");
+    out
+}
+
+fn jerk_options(n: usize, jerk: f64) -> PlanOptions {
+    PlanOptions {
+        method: Method::Jerk,
+        jerk_max: Some(vec![jerk; n]),
+        ..PlanOptions::default()
+    }
+}
+
+/// Largest |value| / limit at the 1 kHz samples over torque (RNEA), velocity,
+/// acceleration and analytic jerk, and the largest servo-rate jerk |qdd(t+dt) - qdd(t)| / dt
+/// over the jerk limit (which a C^2 trajectory with bounded jerk can never exceed).
+fn sampled_peaks(t: &Trajectory, limits: &Limits, jerk: &[f64]) -> ([f64; 4], f64) {
+    let n = t.dof();
+    let (mut qd, mut qdd, mut qddd, mut tau) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut prev: Option<(f64, Vec<f64>)> = None;
+    let (mut peaks, mut fd) = ([0.0f64; 4], 0.0f64);
+    for time in servo_times(t.duration(), 1e-3) {
+        t.sample(time, None, Some(&mut qd), Some(&mut qdd), Some(&mut qddd));
+        t.torque(time, &mut tau);
+        for j in 0..n {
+            peaks[0] = peaks[0].max(limit_fraction(tau[j], limits.tau_min[j], limits.tau_max[j]));
+            peaks[1] = peaks[1].max(qd[j].abs() / limits.qd_max[j]);
+            peaks[2] = peaks[2].max(qdd[j].abs() / limits.qdd_max[j]);
+            peaks[3] = peaks[3].max(qddd[j].abs() / jerk[j]);
+            if let Some((t0, q0)) = &prev {
+                fd = fd.max((qdd[j] - q0[j]).abs() / (time - t0) / jerk[j]);
+            }
+        }
+        prev = Some((time, qdd.clone()));
+    }
+    (peaks, fd)
+}
+
+/// q, qd, qdd continuous: at every knot of the time law the two sides agree.
+fn assert_continuous(name: &str, t: &Trajectory) {
+    let n = t.dof();
+    let knots = t.time_law().knots();
+    let (mut a, mut b) = (
+        [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+        [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+    );
+    for k in 1..knots.len() - 1 {
+        let tk = knots[k].t;
+        let eps = 1e-9 * (tk - knots[k - 1].t);
+        let [q0, qd0, qdd0] = &mut a;
+        t.sample(tk - eps, Some(q0), Some(qd0), Some(qdd0), None);
+        let [q1, qd1, qdd1] = &mut b;
+        t.sample(tk, Some(q1), Some(qd1), Some(qdd1), None);
+        for (order, (l, r)) in a.iter().zip(&b).enumerate() {
+            for j in 0..n {
+                let scale = 1.0 + l[j].abs().max(r[j].abs());
+                assert!(
+                    (l[j] - r[j]).abs() <= 1e-5 * scale,
+                    "{name}: derivative {order} of joint {j} jumps at knot {k} (t = {tk}): {} -> {}",
+                    l[j],
+                    r[j]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn every_shipped_path_keeps_every_limit_at_1khz() {
+    for (name, robot, path) in cases() {
+        let n = robot.dof();
+        let options = jerk_options(n, JERK);
+        let limits = options.limits(&robot).unwrap();
+        let baseline = tpj::plan(&robot, &path, &PlanOptions::default()).unwrap();
+        let t = tpj::plan(&robot, &path, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let (peaks, fd) = sampled_peaks(&t, &limits, &[JERK; 32][..n]);
+        println!(
+            "{name}: T = {:.4} s (torque-only {:.4} s, +{:.1}%), peaks tau {:.7} qd {:.7} jerk {:.7}, \
+             servo-rate jerk {:.7}",
+            t.duration(),
+            baseline.duration(),
+            100.0 * (t.duration() / baseline.duration() - 1.0),
+            peaks[0],
+            peaks[1],
+            peaks[3],
+            fd
+        );
+        for (what, p) in ["torque", "velocity", "acceleration", "jerk"]
+            .iter()
+            .zip(peaks)
+        {
+            assert!(p <= 1.0 + TOL, "{name}: {what} reaches {p} of its limit");
+        }
+        assert!(
+            fd <= 1.0 + TOL,
+            "{name}: servo-rate jerk reaches {fd} of the limit"
+        );
+        assert!(
+            peaks[3] > 0.99,
+            "{name}: the jerk limit is never active ({})",
+            peaks[3]
+        );
+        assert!(
+            t.duration() >= baseline.duration() * (1.0 - 1e-3),
+            "{name}: faster than the torque optimum"
+        );
+        assert_continuous(&name, &t);
+    }
+}
+
+#[test]
+fn a_huge_jerk_limit_gives_back_the_torque_baseline() {
+    for (name, robot, path) in cases() {
+        let n = robot.dof();
+        let baseline = tpj::plan(&robot, &path, &PlanOptions::default()).unwrap();
+        let t = tpj::plan(&robot, &path, &jerk_options(n, 1e9)).unwrap();
+        let gap = t.duration() / baseline.duration() - 1.0;
+        println!(
+            "{name}: jerk 1e9 {:.5} s vs torque-only {:.5} s ({:+.3}%)",
+            t.duration(),
+            baseline.duration(),
+            100.0 * gap
+        );
+        assert!(gap.abs() <= 0.01, "{name}: {gap}");
+    }
+}
+
+#[test]
+fn lower_jerk_limits_never_shorten_the_trajectory() {
+    for (name, robot, path) in cases()
+        .into_iter()
+        .filter(|(name, ..)| name.contains("short"))
+    {
+        let n = robot.dof();
+        let mut last = 0.0;
+        for jerk in [4000.0, 1000.0, 500.0, 250.0] {
+            let t = tpj::plan(&robot, &path, &jerk_options(n, jerk)).unwrap();
+            println!("{name}: jerk {jerk} -> {:.5} s", t.duration());
+            assert!(
+                t.duration() >= last * (1.0 - 1e-3),
+                "{name}: jerk {jerk} gave {} < {last}",
+                t.duration()
+            );
+            last = t.duration();
+        }
+    }
+}
+
+#[test]
+fn bad_jerk_limits_name_the_joint() {
+    let (_, robot, path) = cases().swap_remove(0);
+    let n = robot.dof();
+    let message = |options: &PlanOptions| match tpj::plan(&robot, &path, options) {
+        Err(e @ Error::InvalidArgument { .. }) => e.to_string(),
+        other => panic!("expected an invalid argument, got {other:?}"),
+    };
+    let missing = PlanOptions {
+        method: Method::Jerk,
+        ..PlanOptions::default()
+    };
+    assert!(message(&missing).contains("jerk_max"));
+    for bad in [0.0, -250.0, f64::NAN, f64::INFINITY] {
+        let mut jerk = vec![JERK; n];
+        jerk[3] = bad;
+        let options = PlanOptions {
+            jerk_max: Some(jerk),
+            ..jerk_options(n, JERK)
+        };
+        let m = message(&options);
+        assert!(m.contains("jerk_max[3]"), "{bad}: {m}");
+    }
+    let short = PlanOptions {
+        jerk_max: Some(vec![JERK; n - 1]),
+        ..jerk_options(n, JERK)
+    };
+    assert!(message(&short).contains("jerk_max"));
+}
+
+#[test]
+fn fig6_torque_rate_falls_as_in_table_iii() {
+    let (_, robot, path) = cases()
+        .into_iter()
+        .find(|(name, ..)| name == "industrial6_fig6 (quintic)")
+        .unwrap();
+    let n = robot.dof();
+    let limits = PlanOptions::default().limits(&robot).unwrap();
+    let jerk = vec![JERK; n];
+    let stats = |options: &PlanOptions| {
+        let t = tpj::plan(&robot, &path, options).unwrap();
+        tpj::metrics::Stats::measure(&t, &limits, Some(&jerk), 1e-3).unwrap()
+    };
+    let (base, refined) = (
+        stats(&PlanOptions::default()),
+        stats(&jerk_options(n, JERK)),
+    );
+    for j in 0..3 {
+        let rms = 1.0 - refined.rms_torque_rate[j] / base.rms_torque_rate[j];
+        let istr = 1.0 - refined.istr[j] / base.istr[j];
+        println!(
+            "J{}: RMS torque rate -{:.1}%, ISTR -{:.1}%",
+            j + 1,
+            100.0 * rms,
+            100.0 * istr
+        );
+        assert!(rms >= 0.4, "joint {j}: RMS torque rate only {rms} lower");
+        assert!(istr >= 0.6, "joint {j}: ISTR only {istr} lower");
+    }
+    // The torque-only profile is what the jerk limit is for: far past it at 1 kHz.
+    let base_jerk = (0..n)
+        .map(|j| base.peaks.jerk_abs[j] / JERK)
+        .fold(0.0, f64::max);
+    assert!(
+        base_jerk > 10.0,
+        "torque-only servo-rate jerk only {base_jerk} of the limit"
+    );
+}
+
+/// The fast planner against the converged convex reference (`jerk::convex`) on the same
+/// grid (N = 500): the gap on every shipped path is printed (the README lists them); the
+/// ones in `NEAR` are held to the 3% target. The pick-and-place paths, where joints stop
+/// and reverse at the pick and place poses, are still 3-32% slower and open.
+#[test]
+fn shooting_is_near_the_convex_reference() {
+    const NEAR: [&str; 7] = [
+        "industrial6_fig6 (quintic)",
+        "industrial6_short (quintic)",
+        "industrial6_short (cubic)",
+        "panda_short (quintic)",
+        "panda_short (cubic)",
+        "ur5e_short (quintic)",
+        "ur5e_short (cubic)",
+    ];
+    for (name, robot, path) in cases() {
+        let n = robot.dof();
+        let options = jerk_options(n, JERK);
+        let limits = options.limits(&robot).unwrap();
+        let pc = tpj::constraints::PathConstraints::build(&robot, &path, &limits, 500).unwrap();
+        let reference = tpj::jerk::convex::solve(&pc, &path, &[JERK; 32][..n], 0.0, 0.0).unwrap();
+        assert!(
+            reference.converged,
+            "{name}: the convex reference did not converge"
+        );
+        let t = tpj::plan(&robot, &path, &options).unwrap();
+        let gap = t.duration() / reference.duration() - 1.0;
+        println!(
+            "{name}: shooting {:.4} s, convex {:.4} s ({} iterations), gap {:+.2}%",
+            t.duration(),
+            reference.duration(),
+            reference.iterations,
+            100.0 * gap
+        );
+        // Never faster than the optimum of (nearly) the same problem.
+        assert!(
+            gap > -0.01,
+            "{name}: shooting beats the convex reference by {gap}"
+        );
+        if NEAR.contains(&name.as_str()) {
+            assert!(
+                gap <= 0.03,
+                "{name}: {:.2}% slower than the convex reference",
+                100.0 * gap
+            );
+        }
+    }
+}
