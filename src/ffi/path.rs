@@ -40,8 +40,9 @@ fn count(name: &str, a: usize, b: usize) -> Result<usize, Failure> {
 }
 
 /// A quintic spline (C^4) through `n_waypoints` joint waypoints, row-major
-/// (`waypoints[i * dof + j]` is joint j at waypoint i, rad or m), with q'(s) = q''(s) = 0
-/// at both ends. s runs from 0 to the total Euclidean chord length between consecutive
+/// (`waypoints[i * dof + j]` is joint j at waypoint i, rad or m); at each end q' is the
+/// direction of the end chord and q'' = 0 (the joints are at rest there since plans start
+/// and stop with sdot = sddot = 0). s runs from 0 to the total Euclidean chord length between consecutive
 /// waypoints in joint space. Repeated waypoints are rejected with their index.
 ///
 /// # Safety
