@@ -266,7 +266,7 @@ fn fig6_torque_rate_falls_as_in_table_iii() {
 /// The fast planner against the converged convex reference (`jerk::convex`) on the same
 /// grid (N = 500): the gap on every shipped path is printed (the README lists them); the
 /// ones in `NEAR` are held to the 3% target. The pick-and-place paths, where joints stop
-/// and reverse at the pick and place poses, are still 3-32% slower and open.
+/// and reverse at the pick and place poses, are still 3-20% slower and open.
 #[test]
 fn shooting_is_near_the_convex_reference() {
     const NEAR: [&str; 7] = [

@@ -4,7 +4,8 @@
 //! # Method
 //!
 //! 1. **Target.** The torque-limited baseline x*(s) bounds every torque-feasible profile
-//!    from above; it is the [`target::Target`] that the integration tracks.
+//!    from above; it is the [`target::Target`] that the integration tracks, as it is and
+//!    with its narrow humps cut off (two guides, both planned, the shorter result kept).
 //! 2. **Bounded-jerk integration** ([`sweep`]): in time, with a constant path jerk on
 //!    every step of `dt` (by default the servo period / 4), each step tracking the target
 //!    as closely as the torque interval [beta, alpha] and the jerk interval [eta, gamma]
@@ -54,6 +55,11 @@ const JERK_MARGIN: f64 = 1e-3;
 /// A dent of width w passes when the sweep gets this far beyond the failure it repairs,
 /// in units of w (a failure further on is repaired by a dent of its own).
 const PASS_MARGIN: f64 = 0.25;
+/// The guides tried ([`target::Target::new`]): the baseline itself (0), and the baseline
+/// with the humps cut off that the path covers in 0.3 s at its mean velocity. Which one
+/// is faster depends on the path: tracking every hump pays on smooth paths, cutting
+/// narrow ones pays where joints stop and reverse (pick and place).
+const OPENING_TIMES: [f64; 2] = [0.0, 0.3];
 /// See [`jerk_cap`].
 const JERK_CAP_FACTOR: f64 = 1e3;
 /// Deepest dent tried (relative lowering of x).
@@ -68,6 +74,11 @@ const MAX_ROUNDS: usize = 8;
 /// these fractions of the baseline's x in turn (a uniform slow-down of the guide, not of
 /// the limits) and the refinement starts again.
 const GLOBAL_SCALES: [f64; 4] = [1.0, 0.9, 0.75, 0.5];
+/// Integration steps one guide may spend, in sweeps over the baseline (a plan that
+/// succeeds takes 5-30).
+const STEP_BUDGET: usize = 100;
+/// Longest sweep, in multiples of the baseline's duration.
+const MAX_SWEEP_LENGTH: usize = 20;
 /// Total dents before giving up.
 const MAX_DENTS: usize = 2000;
 
@@ -97,6 +108,12 @@ pub struct RefineStats {
     /// The factor on the baseline's x of the target that produced the result (1 unless
     /// the last resort of [`GLOBAL_SCALES`] was needed).
     pub scale: f64,
+    /// The opening time of the guide that produced the result ([`OPENING_TIMES`]), s.
+    pub opening: f64,
+    /// The value of `steps` at which the guide being planned gives up: each gets
+    /// [`STEP_BUDGET`] times the steps of one sweep over the baseline, so that a plan that
+    /// cannot be repaired fails in bounded time.
+    pub step_limit: usize,
 }
 
 fn shrink(limits: &Limits, margin: f64) -> Limits {
@@ -132,6 +149,7 @@ pub fn refine(
         check_jerk: &check_jerk,
         dt: options.dt,
         jerk_cap: jerk_cap(path, baseline, &options.jerk_max),
+        max_samples: MAX_SWEEP_LENGTH * (baseline.duration() / options.dt).min(1e8) as usize,
     };
     let mut stats = RefineStats::default();
     let mut failure = None;
@@ -142,27 +160,52 @@ pub fn refine(
             x: baseline.x.iter().map(|x| x * scale).collect(),
             u: baseline.u.iter().map(|u| u * scale).collect(),
         };
-        match refine_target(robot, path, limits, &problem, &scaled, options, &mut stats) {
-            Ok(trajectory) => return Ok((trajectory, stats)),
-            Err(e @ Error::Infeasible { .. }) => failure = Some(e),
-            Err(e) => return Err(e),
+        // Every guide is planned and verified; the shortest result is kept.
+        let mut best: Option<(Trajectory, RefineStats)> = None;
+        for &opening in &OPENING_TIMES {
+            let mut run = RefineStats { opening, ..stats };
+            let width = opening * mean_velocity(&scaled);
+            match refine_target(
+                robot, path, limits, &problem, &scaled, width, options, &mut run,
+            ) {
+                Ok(t)
+                    if best
+                        .as_ref()
+                        .is_none_or(|(b, _)| t.duration() < b.duration()) =>
+                {
+                    best = Some((t, run));
+                }
+                Ok(_) => {}
+                Err(e @ Error::Infeasible { .. }) => failure = Some(e),
+                Err(e) => return Err(e),
+            }
+            stats.steps = run.steps;
+        }
+        if let Some((trajectory, mut run)) = best {
+            run.steps = stats.steps;
+            return Ok((trajectory, run));
         }
     }
     Err(failure.expect("at least one scale is tried"))
 }
 
 /// Integration and verification rounds on the target `baseline` (the baseline itself,
-/// or scaled down by [`refine`]'s last resort).
+/// or scaled down by [`refine`]'s last resort), its humps narrower than `opening_width`
+/// cut off the guide.
+#[allow(clippy::too_many_arguments)]
 fn refine_target(
     robot: &Arc<Robot>,
     path: &Arc<Path>,
     limits: &Limits,
     problem: &Problem,
     baseline: &Profile,
+    opening_width: f64,
     options: &JerkOptions,
     stats: &mut RefineStats,
 ) -> Result<Trajectory> {
-    let mut target = Target::new(baseline);
+    let mut target = Target::new(baseline, opening_width);
+    let sweep_steps = (baseline.duration() / options.dt).min(1e9) as usize;
+    stats.step_limit = stats.steps + STEP_BUDGET * sweep_steps.max(1);
     let mut last = None;
     for round in 0..MAX_ROUNDS {
         stats.rounds = round + 1;
@@ -224,6 +267,11 @@ fn first_valley(baseline: &Profile) -> f64 {
     (1..x.len() - 1)
         .find(|&i| x[i] <= x[i - 1] && x[i] < x[i + 1])
         .map_or(baseline.s[x.len() - 1], |i| baseline.s[i])
+}
+
+/// The mean path velocity of a profile, 1/s.
+fn mean_velocity(profile: &Profile) -> f64 {
+    profile.x.iter().map(|x| x.max(0.0).sqrt()).sum::<f64>() / profile.x.len() as f64
 }
 
 fn grid_spacing(baseline: &Profile) -> f64 {
@@ -339,6 +387,20 @@ fn sweep_with_repair(
         };
         let result = sweep.run(&mut samples, f64::INFINITY);
         stats.steps += samples.len();
+        if stats.steps > stats.step_limit {
+            let s = problem.path.s_start() + samples.last().map_or(0.0, |z| z.sigma);
+            return Err(infeasible(
+                baseline,
+                s,
+                None,
+                None,
+                format!(
+                    "jerk-limited integration gave up after {} steps of repair (the budget \
+                     is {STEP_BUDGET} sweeps over the path)",
+                    stats.steps
+                ),
+            ));
+        }
         let failure = match result {
             Ok(Outcome::Reached) if direction == Direction::Forward => Failure {
                 s: problem.path.s_end(),
@@ -401,6 +463,9 @@ fn dent(
             .partition_point(|z| z.sigma < sigma_f - width)
             .max(1);
         let mut attempt = |target: &mut Target, depth: f64| -> Option<Vec<Sample>> {
+            if stats.steps > stats.step_limit {
+                return None;
+            }
             target.push(Dent {
                 center: failure.s,
                 width,

@@ -89,6 +89,9 @@ pub struct Problem<'a> {
     /// Largest |path jerk| a step uses, 1/s^3: where q' vanishes (the ends of a waypoint
     /// path) the jerk limits allow any path jerk, which one step of `dt` cannot follow.
     pub jerk_cap: f64,
+    /// Most samples one sweep may hold: a sweep that creeps (sdot nearly 0 without
+    /// stopping) fails as a stall instead of running on.
+    pub max_samples: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -311,7 +314,7 @@ impl Sweep<'_> {
     /// cap, the landing profile or a dent).
     fn target_and_source(&self, sigma: f64, p: &PointData, a: f64) -> (f64, f64, bool) {
         let s = self.s_of(sigma);
-        let (mut x, mut u) = self.target.baseline(s);
+        let (mut x, mut u) = self.target.guide(s);
         let x_base = x;
         let (x_vel, dx_vel) = p.x_velocity_max_slope(self.problem.plan);
         let x_vel = x_vel + dx_vel * (s - p.s);
@@ -354,7 +357,7 @@ impl Sweep<'_> {
                 break;
             }
             let s = self.s_of(sigma);
-            let mut xt = self.target.baseline(s).0;
+            let mut xt = self.target.guide(s).0;
             if let Some(landing) = self.landing
                 && s >= landing.first_s()
             {
@@ -394,6 +397,12 @@ impl Sweep<'_> {
         let mut p = self.point(z.sigma);
         let mut settled = 0;
         while z.sigma < sigma_stop.min(length) {
+            if samples.len() > self.problem.max_samples {
+                return Err(Failure {
+                    s: p.s,
+                    cause: Cause::Stall,
+                });
+            }
             let mut h = self.problem.dt;
             let (z1, p1, j) = loop {
                 match self.step(&z, &p, h) {

@@ -40,16 +40,52 @@ pub struct Target {
     s: Vec<f64>,
     x: Vec<f64>,
     u: Vec<f64>,
+    /// The baseline's morphological opening ([`opening`]) on the same grid, and its
+    /// segment slopes / 2: what the integration tracks.
+    guide_x: Vec<f64>,
+    guide_u: Vec<f64>,
     dents: Vec<Dent>,
 }
 
+/// The morphological opening of `x` (erosion then dilation by a flat window of `radius`
+/// grid points either side): the largest profile below `x` made of pieces at least
+/// 2 radius + 1 points wide, i.e. `x` with every hump narrower than that cut off at its
+/// base. A jerk-limited trajectory cannot follow such humps anyway; tracking them only
+/// makes it brake for each.
+fn opening(x: &[f64], radius: usize) -> Vec<f64> {
+    let n = x.len();
+    let window = |i: usize| i.saturating_sub(radius)..(i + radius + 1).min(n);
+    let eroded: Vec<f64> = (0..n)
+        .map(|i| x[window(i)].iter().copied().fold(f64::INFINITY, f64::min))
+        .collect();
+    (0..n)
+        .map(|i| {
+            eroded[window(i)]
+                .iter()
+                .copied()
+                .fold(0.0, f64::max)
+                .min(x[i])
+        })
+        .collect()
+}
+
 impl Target {
-    /// The undented target: the baseline profile itself.
-    pub fn new(baseline: &Profile) -> Target {
+    /// The undented target of `baseline`, with the humps narrower than about `width` (in
+    /// s) cut off its guide ([`opening`]).
+    pub fn new(baseline: &Profile, width: f64) -> Target {
+        let s = &baseline.s;
+        let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;
+        let radius = (0.5 * width / spacing).round() as usize;
+        let guide_x = opening(&baseline.x, radius);
+        let guide_u = (0..s.len() - 1)
+            .map(|i| 0.5 * (guide_x[i + 1] - guide_x[i]) / (s[i + 1] - s[i]))
+            .collect();
         Target {
-            s: baseline.s.clone(),
+            s: s.clone(),
             x: baseline.x.clone(),
             u: baseline.u.clone(),
+            guide_x,
+            guide_u,
             dents: Vec::new(),
         }
     }
@@ -67,15 +103,25 @@ impl Target {
         self.dents.pop()
     }
 
-    /// (x*, u*) of the baseline at s (clamped to the grid), without dents.
+    /// (x*, u*) of the baseline at s (clamped to the grid), without dents: the ceiling.
     pub fn baseline(&self, s: f64) -> (f64, f64) {
+        self.interpolate(&self.x, &self.u, s)
+    }
+
+    /// The guide (the baseline's opening) at s, without dents: what is tracked.
+    pub fn guide(&self, s: f64) -> (f64, f64) {
+        self.interpolate(&self.guide_x, &self.guide_u, s)
+    }
+
+    /// x linear on each grid segment with slope 2 u.
+    fn interpolate(&self, x: &[f64], u: &[f64], s: f64) -> (f64, f64) {
         let n = self.s.len();
         let i = match self.s.partition_point(|&g| g <= s) {
             0 => 0,
             k => (k - 1).min(n - 2),
         };
         let ds = (s - self.s[i]).clamp(0.0, self.s[i + 1] - self.s[i]);
-        ((self.x[i] + 2.0 * self.u[i] * ds).max(0.0), self.u[i])
+        ((x[i] + 2.0 * u[i] * ds).max(0.0), u[i])
     }
 
     /// The product of the dents at s and its derivative along s: the target is any
