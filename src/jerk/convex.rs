@@ -99,10 +99,9 @@
 use crate::Path;
 use crate::constraints::PathConstraints;
 use crate::error::{Error, LimitKind, Result};
-use crate::topp::convex::{Problem, Rows, run_linear};
+use crate::topp::convex::{Problem, Rows, push_time_cones, run_linear};
 use crate::topp::{self, DEG_TOL, Profile};
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::SupportedConeT;
 
 /// Where x̂ is below this fraction of its largest value it is raised to it before the
 /// jerk rows are linearized (the tangent stays an inner approximation, see the module
@@ -709,28 +708,10 @@ impl StaticRows {
         }
         let n_nonneg = rows.b.len() - n_zero;
 
-        // Second-order cones: y_i <= sqrt(x_i), then t_i (y_i + y_{i+1}) >= 2 Δ_i.
-        for i in 0..n {
-            rows.push(&[(col_x(i), -1.0)], 1.0);
-            rows.push(&[(col_y(i), -2.0)], 0.0);
-            rows.push(&[(col_x(i), -1.0)], -1.0);
-        }
-        for i in 0..n - 1 {
-            // t_i (y_i + y_{i+1}) >= 2 Δ_i, or 3 Δ_i on a cubic end segment.
-            let d = model.time_factor(i) * (grid[i + 1] - grid[i]);
-            let (t, y0, y1) = (col_t(i), col_y(i), col_y(i + 1));
-            rows.push(&[(t, -1.0), (y0, -1.0), (y1, -1.0)], 0.0);
-            rows.push(&[], 2.0 * d.sqrt());
-            rows.push(&[(t, -1.0), (y0, 1.0), (y1, 1.0)], 0.0);
-        }
-        let mut cones = vec![
-            SupportedConeT::ZeroConeT(n_zero),
-            SupportedConeT::NonnegativeConeT(n_nonneg),
-        ];
-        cones.extend(std::iter::repeat_n(
-            SupportedConeT::SecondOrderConeT(3),
-            2 * n - 1,
-        ));
+        // t_i (y_i + y_{i+1}) >= 2 Δ_i, or 3 Δ_i on a cubic end segment.
+        let cones = push_time_cones(&mut rows, n, n_zero, n_nonneg, [col_x, col_y, col_t], |i| {
+            model.time_factor(i) * (grid[i + 1] - grid[i])
+        });
         let m_rows = rows.b.len();
         Problem {
             a: CscMatrix::new_from_triplets(m_rows, VARS * n - 1, rows.i, rows.j, rows.v),

@@ -50,6 +50,42 @@ fn col_t(i: usize) -> usize {
     3 * i + 2
 }
 
+/// Appends the second-order cones of a minimum-time objective over n grid points,
+/// y_i <= sqrt(x_i) and t_i (y_i + y_{i+1}) >= `bound(i)` (2 Δ_i for a segment of constant
+/// sddot), with the columns of x_i, y_i, t_i given by `cols`, and returns every cone of the
+/// problem: `n_zero` equalities and `n_nonneg` inequalities first (rows already pushed),
+/// then these. Shared with the jerk-limited reference ([`crate::jerk::convex`]).
+pub(crate) fn push_time_cones(
+    rows: &mut Rows,
+    n: usize,
+    n_zero: usize,
+    n_nonneg: usize,
+    cols: [fn(usize) -> usize; 3],
+    bound: impl Fn(usize) -> f64,
+) -> Vec<SupportedConeT<f64>> {
+    let [col_x, col_y, col_t] = cols;
+    for i in 0..n {
+        rows.push(&[(col_x(i), -1.0)], 1.0);
+        rows.push(&[(col_y(i), -2.0)], 0.0);
+        rows.push(&[(col_x(i), -1.0)], -1.0);
+    }
+    for i in 0..n - 1 {
+        let (t, y0, y1) = (col_t(i), col_y(i), col_y(i + 1));
+        rows.push(&[(t, -1.0), (y0, -1.0), (y1, -1.0)], 0.0);
+        rows.push(&[], 2.0 * bound(i).sqrt());
+        rows.push(&[(t, -1.0), (y0, 1.0), (y1, 1.0)], 0.0);
+    }
+    let mut cones = vec![
+        SupportedConeT::ZeroConeT(n_zero),
+        SupportedConeT::NonnegativeConeT(n_nonneg),
+    ];
+    cones.extend(std::iter::repeat_n(
+        SupportedConeT::SecondOrderConeT(3),
+        2 * n - 1,
+    ));
+    cones
+}
+
 /// Sparse rows of `A z + s = b`, collected as triplets (never dense). Also used by the
 /// jerk-limited convex reference ([`crate::jerk::convex`]).
 #[derive(Default)]
@@ -137,27 +173,9 @@ fn assemble(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Problem> {
     }
     let n_nonneg = rows.b.len() - n_zero;
 
-    // Second-order cones: y_i <= sqrt(x_i), then t_i (y_i + y_{i+1}) >= 2 Δ_i.
-    for i in 0..n {
-        rows.push(&[(col_x(i), -1.0)], 1.0);
-        rows.push(&[(col_y(i), -2.0)], 0.0);
-        rows.push(&[(col_x(i), -1.0)], -1.0);
-    }
-    for i in 0..n - 1 {
-        let d = grid[i + 1] - grid[i];
-        let (t, y0, y1) = (col_t(i), col_y(i), col_y(i + 1));
-        rows.push(&[(t, -1.0), (y0, -1.0), (y1, -1.0)], 0.0);
-        rows.push(&[], 2.0 * (2.0 * d).sqrt());
-        rows.push(&[(t, -1.0), (y0, 1.0), (y1, 1.0)], 0.0);
-    }
-    let mut cones = vec![
-        SupportedConeT::ZeroConeT(n_zero),
-        SupportedConeT::NonnegativeConeT(n_nonneg),
-    ];
-    cones.extend(std::iter::repeat_n(
-        SupportedConeT::SecondOrderConeT(3),
-        2 * n - 1,
-    ));
+    let cones = push_time_cones(&mut rows, n, n_zero, n_nonneg, [col_x, col_y, col_t], |i| {
+        2.0 * (grid[i + 1] - grid[i])
+    });
     let m_rows = rows.b.len();
     Ok(Problem {
         a: CscMatrix::new_from_triplets(m_rows, 3 * n - 1, rows.i, rows.j, rows.v),
