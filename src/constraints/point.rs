@@ -189,7 +189,7 @@ impl PointData {
 
     /// The path accelerations sdd at path velocity `sd` for which every joint's state
     /// terms, q'''_k sd^3 + 3 q''_k sd sdd, stay within its budget of
-    /// [`Self::jerk_budgets`] with `share` of the path-jerk room, as [lo, hi] (lo > hi:
+    /// `Self::jerk_budgets` with `share` of the path-jerk room, as [lo, hi] (lo > hi:
     /// none). With `share` < 1 the path jerk is never forced to one sign by some joint's
     /// state terms: a state inside keeps room to raise and to lower sdd.
     pub fn jerk_room_accel_bounds(&self, jerk_max: &[f64], sd: f64, share: f64) -> (f64, f64) {

@@ -1,6 +1,6 @@
 //! The panic boundary and pointer checks shared by every C function.
 //!
-//! Every `extern "C"` body runs inside [`call`], which catches panics, records the error
+//! Every `extern "C"` body runs inside `call`, which catches panics, records the error
 //! message of the thread and returns the status. Raw pointers become references only
 //! through the checked helpers of this file, so the NULL and length rules live in one
 //! place.

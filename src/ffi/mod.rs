@@ -2,7 +2,7 @@
 //!
 //! Conventions (see the README): every function returns a [`TpjStatus`] and writes its
 //! results through out-pointers; every pointer is checked; no panic crosses the boundary
-//! ([`boundary::call`] turns it into `TPJ_ERR_PANIC`); the message of the last error of
+//! (`boundary::call` turns it into `TPJ_ERR_PANIC`); the message of the last error of
 //! the calling thread is kept for [`last_error::tpj_last_error`]. Handles are opaque and
 //! freeing NULL is a no-op. This layer only converts and checks: the work is done by the
 //! Rust API.

@@ -24,7 +24,7 @@
 //!    every servo sample, at every knot and at every path breakpoint, with RNEA for the
 //!    torque; every violation gets a dent of its own and the plan is integrated again,
 //!    until nothing is violated. Should some stretch admit no dent at all, the whole
-//!    target is lowered uniformly ([`GLOBAL_SCALES`]) and the refinement starts over; only
+//!    target is lowered uniformly (`GLOBAL_SCALES`) and the refinement starts over; only
 //!    when that fails too is the plan infeasible.
 //!
 //! The paper's sigmoid fusion (Eq. 21-22) blends two profiles that meet at different
@@ -106,12 +106,12 @@ pub struct RefineStats {
     /// Integration steps taken in all, trials included.
     pub steps: usize,
     /// The factor on the baseline's x of the target that produced the result (1 unless
-    /// the last resort of [`GLOBAL_SCALES`] was needed).
+    /// the last resort of `GLOBAL_SCALES` was needed).
     pub scale: f64,
-    /// The opening time of the guide that produced the result ([`OPENING_TIMES`]), s.
+    /// The opening time of the guide that produced the result (`OPENING_TIMES`), s.
     pub opening: f64,
     /// The value of `steps` at which the guide being planned gives up: each gets
-    /// [`STEP_BUDGET`] times the steps of one sweep over the baseline, so that a plan that
+    /// `STEP_BUDGET` times the steps of one sweep over the baseline, so that a plan that
     /// cannot be repaired fails in bounded time.
     pub step_limit: usize,
 }

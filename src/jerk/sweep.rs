@@ -122,7 +122,7 @@ pub struct Failure {
 pub enum Cause {
     /// A limit of a joint that no admissible jerk could keep.
     Limit(StateViolation),
-    /// The profile went above the target by more than [`CEILING_TOLERANCE`].
+    /// The profile went above the target by more than `CEILING_TOLERANCE`.
     Ceiling,
     /// The path velocity reached zero before the end of the path.
     Stall,
@@ -133,7 +133,7 @@ pub enum Cause {
 pub enum Outcome {
     /// sigma reached the stop distance given to [`Sweep::run`].
     Reached,
-    /// A backward sweep has settled on the target (see [`SETTLE_STEPS`]).
+    /// A backward sweep has settled on the target (see `SETTLE_STEPS`).
     Settled,
     /// A forward sweep joins the landing profile from its last sample by two steps of
     /// length `h` and jerks `jerks`, ending exactly on landing knot `knot`.

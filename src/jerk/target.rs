@@ -40,7 +40,7 @@ pub struct Target {
     s: Vec<f64>,
     x: Vec<f64>,
     u: Vec<f64>,
-    /// The baseline's morphological opening ([`opening`]) on the same grid, and its
+    /// The baseline's morphological opening (`opening`) on the same grid, and its
     /// segment slopes / 2: what the integration tracks.
     guide_x: Vec<f64>,
     guide_u: Vec<f64>,
@@ -71,7 +71,7 @@ fn opening(x: &[f64], radius: usize) -> Vec<f64> {
 
 impl Target {
     /// The undented target of `baseline`, with the humps narrower than about `width` (in
-    /// s) cut off its guide ([`opening`]).
+    /// s) cut off its guide (`opening`).
     pub fn new(baseline: &Profile, width: f64) -> Target {
         let s = &baseline.s;
         let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;

@@ -2,9 +2,9 @@
 //! joint waypoints (interpolating quintic spline, C^4) or given directly in scipy `PPoly`
 //! layout.
 //!
-//! - [`ppoly`]: storage of the pieces and their evaluation (q, q', q'', q''').
-//! - [`quintic`]: the C^4 quintic spline through waypoints, chord-length parameterized.
-//! - [`banded`]: the small banded SPD solver the spline uses.
+//! - `ppoly`: storage of the pieces and their evaluation (q, q', q'', q''').
+//! - `quintic`: the C^4 quintic spline through waypoints, chord-length parameterized.
+//! - `banded`: the small banded SPD solver the spline uses.
 
 mod banded;
 mod ppoly;
