@@ -407,10 +407,7 @@ impl Sweep<'_> {
             let (z1, p1, j) = loop {
                 match self.step(&z, &p, h) {
                     Ok(done) => break done,
-                    Err(f) if h > self.problem.dt / f64::from(1 << MAX_HALVINGS) => {
-                        let _ = f;
-                        h *= 0.5;
-                    }
+                    Err(_) if h > self.problem.dt / f64::from(1 << MAX_HALVINGS) => h *= 0.5,
                     Err(f) => return Err(f),
                 }
             };
