@@ -137,15 +137,7 @@ impl PointData {
     }
 
     /// The largest squared path velocity that the joint velocity limits allow here
-    /// (`+inf` when none binds).
-    pub fn x_velocity_max(&self, limits: &Limits) -> f64 {
-        (0..self.dof)
-            .filter(|&j| self.dq[j] != 0.0)
-            .map(|j| (limits.qd_max[j] / self.dq[j]).powi(2))
-            .fold(f64::INFINITY, f64::min)
-    }
-
-    /// [`Self::x_velocity_max`] and its derivative along s, 1/s^2 per unit s (0 when no
+    /// (`+inf` when none binds), and its derivative along s, 1/s^2 per unit s (0 when no
     /// limit binds).
     pub fn x_velocity_max_slope(&self, limits: &Limits) -> (f64, f64) {
         let mut best = (f64::INFINITY, 0.0);

@@ -375,7 +375,7 @@ impl Sweep<'_> {
     fn ceiling(&self, sigma: f64, p: &PointData) -> f64 {
         let s = self.s_of(sigma);
         let mut x = self.target.baseline(s).0;
-        x = x.min(p.x_velocity_max(self.problem.plan));
+        x = x.min(p.x_velocity_max_slope(self.problem.plan).0);
         if let Some(landing) = self.landing
             && s >= landing.first_s()
         {
@@ -591,6 +591,7 @@ impl Sweep<'_> {
             return None;
         }
         let dt = self.problem.dt;
+        let (eta0, gamma0) = self.jerk_bounds(p, self.problem.plan_jerk, z).ok()?;
         // Candidate knots from two steps ahead to about 2 LANDING_STEPS steps ahead.
         let first = landing.knots.partition_point(|kn| kn.s <= s0 + z.v * dt);
         let last = landing
@@ -626,9 +627,6 @@ impl Sweep<'_> {
             let h = 0.5 * (lo + hi);
             let (j1, j2) = jerks(h);
             // Cheap rejection before evaluating the path: beyond the jerk interval here.
-            let Ok((eta0, gamma0)) = self.jerk_bounds(p, self.problem.plan_jerk, z) else {
-                return None;
-            };
             if j1 < eta0 || j1 > gamma0 {
                 continue;
             }
