@@ -4,7 +4,9 @@
 //! method (250 rad/s^3 on every joint) and its overhead over the torque method, measured
 //! in the same run.
 //!
-//!     cargo bench --bench plan
+//!     cargo bench --bench plan            # both tables
+//!     cargo bench --bench plan -- torque  # only the torque method
+//!     cargo bench --bench plan -- jerk    # only the jerk method
 //!
 //! Each figure is the median of repeated runs (at least 20 for the torque method, 5 for
 //! the jerk method, or 0.5 s per figure); time per grid point shows whether the growth
@@ -39,6 +41,8 @@ fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
 }
 
 fn main() {
+    let only: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
+    let run = |table: &str| only.as_deref().is_none_or(|o| o == table);
     let urdf = format!("{ROOT}/robots/industrial6.urdf");
     let csv = format!("{ROOT}/robots/paths/industrial6_fig6.csv");
     let robot =
@@ -68,10 +72,31 @@ fn main() {
         );
     }
 
+    if run("torque") {
+        torque_table(&robot, &path, &limits, c_robot, c_path, w.n);
+    }
+    if run("jerk") {
+        jerk_table(robot.dof(), c_robot, c_path);
+    }
+    // SAFETY: handles made above, freed once.
+    unsafe {
+        tpj::ffi::robot::tpj_robot_free(c_robot);
+        tpj::ffi::path::tpj_path_free(c_path);
+    }
+}
+
+/// The torque-method table: tpj_plan, its coefficient and pass parts, per grid point.
+fn torque_table(
+    robot: &Robot,
+    path: &Path,
+    limits: &tpj::constraints::Limits,
+    c_robot: *mut TpjRobot,
+    c_path: *mut TpjPath,
+    waypoints: usize,
+) {
     println!(
-        "tpj_plan, torque method, industrial6 ({} joints), industrial6_fig6 ({} waypoints)",
+        "tpj_plan, torque method, industrial6 ({} joints), industrial6_fig6 ({waypoints} waypoints)",
         robot.dof(),
-        w.n
     );
     println!();
     println!("| N | tpj_plan | coefficients | TOPP passes | per grid point | duration T |");
@@ -115,11 +140,16 @@ fn main() {
         );
     }
     println!();
+}
+
+/// The jerk-method table: tpj_plan with 250 rad/s^3 per joint and its ratio to the
+/// torque method, both measured here.
+fn jerk_table(dof: usize, c_robot: *mut TpjRobot, c_path: *mut TpjPath) {
     println!("tpj_plan, jerk method (250 rad/s^3 per joint), same robot and path");
     println!();
     println!("| N | tpj_plan | per grid point | over torque method | duration T |");
     println!("|---:|---:|---:|---:|---:|");
-    let jerk = vec![250.0; robot.dof()];
+    let jerk = vec![250.0; dof];
     for n in [100usize, 500, 1000, 5000, 20000] {
         let mut options = std::mem::MaybeUninit::<TpjPlanOptions>::uninit();
         // SAFETY: the default function fills the struct.
@@ -165,10 +195,5 @@ fn main() {
             total / n as f64 * 1e6,
             total / torque
         );
-    }
-    // SAFETY: handles made above, freed once.
-    unsafe {
-        tpj::ffi::robot::tpj_robot_free(c_robot);
-        tpj::ffi::path::tpj_path_free(c_path);
     }
 }

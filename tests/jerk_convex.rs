@@ -164,7 +164,8 @@ fn worst_row_violation(pc: &PathConstraints, r: &ConvexJerk) -> f64 {
             if row.kind == LimitKind::Velocity {
                 continue;
             }
-            let v = pc.a(i)[k] * u + pc.b(i)[k] * x + pc.c(i)[k];
+            let [a, b, c] = pc.abc(i, k);
+            let v = a * u + b * x + c;
             let scale = [row.lo, row.hi]
                 .iter()
                 .filter(|b| b.is_finite())

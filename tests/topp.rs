@@ -129,7 +129,8 @@ fn check_limits(pc: &PathConstraints, p: &Profile) -> f64 {
         );
         for (end, pt) in [(p.x[i], i), (p.x[i + 1], i + 1)] {
             for (k, row) in pc.rows().iter().enumerate() {
-                let v = pc.a(pt)[k] * p.u[i] + pc.b(pt)[k] * end + pc.c(pt)[k];
+                let [a, b, c] = pc.abc(pt, k);
+                let v = a * p.u[i] + b * end + c;
                 let scale = [row.lo, row.hi]
                     .iter()
                     .filter(|b| b.is_finite())
@@ -553,6 +554,6 @@ fn constraint_layout_and_velocity_bound() {
         1
     };
     assert_eq!(pc.x_max_joint(i), Some(joint));
-    assert_eq!(pc.a(i)[2], dq[1]);
-    assert_eq!((pc.a(i)[4], pc.b(i)[4]), (0.0, dq[1] * dq[1]));
+    assert_eq!(pc.abc(i, 2)[0], dq[1]);
+    assert_eq!(pc.abc(i, 4)[..2], [0.0, dq[1] * dq[1]]);
 }

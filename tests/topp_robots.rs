@@ -54,7 +54,8 @@ fn worst_violation(pc: &PathConstraints, p: &topp::Profile) -> f64 {
     for i in 0..pc.num_points() - 1 {
         for (x, pt) in [(p.x[i], i), (p.x[i + 1], i + 1)] {
             for (k, row) in pc.rows().iter().enumerate() {
-                let v = pc.a(pt)[k] * p.u[i] + pc.b(pt)[k] * x + pc.c(pt)[k];
+                let [a, b, c] = pc.abc(pt, k);
+                let v = a * p.u[i] + b * x + c;
                 // Relative to the largest finite bound (velocity rows have lo = -inf).
                 let scale = [row.lo, row.hi]
                     .iter()

@@ -22,8 +22,9 @@
 //!   no joint limits it), with the joint that sets it; the rows add what happens between
 //!   grid points (see below).
 //!
-//! Coefficients are stored flat and row-major: the coefficient of row `k` at grid point `i`
-//! is at index `i * m + k`. Each row knows its joint and [`LimitKind`], so an infeasible
+//! Coefficients are stored flat and row-major: row `k` at grid point `i` is entry
+//! `i * m + k` of one array holding a, b, c there and at the midpoint of the segment that
+//! starts there, so that the forms of a segment read two neighbouring entries. Each row knows its joint and [`LimitKind`], so an infeasible
 //! plan can say which limit of which joint could not be met.
 //!
 //! # Between grid points
@@ -108,24 +109,25 @@ pub struct PathConstraints {
     grid: Vec<f64>,
     dof: usize,
     rows: Vec<ConstraintRow>,
-    /// N x m, row-major.
-    a: Vec<f64>,
-    b: Vec<f64>,
-    c: Vec<f64>,
+    /// N x m, row-major (the midpoint values of the last grid point are unused, 0).
+    coefficients: Vec<RowCoefficients>,
     /// Upper bound on x from the joint velocity limits, per grid point (1/s^2).
     x_max: Vec<f64>,
     /// The joint setting `x_max[i]`, `None` when `x_max[i]` is infinite.
     x_max_joint: Vec<Option<usize>>,
-    /// a, b, c at the midpoint of every segment (cubic interpolation of the grid values),
-    /// (N - 1) x m, row-major.
-    a_mid: Vec<f64>,
-    b_mid: Vec<f64>,
-    /// The friction-free part of c (c - F sign(q')) at the segment midpoints.
-    c_mid: Vec<f64>,
     /// Coulomb friction F of the joint of each row (N·m; 0 for rows other than torque).
     friction: Vec<f64>,
     /// sign(q'_j) at every grid point, N x dof, row-major.
     dq_sign: Vec<f64>,
+}
+
+/// The coefficients of one row at one grid point s_i: `[a, b, c]` there, and at the
+/// midpoint of segment i by cubic interpolation of the grid values, where c is the
+/// friction-free part c - F sign(q') (friction jumps where a joint reverses).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct RowCoefficients {
+    at: [f64; 3],
+    mid: [f64; 3],
 }
 
 /// Number of linear forms per row and segment in [`PathConstraints::segment_forms`].
@@ -165,10 +167,12 @@ fn midpoint_weights(grid: &[f64], i: usize) -> (usize, [f64; 4]) {
     let s = 0.5 * (grid[i] + grid[i + 1]);
     let mut w = [0.0; 4];
     for (l, wl) in w.iter_mut().enumerate().take(width) {
-        *wl = (0..width)
-            .filter(|&o| o != l)
-            .map(|o| (s - grid[first + o]) / (grid[first + l] - grid[first + o]))
-            .product();
+        let (mut num, mut den) = (1.0, 1.0);
+        for o in (0..width).filter(|&o| o != l) {
+            num *= s - grid[first + o];
+            den *= grid[first + l] - grid[first + o];
+        }
+        *wl = num / den;
     }
     (first, w)
 }
@@ -252,7 +256,6 @@ impl PathConstraints {
             })
             .collect();
         let mut pc = Self::allocate(grid, n, limits)?;
-        let m = pc.rows.len();
         let urdf = robot.limits();
         for (f, row) in pc.friction.iter_mut().zip(&pc.rows) {
             if row.kind == LimitKind::Torque {
@@ -262,6 +265,7 @@ impl PathConstraints {
         let mut q = vec![0.0; n];
         let mut dq = vec![0.0; n];
         let mut ddq = vec![0.0; n];
+        let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         for i in 0..grid_points {
             path.eval(
                 pc.grid[i],
@@ -270,16 +274,8 @@ impl PathConstraints {
                 Some(&mut ddq),
                 None,
             );
-            let base = i * m;
-            robot.path_dynamics(
-                &q,
-                &dq,
-                &ddq,
-                &mut pc.a[base..base + n],
-                &mut pc.b[base..base + n],
-                &mut pc.c[base..base + n],
-            );
-            pc.fill_kinematic(i, &dq, &ddq, limits);
+            robot.path_dynamics(&q, &dq, &ddq, &mut a, &mut b, &mut c);
+            pc.push_point([&a, &b, &c], &dq, &ddq, limits);
         }
         pc.check_finite()?;
         pc.release_end_friction();
@@ -326,19 +322,17 @@ impl PathConstraints {
             crate::validate::finite(name, v)?;
         }
         let mut pc = Self::allocate(grid.to_vec(), dof, limits)?;
-        let m = pc.rows.len();
         for i in 0..grid.len() {
-            let (src, dst) = (i * dof..(i + 1) * dof, i * m..i * m + dof);
-            pc.a[dst.clone()].copy_from_slice(&a[src.clone()]);
-            pc.b[dst.clone()].copy_from_slice(&b[src.clone()]);
-            pc.c[dst].copy_from_slice(&c[src.clone()]);
-            pc.fill_kinematic(i, &dq[src.clone()], &ddq[src], limits);
+            let src = i * dof..(i + 1) * dof;
+            let torque = [&a[src.clone()], &b[src.clone()], &c[src.clone()]];
+            pc.push_point(torque, &dq[src.clone()], &ddq[src], limits);
         }
         pc.fill_midpoints();
         Ok(pc)
     }
 
-    /// Checks `limits` against `dof` and allocates every array (coefficients zeroed).
+    /// Checks `limits` against `dof` and allocates every array (no coefficients yet: the
+    /// grid points are pushed in order by [`PathConstraints::push_point`]).
     fn allocate(grid: Vec<f64>, dof: usize, limits: &Limits) -> Result<PathConstraints> {
         for (name, v) in [
             ("tau_min", &limits.tau_min),
@@ -398,46 +392,38 @@ impl PathConstraints {
         Ok(PathConstraints {
             grid,
             dof,
-            a: vec![0.0; len],
-            b: vec![0.0; len],
-            c: vec![0.0; len],
+            coefficients: Vec::with_capacity(len),
             x_max: vec![f64::INFINITY; n_points],
             x_max_joint: vec![None; n_points],
-            a_mid: vec![0.0; len - rows_len],
-            b_mid: vec![0.0; len - rows_len],
-            c_mid: vec![0.0; len - rows_len],
             friction: vec![0.0; rows_len],
             dq_sign: vec![0.0; n_points * dof],
             rows,
         })
     }
 
-    /// Fills a, b, c at the segment midpoints by cubic interpolation of the grid values.
+    /// Fills a, b, c at the segment midpoints by cubic interpolation of the grid values
+    /// (c without its friction term).
     fn fill_midpoints(&mut self) {
-        let m = self.rows.len();
-        let n = self.grid.len();
+        let (m, n, dof) = (self.rows.len(), self.grid.len(), self.dof);
         for i in 0..n - 1 {
             let (first, w) = midpoint_weights(&self.grid, i);
-            for (src, dst) in [
-                (&self.a, &mut self.a_mid),
-                (&self.b, &mut self.b_mid),
-                (&self.c, &mut self.c_mid),
-            ] {
-                let out = &mut dst[i * m..(i + 1) * m];
-                let point = |l: usize| &src[(first + l).min(n - 1) * m..][..m];
-                // Unused weights (grids of fewer than 4 points) are 0.
-                let (p0, p1, p2, p3) = (point(0), point(1), point(2), point(3));
-                for ((((o, v0), v1), v2), v3) in out.iter_mut().zip(p0).zip(p1).zip(p2).zip(p3) {
-                    *o = w[0] * v0 + w[1] * v1 + w[2] * v2 + w[3] * v3;
+            // Unused weights (grids of fewer than 4 points) are 0.
+            let points = std::array::from_fn::<_, 4, _>(|l| (first + l).min(n - 1));
+            for k in 0..m {
+                let (f, joint) = (self.friction[k], self.rows[k].joint);
+                let mut mid = [0.0; 3];
+                for (&p, wl) in points.iter().zip(w) {
+                    let [a, b, c] = self.coefficients[p * m + k].at;
+                    let friction = if f == 0.0 {
+                        0.0
+                    } else {
+                        f * self.dq_sign[p * dof + joint]
+                    };
+                    mid[0] += wl * a;
+                    mid[1] += wl * b;
+                    mid[2] += wl * (c - friction);
                 }
-            }
-            // c_mid interpolates c without its friction term, which jumps where a joint
-            // reverses.
-            for k in (0..m).filter(|&k| self.friction[k] != 0.0) {
-                let jumpy: f64 = (0..n.min(4))
-                    .map(|l| w[l] * self.friction_term(first + l, k))
-                    .sum();
-                self.c_mid[i * m + k] -= jumpy;
+                self.coefficients[i * m + k].mid = mid;
             }
         }
     }
@@ -451,7 +437,7 @@ impl PathConstraints {
         for i in [0, n - 1] {
             for k in 0..m {
                 let f = self.friction_term(i, k);
-                self.c[i * m + k] -= f;
+                self.coefficients[i * m + k].at[2] -= f;
             }
             self.dq_sign[i * dof..(i + 1) * dof].fill(0.0);
         }
@@ -474,14 +460,23 @@ impl PathConstraints {
     #[inline]
     pub fn segment_forms(&self, i: usize, k: usize) -> [Form; SEGMENT_FORMS] {
         let m = self.rows.len();
-        let at = |v: &[f64], p: usize| v[p * m + k];
-        let friction = |p: usize| self.friction_term(p, k);
+        let (here, next) = (
+            &self.coefficients[i * m + k],
+            &self.coefficients[(i + 1) * m + k],
+        );
+        let f = self.friction[k];
+        let (f0, f1) = if f == 0.0 {
+            (0.0, 0.0)
+        } else {
+            (self.friction_term(i, k), self.friction_term(i + 1, k))
+        };
+        let column = |l: usize| [here.at[l], next.at[l], here.mid[l]];
         forms_of(
             0.5 * (self.grid[i + 1] - self.grid[i]),
-            [at(&self.a, i), at(&self.a, i + 1), at(&self.a_mid, i)],
-            [at(&self.b, i), at(&self.b, i + 1), at(&self.b_mid, i)],
-            [at(&self.c, i), at(&self.c, i + 1), at(&self.c_mid, i)],
-            [friction(i), friction(i + 1), self.friction[k]],
+            column(0),
+            column(1),
+            column(2),
+            [f0, f1, f],
         )
     }
 
@@ -489,54 +484,34 @@ impl PathConstraints {
     /// (length m): the same values, for the passes that need all of them.
     pub fn segment_forms_into(&self, i: usize, out: &mut [[Form; SEGMENT_FORMS]]) {
         let m = self.rows.len();
-        let (here, next) = (i * m..(i + 1) * m, (i + 1) * m..(i + 2) * m);
-        let half = 0.5 * (self.grid[i + 1] - self.grid[i]);
-        let (a0, a1, am) = (
-            &self.a[here.clone()],
-            &self.a[next.clone()],
-            &self.a_mid[here.clone()],
-        );
-        let (b0, b1, bm) = (
-            &self.b[here.clone()],
-            &self.b[next.clone()],
-            &self.b_mid[here.clone()],
-        );
-        let (c0, c1, cm) = (&self.c[here.clone()], &self.c[next], &self.c_mid[here]);
         for (k, out) in out[..m].iter_mut().enumerate() {
-            let f = self.friction[k];
-            let (f0, f1) = if f == 0.0 {
-                (0.0, 0.0)
-            } else {
-                (self.friction_term(i, k), self.friction_term(i + 1, k))
-            };
-            *out = forms_of(
-                half,
-                [a0[k], a1[k], am[k]],
-                [b0[k], b1[k], bm[k]],
-                [c0[k], c1[k], cm[k]],
-                [f0, f1, f],
-            );
+            *out = self.segment_forms(i, k);
         }
     }
 
-    /// Fills the acceleration rows and the velocity bound of grid point `i` from q', q''.
-    fn fill_kinematic(&mut self, i: usize, dq: &[f64], ddq: &[f64], limits: &Limits) {
+    /// Appends the next grid point `i`: its torque rows from `torque` = [a, b, c] (length
+    /// dof each), its acceleration and velocity rows and its velocity bound from q', q''.
+    fn push_point(&mut self, torque: [&[f64]; 3], dq: &[f64], ddq: &[f64], limits: &Limits) {
         let m = self.rows.len();
+        let i = self.coefficients.len() / m;
         for (sign, &d) in self.dq_sign[i * self.dof..(i + 1) * self.dof]
             .iter_mut()
             .zip(dq)
         {
             *sign = crate::robot::sign(d);
         }
+        let [a, b, c] = torque;
+        let row = |at| RowCoefficients { at, mid: [0.0; 3] };
+        for j in 0..self.dof {
+            self.coefficients.push(row([a[j], b[j], c[j]]));
+        }
         for k in self.dof..m {
             let j = self.rows[k].joint;
-            let (a, b) = match self.rows[k].kind {
-                LimitKind::Velocity => (0.0, dq[j] * dq[j]),
-                _ => (dq[j], ddq[j]),
+            let at = match self.rows[k].kind {
+                LimitKind::Velocity => [0.0, dq[j] * dq[j], 0.0],
+                _ => [dq[j], ddq[j], 0.0],
             };
-            self.a[i * m + k] = a;
-            self.b[i * m + k] = b;
-            self.c[i * m + k] = 0.0;
+            self.coefficients.push(row(at));
         }
         let mut x_max = f64::INFINITY;
         let mut joint = None;
@@ -556,14 +531,18 @@ impl PathConstraints {
     /// Rejects non-finite dynamics coefficients, naming the grid point and joint.
     fn check_finite(&self) -> Result<()> {
         let m = self.rows.len();
-        for (name, v) in [("a", &self.a), ("b", &self.b), ("c", &self.c)] {
-            if let Some(idx) = v.iter().position(|x| !x.is_finite()) {
+        for (l, name) in ["a", "b", "c"].into_iter().enumerate() {
+            let value = |idx: usize| self.coefficients[idx].at[l];
+            if let Some(idx) = (0..self.coefficients.len()).find(|&idx| !value(idx).is_finite()) {
                 let (i, k) = (idx / m, idx % m);
                 return Err(Error::invalid(
                     "path",
                     format!(
                         "{name} coefficient of joint {} {} is {} at grid point {i} (s = {})",
-                        self.rows[k].joint, self.rows[k].kind, v[idx], self.grid[i]
+                        self.rows[k].joint,
+                        self.rows[k].kind,
+                        value(idx),
+                        self.grid[i]
                     ),
                 ));
             }
@@ -597,23 +576,11 @@ impl PathConstraints {
         &self.rows
     }
 
-    /// Coefficients `a_k` (of u) of every row at grid point `i`, length m.
-    pub fn a(&self, i: usize) -> &[f64] {
-        let m = self.rows.len();
-        &self.a[i * m..(i + 1) * m]
-    }
-
-    /// Coefficients `b_k` (of x) of every row at grid point `i`, length m.
-    pub fn b(&self, i: usize) -> &[f64] {
-        let m = self.rows.len();
-        &self.b[i * m..(i + 1) * m]
-    }
-
-    /// Constant terms `c_k` of every row at grid point `i`, length m (for torque rows of
-    /// a built problem: g + F sign(q'), without the friction at the two end points).
-    pub fn c(&self, i: usize) -> &[f64] {
-        let m = self.rows.len();
-        &self.c[i * m..(i + 1) * m]
+    /// The coefficients `[a, b, c]` of row `k` at grid point `i`: of u, of x, and the
+    /// constant term (for torque rows of a built problem: g + F sign(q'), without the
+    /// friction at the two end points).
+    pub fn abc(&self, i: usize, k: usize) -> [f64; 3] {
+        self.coefficients[i * self.rows.len() + k].at
     }
 
     /// Upper bound on x = sdot^2 at grid point `i` from the joint velocity limits

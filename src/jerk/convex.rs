@@ -630,7 +630,7 @@ impl StaticRows {
                 if row.kind == LimitKind::Velocity {
                     continue;
                 }
-                let (a, b, c) = (pc.a(i)[k], pc.b(i)[k], pc.c(i)[k]);
+                let [a, b, c] = pc.abc(i, k);
                 let scale = [row.lo, row.hi]
                     .iter()
                     .filter(|v| v.is_finite())

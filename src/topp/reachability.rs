@@ -37,7 +37,7 @@ use crate::constraints::{ConstraintRow, Form, PathConstraints, SEGMENT_FORMS};
 use crate::error::{Error, LimitKind, Result};
 
 use super::Profile;
-use super::seidel::{Bounds, FEAS_TOL, HalfPlane, Lp2, NONE, Outcome};
+use super::seidel::{Bounds, FEAS_TOL, HalfPlane, Lp2, NONE, Outcome, larger, smaller};
 
 /// Upper bound on x (1/s^2) where no velocity limit bounds it (see the module docs).
 pub const X_CAP: f64 = 1e12;
@@ -193,9 +193,9 @@ impl Stage {
                         for (interval, x) in side_u.iter_mut().zip(sides_x) {
                             let u = (hp.gamma - hp.beta * x) * rs;
                             if rs > 0.0 {
-                                interval.1 = interval.1.min(u);
+                                interval.1 = smaller(interval.1, u);
                             } else {
-                                interval.0 = interval.0.max(u);
+                                interval.0 = larger(interval.0, u);
                             }
                         }
                         self.lp.set(slot(k, form, side), hp);
@@ -317,8 +317,8 @@ impl Stage {
                     (row.hi - rest - f.spread) * r,
                 );
                 let (l, h) = if f.alpha > 0.0 { (l, h) } else { (h, l) };
-                lo = lo.max(l);
-                hi = hi.min(h);
+                lo = larger(lo, l);
+                hi = smaller(hi, h);
             }
         }
         (lo, hi)
@@ -346,6 +346,9 @@ fn x_cap(x_start: f64, x_end: f64) -> f64 {
 struct Backward {
     lo: Vec<f64>,
     hi: Vec<f64>,
+    /// The u of the vertex where the max-x LP of stage i found hi_i, NaN when no LP was
+    /// solved (hi_i at a side of the box, where u is not unique).
+    u_at_hi: Vec<f64>,
     active0: [usize; 2],
     /// The workspace of the backward pass, reused by the forward pass.
     stage: Stage,
@@ -357,6 +360,7 @@ fn backward(pc: &PathConstraints, x_end: f64, x_cap: f64) -> Result<Backward> {
     check_end(pc, x_end)?;
     let mut k_lo = vec![0.0; n];
     let mut k_hi = vec![0.0; n];
+    let mut u_at_hi = vec![f64::NAN; n];
     k_lo[n - 1] = x_end;
     k_hi[n - 1] = x_end;
     let mut stage = Stage::new(pc);
@@ -367,8 +371,9 @@ fn backward(pc: &PathConstraints, x_end: f64, x_cap: f64) -> Result<Backward> {
             return Err(diagnose(pc, i, next, x_cap, c));
         }
         let hi = match stage.extreme_x(1.0, warm_max) {
-            Outcome::Optimal { x, active, .. } => {
+            Outcome::Optimal { u, x, active } => {
                 warm_max = active;
+                u_at_hi[i] = u;
                 x
             }
             Outcome::Infeasible { culprit } => {
@@ -398,6 +403,7 @@ fn backward(pc: &PathConstraints, x_end: f64, x_cap: f64) -> Result<Backward> {
     Ok(Backward {
         lo: k_lo,
         hi: k_hi,
+        u_at_hi,
         active0: warm_max,
         stage,
     })
@@ -429,6 +435,11 @@ pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Pr
         let xi = x[i];
         let (ui, next) = if i + 2 == n {
             ((x_end - xi) / two, x_end)
+        } else if xi == k_hi[i] && k.u_at_hi[i].is_finite() {
+            // On the upper end of K_i, 1e-12 below the vertex of the stage's max-x LP, the
+            // feasible u shrink to that vertex's u: the LP has already found the step.
+            let ui = k.u_at_hi[i].min((k_hi[i + 1] - xi) / two);
+            (ui, xi + two * ui)
         } else {
             let (r_lo, r_hi) = k.stage.u_interval(pc, i, xi);
             // Rows are hard; membership of K_{i+1} is kept up to rounding. An interval
@@ -474,13 +485,13 @@ fn check_end(pc: &PathConstraints, x_end: f64) -> Result<()> {
             ),
         });
     }
-    let (a, b, c) = (pc.a(n - 1), pc.b(n - 1), pc.c(n - 1));
     for (k, row) in pc.rows().iter().enumerate() {
+        let [a, b, c] = pc.abc(n - 1, k);
         // A row involving u can always be met by some u; only the others can fail here.
-        if shape(a[k], b[k], c[k], row) == Shape::General {
+        if shape(a, b, c, row) == Shape::General {
             continue;
         }
-        let v = b[k] * x_end + c[k];
+        let v = b * x_end + c;
         let tol = FEAS_TOL * (v.abs() + bound_scale(row));
         if v < row.lo - tol || v > row.hi + tol {
             return Err(row_error(pc, n - 1, k, x_end, RowContext::Alone));
@@ -618,14 +629,15 @@ fn row_error(pc: &PathConstraints, i: usize, k: usize, x: f64, ctx: RowContext) 
     };
     // The static part c (gravity, friction) outside the limits, at s_i or s_{i+1}.
     let static_fail = (i..(i + 2).min(grid.len())).find_map(|p| {
-        let c = pc.c(p)[k];
+        let c = pc.abc(p, k)[2];
         (c > row.hi || c < row.lo).then_some((p, c))
     });
     let detail = match (ctx, static_fail) {
         (RowContext::Alone | RowContext::Combined, Some((p, c)))
             if row.kind == LimitKind::Torque =>
         {
-            let moving = pc.a(p)[k] != 0.0 || pc.b(p)[k] != 0.0;
+            let [a, b, _] = pc.abc(p, k);
+            let moving = a != 0.0 || b != 0.0;
             format!(
                 "{name} cannot be met at rest at s = {:.6}: gravity and friction need {c:.6} {unit}{}",
                 grid[p],
