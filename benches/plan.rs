@@ -103,9 +103,9 @@ fn torque_table(
     println!("|---:|---:|---:|---:|---:|---:|");
     for n in [100usize, 500, 1000, 5000, 20000] {
         let coefficients = median_seconds(20, || {
-            black_box(PathConstraints::build(&robot, &path, &limits, n).expect("constraints"));
+            black_box(PathConstraints::build(robot, path, limits, n).expect("constraints"));
         });
-        let pc = PathConstraints::build(&robot, &path, &limits, n).expect("constraints");
+        let pc = PathConstraints::build(robot, path, limits, n).expect("constraints");
         let passes = median_seconds(20, || {
             black_box(topp::reachability(&pc, 0.0, 0.0).expect("profile"));
         });
