@@ -277,18 +277,25 @@ impl PointData {
             if !budget.is_finite() || (c3 == 0.0 && c1 == 0.0) {
                 continue;
             }
-            // The root of c3 v^3 + c1 v = budget (increasing in v), by Newton from above.
-            let mut v = if c3 > 0.0 {
+            // The root of c3 v^3 + c1 v = budget (increasing in v) lies in [upper / 2,
+            // upper] with upper = min(cbrt(budget / c3), budget / c1): at upper / 2 the
+            // left side is at most 5/8 of the budget. A joint whose root cannot be below
+            // the cap so far is skipped; the others by Newton from above.
+            let upper = if c3 > 0.0 {
                 (budget / c3)
                     .cbrt()
                     .min(if c1 > 0.0 { budget / c1 } else { f64::INFINITY })
             } else {
                 budget / c1
             };
+            if 0.5 * upper >= v_cap {
+                continue;
+            }
+            let mut v = upper;
             for _ in 0..8 {
                 let f = c3 * v * v * v + c1 * v - budget;
                 let df = 3.0 * c3 * v * v + c1;
-                if df <= 0.0 {
+                if df <= 0.0 || f <= 1e-12 * budget {
                     break;
                 }
                 v -= f / df;

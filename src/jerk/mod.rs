@@ -74,9 +74,9 @@ const MAX_ROUNDS: usize = 8;
 /// these fractions of the baseline's x in turn (a uniform slow-down of the guide, not of
 /// the limits) and the refinement starts again.
 const GLOBAL_SCALES: [f64; 4] = [1.0, 0.9, 0.75, 0.5];
-/// Integration steps one guide may spend, in sweeps over the baseline (a plan that
-/// succeeds takes 5-30).
-const STEP_BUDGET: usize = 100;
+/// Integration steps one guide may spend, trials included, in sweeps over the baseline
+/// (a plan that succeeds takes 3-35).
+const STEP_BUDGET: usize = 60;
 /// Longest sweep, in multiples of the baseline's duration.
 const MAX_SWEEP_LENGTH: usize = 20;
 /// Total dents before giving up.
@@ -385,8 +385,10 @@ fn sweep_with_repair(
             target,
             landing,
         };
+        let before = samples.len();
         let result = sweep.run(&mut samples, f64::INFINITY);
-        stats.steps += samples.len();
+        stats.steps += samples.len() - before;
+
         if stats.steps > stats.step_limit {
             let s = problem.path.s_start() + samples.last().map_or(0.0, |z| z.sigma);
             return Err(infeasible(

@@ -212,6 +212,21 @@ fn advance(z: &Sample, j: f64, dt: f64) -> Sample {
     }
 }
 
+/// The smallest h in `range` with b h - c h^2 = d (b > 0, d > 0), if any: the length of
+/// the two landing steps that cover the distance d (see `Sweep::try_land`).
+fn bridge_length(c: f64, b: f64, d: f64, range: (f64, f64)) -> Option<f64> {
+    let (lo, hi) = range;
+    // Roots of c h^2 - b h + d = 0, in the cancellation-free form.
+    let disc = b * b - 4.0 * c * d;
+    if disc < 0.0 {
+        return None;
+    }
+    let q = 0.5 * (b + disc.sqrt());
+    let mut roots = [d / q, if c != 0.0 { q / c } else { f64::INFINITY }];
+    roots.sort_by(f64::total_cmp);
+    roots.into_iter().find(|h| (lo..=hi).contains(h))
+}
+
 /// The aim a - u_T for a gap e >= 0 that a can close at rate `rate` per unit sigma,
 /// with linear gain `gain` near 0.
 fn approach(e: f64, rate: f64, gain: f64) -> f64 {
@@ -608,23 +623,16 @@ impl Sweep<'_> {
                 let j1 = 0.5 * (weighted - sum);
                 (j1, sum - j1)
             };
-            let s_end = |h: f64| {
-                let (j1, j2) = jerks(h);
-                s0 + 2.0 * z.v * h + 2.0 * z.a * h * h + (7.0 * j1 + j2) * h * h * h / 6.0
-            };
-            let (mut lo, mut hi) = (0.25 * dt, LANDING_STEPS * dt);
-            if (s_end(lo) - kn.s) * (s_end(hi) - kn.s) > 0.0 {
+            // With those jerks the bridge ends at s0 + (v + v_k) h - (a_k - a) h^2 / 3: h is
+            // the smallest root of that quadratic = s_k within the allowed lengths.
+            let Some(h) = bridge_length(
+                (kn.sdd - z.a) / 3.0,
+                z.v + kn.sd,
+                kn.s - s0,
+                (0.25 * dt, LANDING_STEPS * dt),
+            ) else {
                 continue;
-            }
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if (s_end(mid) - kn.s) * (s_end(lo) - kn.s) > 0.0 {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            let h = 0.5 * (lo + hi);
+            };
             let (j1, j2) = jerks(h);
             // Cheap rejection before evaluating the path: beyond the jerk interval here.
             if j1 < eta0 || j1 > gamma0 {

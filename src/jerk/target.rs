@@ -23,10 +23,10 @@ pub struct Dent {
 impl Dent {
     /// (1 - depth phi, d/ds of it) at s.
     fn factor(&self, s: f64) -> (f64, f64) {
-        let r = (s - self.center) / self.width;
-        if r.abs() >= 1.0 {
+        if (s - self.center).abs() >= self.width {
             return (1.0, 0.0);
         }
+        let r = (s - self.center) / self.width;
         let (sin, cos) = (FRAC_PI_2 * r).sin_cos();
         let phi = cos * cos;
         let dphi = -2.0 * cos * sin * FRAC_PI_2 / self.width;
@@ -44,6 +44,8 @@ pub struct Target {
     /// segment slopes / 2: what the integration tracks.
     guide_x: Vec<f64>,
     guide_u: Vec<f64>,
+    /// 1 / the mean grid spacing, for [`Target::segment`].
+    inv_spacing: f64,
     dents: Vec<Dent>,
 }
 
@@ -86,6 +88,7 @@ impl Target {
             u: baseline.u.clone(),
             guide_x,
             guide_u,
+            inv_spacing: 1.0 / spacing,
             dents: Vec::new(),
         }
     }
@@ -113,13 +116,25 @@ impl Target {
         self.interpolate(&self.guide_x, &self.guide_u, s)
     }
 
-    /// x linear on each grid segment with slope 2 u.
-    fn interpolate(&self, x: &[f64], u: &[f64], s: f64) -> (f64, f64) {
+    /// The grid segment i holding s (the first or last one beyond the grid): guessed from
+    /// the mean spacing, exact on a uniform grid, corrected by a search otherwise.
+    fn segment(&self, s: f64) -> usize {
         let n = self.s.len();
-        let i = match self.s.partition_point(|&g| g <= s) {
+        let guess = ((s - self.s[0]) * self.inv_spacing).max(0.0) as usize;
+        let i = guess.min(n - 2);
+        let holds = |i: usize| (i == 0 || self.s[i] <= s) && (i == n - 2 || s < self.s[i + 1]);
+        if holds(i) {
+            return i;
+        }
+        match self.s.partition_point(|&g| g <= s) {
             0 => 0,
             k => (k - 1).min(n - 2),
-        };
+        }
+    }
+
+    /// x linear on each grid segment with slope 2 u.
+    fn interpolate(&self, x: &[f64], u: &[f64], s: f64) -> (f64, f64) {
+        let i = self.segment(s);
         let ds = (s - self.s[i]).clamp(0.0, self.s[i + 1] - self.s[i]);
         ((x[i] + 2.0 * u[i] * ds).max(0.0), u[i])
     }

@@ -85,8 +85,6 @@ pub(crate) struct Lp2 {
     slots: Vec<usize>,
     /// Number of half-planes present.
     len: usize,
-    /// Position in `planes` of each slot, [`NONE`] when absent.
-    position: Vec<usize>,
     /// Processing order of the current solve: positions in `planes`.
     order: Vec<usize>,
 }
@@ -98,16 +96,12 @@ impl Lp2 {
             planes: vec![HalfPlane::default(); slots],
             slots: vec![NONE; slots],
             len: 0,
-            position: vec![NONE; slots],
             order: Vec::with_capacity(slots),
         }
     }
 
     /// Removes every half-plane.
     pub fn clear(&mut self) {
-        for &s in &self.slots[..self.len] {
-            self.position[s] = NONE;
-        }
         self.len = 0;
     }
 
@@ -116,7 +110,6 @@ impl Lp2 {
     #[inline]
     pub fn set(&mut self, slot: usize, h: HalfPlane) {
         let at = self.len;
-        self.position[slot] = at;
         self.planes[at] = h;
         self.slots[at] = slot;
         self.len = at + 1;
@@ -145,7 +138,10 @@ impl Lp2 {
     /// Active sets and culprits are slot numbers.
     pub fn maximize(&mut self, cost: [f64; 2], bounds: &Bounds, warm: [usize; 2]) -> Outcome {
         self.order.clear();
-        let warm_pos = warm.map(|w| self.position.get(w).copied().unwrap_or(NONE));
+        // The warm slots' positions, by a scan: cheaper than keeping a slot index up to
+        // date on every `set`, since most stages solve no LP.
+        let present = &self.slots[..self.len];
+        let warm_pos = warm.map(|w| present.iter().position(|&s| s == w).unwrap_or(NONE));
         for (n, &w) in warm_pos.iter().enumerate() {
             if w != NONE && (n == 0 || w != warm_pos[0]) {
                 self.order.push(w);
