@@ -160,13 +160,16 @@ pub fn refine(
             x: baseline.x.iter().map(|x| x * scale).collect(),
             u: baseline.u.iter().map(|u| u * scale).collect(),
         };
-        // Every guide is planned and verified; the shortest result is kept.
+        // Every guide is planned and verified; the shortest result is kept, and a guide
+        // gives up as soon as it cannot beat it.
         let mut best: Option<(Trajectory, RefineStats)> = None;
+        let mut bound = Bound::new(&scaled);
         for &opening in &OPENING_TIMES {
             let mut run = RefineStats { opening, ..stats };
             let width = opening * mean_velocity(&scaled);
+            bound.best = best.as_ref().map_or(f64::INFINITY, |(b, _)| b.duration());
             match refine_target(
-                robot, path, limits, &problem, &scaled, width, options, &mut run,
+                robot, path, limits, &problem, &bound, width, options, &mut run,
             ) {
                 Ok(t)
                     if best
@@ -189,27 +192,90 @@ pub fn refine(
     Err(failure.expect("at least one scale is tried"))
 }
 
-/// Integration and verification rounds on the target `baseline` (the baseline itself,
-/// or scaled down by [`refine`]'s last resort), its humps narrower than `opening_width`
-/// cut off the guide.
+/// The baseline a guide is planned on, and what it must beat: a sweep's partial result
+/// and the baseline's time over the rest of the path (no jerk-limited profile is faster
+/// there, up to the sweep's `CEILING_TOLERANCE`) bound the guide's final duration from
+/// below, and once that exceeds `best` (the duration of a guide already planned) the
+/// guide gives up.
+struct Bound<'a> {
+    baseline: &'a Profile,
+    /// The baseline's time from the start of the path to each grid point, s.
+    time_to: Vec<f64>,
+    best: f64,
+}
+
+/// Relative amount by which a sweep may be faster than the baseline on a stretch (it may
+/// overshoot its x by the sweep's ceiling tolerance of 2e-3, so sdot by 1e-3).
+const BOUND_SLACK: f64 = 2e-3;
+
+impl<'a> Bound<'a> {
+    fn new(baseline: &'a Profile) -> Bound<'a> {
+        let (s, x) = (&baseline.s, &baseline.x);
+        let mut time_to = vec![0.0; s.len()];
+        for i in 1..s.len() {
+            let v = x[i - 1].max(0.0).sqrt() + x[i].max(0.0).sqrt();
+            time_to[i] = time_to[i - 1] + 2.0 * (s[i] - s[i - 1]) / v;
+        }
+        Bound {
+            baseline,
+            time_to,
+            best: f64::INFINITY,
+        }
+    }
+
+    /// The baseline's time from the start of the path to `s` (linear between grid points).
+    fn time_before(&self, s: f64) -> f64 {
+        let g = &self.baseline.s;
+        let i = g.partition_point(|&p| p <= s).clamp(1, g.len() - 1);
+        let w = ((s - g[i - 1]) / (g[i] - g[i - 1])).clamp(0.0, 1.0);
+        self.time_to[i - 1] + w * (self.time_to[i] - self.time_to[i - 1])
+    }
+
+    /// Whether a guide whose sweep in `direction` has reached `samples` cannot end up
+    /// shorter than `best`. Forward: its time so far plus the baseline's over the rest.
+    /// Backward: the forward sweep will land on it somewhere ahead of its last sample, so
+    /// the least over its samples of the baseline's time up to the sample plus the
+    /// backward time from there to the end.
+    fn beaten(&self, direction: Direction, samples: &[Sample], s_start: f64, s_end: f64) -> bool {
+        if !self.best.is_finite() {
+            return false;
+        }
+        let total = self.time_to[self.time_to.len() - 1];
+        let least = match direction {
+            Direction::Forward => samples
+                .last()
+                .map_or(0.0, |z| z.tau + total - self.time_before(s_start + z.sigma)),
+            Direction::Backward => samples
+                .iter()
+                .map(|z| z.tau + self.time_before(s_end - z.sigma))
+                .fold(f64::INFINITY, f64::min),
+        };
+        least * (1.0 - BOUND_SLACK) > self.best
+    }
+}
+
+/// Integration and verification rounds on the target `bound.baseline` (the baseline
+/// itself, or scaled down by [`refine`]'s last resort), its humps narrower than
+/// `opening_width` cut off the guide.
 #[allow(clippy::too_many_arguments)]
 fn refine_target(
     robot: &Arc<Robot>,
     path: &Arc<Path>,
     limits: &Limits,
     problem: &Problem,
-    baseline: &Profile,
+    bound: &Bound,
     opening_width: f64,
     options: &JerkOptions,
     stats: &mut RefineStats,
 ) -> Result<Trajectory> {
+    let baseline = bound.baseline;
     let mut target = Target::new(baseline, opening_width);
     let sweep_steps = (baseline.duration() / options.dt).min(1e9) as usize;
     stats.step_limit = stats.steps + STEP_BUDGET * sweep_steps.max(1);
     let mut last = None;
     for round in 0..MAX_ROUNDS {
         stats.rounds = round + 1;
-        let knots = integrate(problem, &mut target, options, baseline, stats)?;
+        let knots = integrate(problem, &mut target, options, bound, stats)?;
         let trajectory = Trajectory::from_segments(robot.clone(), path.clone(), knots)?;
         let found =
             verify::violations(&trajectory, limits, &options.jerk_max, options.servo_period);
@@ -304,7 +370,7 @@ fn integrate(
     problem: &Problem,
     target: &mut Target,
     options: &JerkOptions,
-    baseline: &Profile,
+    bound: &Bound,
     stats: &mut RefineStats,
 ) -> Result<Vec<Knot>> {
     let path = problem.path;
@@ -314,7 +380,7 @@ fn integrate(
         None,
         options.sdot_end,
         target,
-        baseline,
+        bound,
         stats,
     )?;
     let landing = Landing::from_backward(&backward, path.s_end());
@@ -324,7 +390,7 @@ fn integrate(
         Some(&landing),
         options.sdot_start,
         target,
-        baseline,
+        bound,
         stats,
     )?;
     let Outcome::Landed { knot, h, jerks } = outcome else {
@@ -361,16 +427,20 @@ fn integrate(
 }
 
 /// One sweep, with dents added to `target` wherever it fails, until it ends: a backward
-/// sweep settled on the target or at the start, a forward sweep landed.
+/// sweep settled on the target or at the start, a forward sweep landed. It gives up as
+/// soon as [`Bound::beaten`]: dents only ever lower the target, so what is integrated
+/// again after one only gets slower.
 fn sweep_with_repair(
     problem: &Problem,
     direction: Direction,
     landing: Option<&Landing>,
     v_start: f64,
     target: &mut Target,
-    baseline: &Profile,
+    bound: &Bound,
     stats: &mut RefineStats,
 ) -> Result<(Vec<Sample>, Outcome)> {
+    let baseline = bound.baseline;
+    let path = problem.path;
     let mut samples = vec![Sample {
         tau: 0.0,
         sigma: 0.0,
@@ -388,9 +458,21 @@ fn sweep_with_repair(
         let before = samples.len();
         let result = sweep.run(&mut samples, f64::INFINITY);
         stats.steps += samples.len() - before;
-
+        let s_last = sweep.s_of(samples.last().map_or(0.0, |z| z.sigma));
+        if bound.beaten(direction, &samples, path.s_start(), path.s_end()) {
+            return Err(infeasible(
+                baseline,
+                s_last,
+                None,
+                None,
+                format!(
+                    "this guide cannot beat one already planned ({:.6} s)",
+                    bound.best
+                ),
+            ));
+        }
         if stats.steps > stats.step_limit {
-            let s = problem.path.s_start() + samples.last().map_or(0.0, |z| z.sigma);
+            let s = s_last;
             return Err(infeasible(
                 baseline,
                 s,

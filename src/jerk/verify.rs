@@ -1,8 +1,11 @@
 //! Verification of an assembled trajectory against the limits it was planned for, as the
 //! drives will see it: joint torque by RNEA (not the linearized coefficients), joint
-//! velocity, acceleration and analytic jerk, at every servo sample, at both sides of every
-//! knot of the time law (where the path jerk switches) and at both sides of every path
-//! breakpoint crossed (where a spline's q''' jumps).
+//! velocity, acceleration and analytic jerk, at every servo sample and at both sides of
+//! every path breakpoint crossed (where a spline's q''' jumps); velocity, acceleration
+//! and jerk also at both sides of every knot of the time law, where the path jerk
+//! switches. Torque is continuous in time and nothing distinguishes a knot for it (the
+//! integration has checked it there, with the exact dynamics of each step end), so the
+//! knots skip the RNEA, which would otherwise be most of the cost of verifying.
 
 use crate::constraints::Limits;
 use crate::metrics::servo_times;
@@ -37,13 +40,13 @@ pub fn violations(
     let law = trajectory.time_law();
     let knots = law.knots();
     let mut found = Vec::new();
-    let mut check = |t: f64, state: PathState| {
-        if let Some(v) = check_state(trajectory, limits, jerk_max, t, &state) {
+    let mut check = |t: f64, state: PathState, torque: bool| {
+        if let Some(v) = check_state(trajectory, limits, jerk_max, t, &state, torque) {
             found.push(v);
         }
     };
     for t in servo_times(trajectory.duration(), servo_period) {
-        check(t, law.state(t).0);
+        check(t, law.state(t).0, true);
     }
     for (k, kn) in knots.iter().enumerate() {
         let state = PathState {
@@ -53,13 +56,13 @@ pub fn violations(
             sddd: kn.sddd,
         };
         if k + 1 < knots.len() {
-            check(kn.t, state);
+            check(kn.t, state, false);
         }
         if k > 0 {
             // The end of the segment before, just short of the knot: on the path piece
             // that segment ran on, should the knot sit on a breakpoint.
             let t = kn.t - 1e-9 * (kn.t - knots[k - 1].t);
-            check(t, law.state(t).0);
+            check(t, law.state(t).0, false);
         }
     }
     let path = trajectory.path();
@@ -79,20 +82,21 @@ pub fn violations(
         }
         // Just before and just after the crossing: each side on its own piece and its
         // own segment of the time law.
-        check(lo, law.state(lo).0);
-        check(hi, law.state(hi).0);
+        check(lo, law.state(lo).0, true);
+        check(hi, law.state(hi).0, true);
     }
     found.sort_by(|a, b| a.t.total_cmp(&b.t));
     found
 }
 
-/// The worst limit exceeded at one path state, if any.
+/// The worst limit exceeded at one path state, if any (torque only when `torque`).
 fn check_state(
     trajectory: &Trajectory,
     limits: &Limits,
     jerk_max: &[f64],
     t: f64,
     state: &PathState,
+    torque: bool,
 ) -> Option<Violation> {
     let n = trajectory.dof();
     let path = trajectory.path();
@@ -111,9 +115,11 @@ fn check_state(
         Some(&mut qdd[..n]),
         Some(&mut qddd[..n]),
     );
-    trajectory
-        .robot()
-        .inverse_dynamics(&q[..n], &qd[..n], &qdd[..n], &mut tau[..n]);
+    if torque {
+        trajectory
+            .robot()
+            .inverse_dynamics(&q[..n], &qd[..n], &qdd[..n], &mut tau[..n]);
+    }
     let mut worst: Option<Violation> = None;
     for j in 0..n {
         let tau_limit = if tau[j] >= 0.0 {
