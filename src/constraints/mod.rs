@@ -177,6 +177,52 @@ fn midpoint_weights(grid: &[f64], i: usize) -> (usize, [f64; 4]) {
     (first, w)
 }
 
+/// Largest ratio of the largest to the smallest q'_j^2 on a segment for which a velocity
+/// row uses [`velocity_midpoint_forms`].
+const FLAT_VELOCITY_ROW: f64 = 1.5;
+
+/// The midpoint forms of a velocity row (b = q'_j^2 at [start, end, mid], bound
+/// `hi` = qd_max^2) written on the squared-velocity limit X(s) = hi / b(s) instead of on
+/// b x: with g = X - x, quadratic through its values at the ends and the midpoint, g >= 0
+/// on the segment when g_0, g_1 >= 0 (the velocity bounds at the grid points) and
+/// g_m -+ (g_0 - g_1) / 2 >= 0, i.e. x_i <= X_m + (X_0 - X_1) / 2 and
+/// x_{i+1} = x_i + 2 Δ u_i <= X_m - (X_0 - X_1) / 2. The same third-order bound as the
+/// generic forms on b x, but monotone in u: the forms on b x have a u-coefficient
+/// Δ (b_m - b_1) that nearly cancels where b is flat, and then let a huge deceleration
+/// buy a slightly higher x_i (the greedy pass takes it and crashes to x = 0 at the next
+/// grid point). Where b varies by more than [`FLAT_VELOCITY_ROW`] on the segment that
+/// coefficient does not cancel, while X = hi / b may curve too much for its quadratic
+/// model (near q'_j = 0, X grows without bound): the generic forms apply there (`None`).
+fn velocity_midpoint_forms(half: f64, b: [f64; 3], hi: f64) -> Option<[Form; 2]> {
+    let (least, most) = b
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, m), &v| (l.min(v), m.max(v)));
+    if !(least > 0.0 && most <= FLAT_VELOCITY_ROW * least && hi.is_finite()) {
+        return None;
+    }
+    let [x0, x1, xm] = b.map(|v| hi / v);
+    let (start, end) = (xm + 0.5 * (x0 - x1), xm - 0.5 * (x0 - x1));
+    if !(start > 0.0 && end > 0.0) {
+        return None;
+    }
+    // beta x <= hi with beta = hi / bound, so the forms keep the row's units.
+    let (b_start, b_end) = (hi / start, hi / end);
+    Some([
+        Form {
+            alpha: 0.0,
+            beta: b_start,
+            gamma: 0.0,
+            spread: 0.0,
+        },
+        Form {
+            alpha: 4.0 * half * b_end,
+            beta: b_end,
+            gamma: 0.0,
+            spread: 0.0,
+        },
+    ])
+}
+
 /// The segment forms of one row from its values at the segment start, end and midpoint
 /// (`a`, `b`, `c` each as [start, end, mid]; the midpoint c without friction), the half
 /// segment length and the friction terms [F sign(q') at start, at end, F].
@@ -471,13 +517,15 @@ impl PathConstraints {
             (self.friction_term(i, k), self.friction_term(i + 1, k))
         };
         let column = |l: usize| [here.at[l], next.at[l], here.mid[l]];
-        forms_of(
-            0.5 * (self.grid[i + 1] - self.grid[i]),
-            column(0),
-            column(1),
-            column(2),
-            [f0, f1, f],
-        )
+        let half = 0.5 * (self.grid[i + 1] - self.grid[i]);
+        let mut forms = forms_of(half, column(0), column(1), column(2), [f0, f1, f]);
+        let row = &self.rows[k];
+        if row.kind == LimitKind::Velocity
+            && let Some(mid) = velocity_midpoint_forms(half, column(1), row.hi)
+        {
+            forms[2..].copy_from_slice(&mid);
+        }
+        forms
     }
 
     /// [`PathConstraints::segment_forms`] of every row of segment `i` at once, into `out`

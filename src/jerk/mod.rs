@@ -5,7 +5,8 @@
 //!
 //! 1. **Target.** The torque-limited baseline x*(s) bounds every torque-feasible profile
 //!    from above; it is the [`target::Target`] that the integration tracks, as it is and
-//!    with its narrow humps cut off (two guides, both planned, the shorter result kept).
+//!    with its narrow humps cut off (three guides, each planned unless it falls behind
+//!    the best one so far, the shortest result kept).
 //! 2. **Bounded-jerk integration** ([`sweep`]): in time, with a constant path jerk on
 //!    every step of `dt` (by default the servo period / 4), each step tracking the target
 //!    as closely as the torque interval [beta, alpha] and the jerk interval [eta, gamma]
@@ -56,10 +57,12 @@ const JERK_MARGIN: f64 = 1e-3;
 /// in units of w (a failure further on is repaired by a dent of its own).
 const PASS_MARGIN: f64 = 0.25;
 /// The guides tried ([`target::Target::new`]): the baseline itself (0), and the baseline
-/// with the humps cut off that the path covers in 0.3 s at its mean velocity. Which one
-/// is faster depends on the path: tracking every hump pays on smooth paths, cutting
-/// narrow ones pays where joints stop and reverse (pick and place).
-const OPENING_TIMES: [f64; 2] = [0.0, 0.3];
+/// with the humps cut off that the path covers in 0.2 s and in 0.3 s at its mean
+/// velocity. Which one is faster depends on the path: tracking every hump pays on smooth
+/// paths, cutting narrow ones pays where joints stop and reverse (pick and place), and
+/// the outcome of the dents is sensitive enough to the guide that a third one often
+/// saves several percent there.
+const OPENING_TIMES: [f64; 3] = [0.0, 0.2, 0.3];
 /// See [`jerk_cap`].
 const JERK_CAP_FACTOR: f64 = 1e3;
 /// Deepest dent tried (relative lowering of x).
@@ -163,11 +166,17 @@ pub fn refine(
         // Every guide is planned and verified; the shortest result is kept, and a guide
         // gives up as soon as it cannot beat it.
         let mut best: Option<(Trajectory, RefineStats)> = None;
-        let mut bound = Bound::new(&scaled);
         for &opening in &OPENING_TIMES {
             let mut run = RefineStats { opening, ..stats };
             let width = opening * mean_velocity(&scaled);
-            bound.best = best.as_ref().map_or(f64::INFINITY, |(b, _)| b.duration());
+            let best_law = best.as_ref().map_or(Vec::new(), |(b, _)| {
+                let knots = b.time_law().knots();
+                knots.iter().map(|kn| (kn.s, kn.t)).collect()
+            });
+            let bound = Bound {
+                baseline: &scaled,
+                best_law,
+            };
             match refine_target(
                 robot, path, limits, &problem, &bound, width, options, &mut run,
             ) {
@@ -192,65 +201,54 @@ pub fn refine(
     Err(failure.expect("at least one scale is tried"))
 }
 
-/// The baseline a guide is planned on, and what it must beat: a sweep's partial result
-/// and the baseline's time over the rest of the path (no jerk-limited profile is faster
-/// there, up to the sweep's `CEILING_TOLERANCE`) bound the guide's final duration from
-/// below, and once that exceeds `best` (the duration of a guide already planned) the
-/// guide gives up.
+/// The baseline a guide is planned on, and the best trajectory planned so far, which the
+/// guide gives up on as soon as it falls behind it by more than [`BEHIND`] of its
+/// duration at the same path position (dents only ever lower the target, so a sweep
+/// that is behind rarely catches up; giving up early is what keeps a third guide cheap).
 struct Bound<'a> {
     baseline: &'a Profile,
-    /// The baseline's time from the start of the path to each grid point, s.
-    time_to: Vec<f64>,
-    best: f64,
+    /// (s, t) at the knots of the best trajectory so far, s increasing; empty before the
+    /// first guide has been planned.
+    best_law: Vec<(f64, f64)>,
 }
 
-/// Relative amount by which a sweep may be faster than the baseline on a stretch (it may
-/// overshoot its x by the sweep's ceiling tolerance of 2e-3, so sdot by 1e-3).
-const BOUND_SLACK: f64 = 2e-3;
+/// How far behind the best guide (relative to its duration) a guide may fall.
+const BEHIND: f64 = 0.05;
 
-impl<'a> Bound<'a> {
-    fn new(baseline: &'a Profile) -> Bound<'a> {
-        let (s, x) = (&baseline.s, &baseline.x);
-        let mut time_to = vec![0.0; s.len()];
-        for i in 1..s.len() {
-            let v = x[i - 1].max(0.0).sqrt() + x[i].max(0.0).sqrt();
-            time_to[i] = time_to[i - 1] + 2.0 * (s[i] - s[i - 1]) / v;
-        }
-        Bound {
-            baseline,
-            time_to,
-            best: f64::INFINITY,
-        }
+impl Bound<'_> {
+    /// The best trajectory's time at path position s (linear between its knots).
+    fn best_time_at(&self, s: f64) -> f64 {
+        let law = &self.best_law;
+        let i = law
+            .partition_point(|&(p, _)| p <= s)
+            .clamp(1, law.len() - 1);
+        let ((s0, t0), (s1, t1)) = (law[i - 1], law[i]);
+        let w = if s1 > s0 {
+            ((s - s0) / (s1 - s0)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        t0 + w * (t1 - t0)
     }
 
-    /// The baseline's time from the start of the path to `s` (linear between grid points).
-    fn time_before(&self, s: f64) -> f64 {
-        let g = &self.baseline.s;
-        let i = g.partition_point(|&p| p <= s).clamp(1, g.len() - 1);
-        let w = ((s - g[i - 1]) / (g[i] - g[i - 1])).clamp(0.0, 1.0);
-        self.time_to[i - 1] + w * (self.time_to[i] - self.time_to[i - 1])
+    /// The best duration so far (infinite before the first guide).
+    fn best(&self) -> f64 {
+        self.best_law.last().map_or(f64::INFINITY, |&(_, t)| t)
     }
 
-    /// Whether a guide whose sweep in `direction` has reached `samples` cannot end up
-    /// shorter than `best`. Forward: its time so far plus the baseline's over the rest.
-    /// Backward: the forward sweep will land on it somewhere ahead of its last sample, so
-    /// the least over its samples of the baseline's time up to the sample plus the
-    /// backward time from there to the end.
-    fn beaten(&self, direction: Direction, samples: &[Sample], s_start: f64, s_end: f64) -> bool {
-        if !self.best.is_finite() {
+    /// Whether the sweep in `direction` that has reached sample `z` (at path position
+    /// `s`) is behind the best trajectory by more than [`BEHIND`]: forward, in the time
+    /// from the start to s; backward, in the time from s to the end.
+    fn behind(&self, direction: Direction, z: &Sample, s: f64) -> bool {
+        if self.best_law.is_empty() {
             return false;
         }
-        let total = self.time_to[self.time_to.len() - 1];
-        let least = match direction {
-            Direction::Forward => samples
-                .last()
-                .map_or(0.0, |z| z.tau + total - self.time_before(s_start + z.sigma)),
-            Direction::Backward => samples
-                .iter()
-                .map(|z| z.tau + self.time_before(s_end - z.sigma))
-                .fold(f64::INFINITY, f64::min),
+        let (total, at) = (self.best(), self.best_time_at(s));
+        let best = match direction {
+            Direction::Forward => at,
+            Direction::Backward => total - at,
         };
-        least * (1.0 - BOUND_SLACK) > self.best
+        z.tau - best > BEHIND * total
     }
 }
 
@@ -428,8 +426,7 @@ fn integrate(
 
 /// One sweep, with dents added to `target` wherever it fails, until it ends: a backward
 /// sweep settled on the target or at the start, a forward sweep landed. It gives up as
-/// soon as [`Bound::beaten`]: dents only ever lower the target, so what is integrated
-/// again after one only gets slower.
+/// soon as it is [`Bound::behind`] the best guide.
 fn sweep_with_repair(
     problem: &Problem,
     direction: Direction,
@@ -440,7 +437,6 @@ fn sweep_with_repair(
     stats: &mut RefineStats,
 ) -> Result<(Vec<Sample>, Outcome)> {
     let baseline = bound.baseline;
-    let path = problem.path;
     let mut samples = vec![Sample {
         tau: 0.0,
         sigma: 0.0,
@@ -459,15 +455,17 @@ fn sweep_with_repair(
         let result = sweep.run(&mut samples, f64::INFINITY);
         stats.steps += samples.len() - before;
         let s_last = sweep.s_of(samples.last().map_or(0.0, |z| z.sigma));
-        if bound.beaten(direction, &samples, path.s_start(), path.s_end()) {
+        if let Some(z) = samples.last()
+            && bound.behind(direction, z, s_last)
+        {
             return Err(infeasible(
                 baseline,
                 s_last,
                 None,
                 None,
                 format!(
-                    "this guide cannot beat one already planned ({:.6} s)",
-                    bound.best
+                    "this guide falls behind one already planned ({:.6} s)",
+                    bound.best()
                 ),
             ));
         }
