@@ -156,6 +156,28 @@ fn every_shipped_path_keeps_every_limit_at_1khz() {
     }
 }
 
+/// A coarse grid (N = 100, toppra's usual size) on the Fig. 6-like path, quintic and
+/// cubic: the plan succeeds and keeps every limit at 1 kHz. (Its baseline once crashed
+/// to sdot = 0 at an interior grid point, which no jerk-limited profile can follow.)
+#[test]
+fn a_coarse_grid_plans_within_every_limit() {
+    for (name, robot, path) in cases().into_iter().filter(|(n, ..)| n.contains("fig6")) {
+        let n = robot.dof();
+        let options = PlanOptions {
+            grid_points: 100,
+            ..jerk_options(n, JERK)
+        };
+        let limits = options.limits(&robot).unwrap();
+        let t = tpj::plan(&robot, &path, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let (peaks, fd) = sampled_peaks(&t, &limits, &[JERK; 32][..n]);
+        println!("{name} at N = 100: T = {:.4} s", t.duration());
+        for p in peaks.into_iter().chain([fd]) {
+            assert!(p <= 1.0 + TOL, "{name} at N = 100: a limit reaches {p}");
+        }
+        assert_continuous(&name, &t);
+    }
+}
+
 #[test]
 fn a_huge_jerk_limit_gives_back_the_torque_baseline() {
     for (name, robot, path) in cases() {

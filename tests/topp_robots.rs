@@ -71,12 +71,23 @@ fn worst_violation(pc: &PathConstraints, p: &topp::Profile) -> f64 {
     worst
 }
 
+/// On every shipped path, at N = 100 and at the default N = 500: the greedy profile keeps
+/// every row, stays in the controllable sets and matches the clarabel optimum of the same
+/// discretized problem to 0.5% at N = 100 and to 1e-4 at N = 500 (measured: up to 1.5e-3
+/// and 5e-6). The greedy pass is optimal where a lower x_i never allows a higher x_{i+1};
+/// on coarse segments where the torque rows' acceleration capacity falls steeply with x
+/// it is not, which is the N = 100 gap. A discretization whose forms let the greedy pass
+/// trade a huge deceleration for a slightly higher x (and then crash to x = 0) was
+/// 7.7e-4 off at N = 500 and 5% at N = 100.
 #[test]
 fn shipped_robots_limits_hold_and_match_clarabel() {
     let cases = cases();
     assert_eq!(cases.len(), 7, "the seven shipped robot/path pairs");
-    for (urdf, csv) in &cases {
-        let pc = setup(urdf, csv, tpj::plan::DEFAULT_GRID_POINTS);
+    for ((urdf, csv), n) in cases
+        .iter()
+        .flat_map(|c| [100, tpj::plan::DEFAULT_GRID_POINTS].map(|n| (c, n)))
+    {
+        let pc = setup(urdf, csv, n);
         let ra = topp::reachability(&pc, 0.0, 0.0).unwrap();
         let viol = worst_violation(&pc, &ra);
         assert!(viol <= 1e-9, "{}: violation {viol:e}", csv.display());
@@ -89,11 +100,20 @@ fn shipped_robots_limits_hold_and_match_clarabel() {
         let (tr, tc) = (ra.duration(), cv.duration());
         let gap = (tr - tc) / tc;
         println!(
-            "{}: T reachability {tr:.6} s, clarabel {tc:.6} s, gap {gap:.2e}, worst violation {viol:.1e}",
+            "{} N = {n}: T reachability {tr:.6} s, clarabel {tc:.6} s, gap {gap:.2e}, worst violation {viol:.1e}",
             csv.file_name().unwrap().to_string_lossy()
         );
         assert!(tr.is_finite() && tr > 0.0);
-        assert!(gap.abs() < 5e-3, "{}: {tr} vs {tc}", csv.display());
+        let tolerance = if n < tpj::plan::DEFAULT_GRID_POINTS {
+            5e-3
+        } else {
+            1e-4
+        };
+        assert!(
+            gap.abs() < tolerance,
+            "{} N = {n}: {tr} vs {tc}",
+            csv.display()
+        );
     }
 }
 

@@ -115,6 +115,9 @@ pub struct PathConstraints {
     x_max: Vec<f64>,
     /// The joint setting `x_max[i]`, `None` when `x_max[i]` is infinite.
     x_max_joint: Vec<Option<usize>>,
+    /// Upper bound on x_i from the velocity limits inside segment i (the x-only midpoint
+    /// form of [`velocity_midpoint_forms`]), per segment (1/s^2, `+inf` when none).
+    x_segment_max: Vec<f64>,
     /// Coulomb friction F of the joint of each row (N·m; 0 for rows other than torque).
     friction: Vec<f64>,
     /// sign(q'_j) at every grid point, N x dof, row-major.
@@ -441,6 +444,7 @@ impl PathConstraints {
             coefficients: Vec::with_capacity(len),
             x_max: vec![f64::INFINITY; n_points],
             x_max_joint: vec![None; n_points],
+            x_segment_max: Vec::new(),
             friction: vec![0.0; rows_len],
             dq_sign: vec![0.0; n_points * dof],
             rows,
@@ -448,8 +452,36 @@ impl PathConstraints {
     }
 
     /// Fills a, b, c at the segment midpoints by cubic interpolation of the grid values
-    /// (c without its friction term).
+    /// (c without its friction term), then the segments' interior velocity bounds.
     fn fill_midpoints(&mut self) {
+        self.fill_midpoint_coefficients();
+        let (n, m) = (self.grid.len(), self.rows.len());
+        let velocity_rows: Vec<usize> = (0..m)
+            .filter(|&k| self.rows[k].kind == LimitKind::Velocity)
+            .collect();
+        self.x_segment_max = (0..n - 1)
+            .map(|i| {
+                let half = 0.5 * (self.grid[i + 1] - self.grid[i]);
+                let bound = |&k: &usize| {
+                    let (here, next) = (
+                        &self.coefficients[i * m + k],
+                        &self.coefficients[(i + 1) * m + k],
+                    );
+                    let b = [here.at[1], next.at[1], here.mid[1]];
+                    // The x-only form beta x <= hi, or nothing (generic forms).
+                    velocity_midpoint_forms(half, b, self.rows[k].hi)
+                        .map_or(f64::INFINITY, |forms| self.rows[k].hi / forms[0].beta)
+                };
+                velocity_rows
+                    .iter()
+                    .map(bound)
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+    }
+
+    /// The midpoint part of [`Self::fill_midpoints`].
+    fn fill_midpoint_coefficients(&mut self) {
         let (m, n, dof) = (self.rows.len(), self.grid.len(), self.dof);
         for i in 0..n - 1 {
             let (first, w) = midpoint_weights(&self.grid, i);
@@ -640,5 +672,13 @@ impl PathConstraints {
     /// The joint whose velocity limit sets [`PathConstraints::x_max`] at grid point `i`.
     pub fn x_max_joint(&self, i: usize) -> Option<usize> {
         self.x_max_joint[i]
+    }
+
+    /// Upper bound on x_i that the joint velocity limits impose inside segment `i`
+    /// (1/s^2, `+inf` when none): the x-only one of the segment's velocity forms, also
+    /// among [`PathConstraints::segment_forms`], so that a pass can start from a box that
+    /// already holds it.
+    pub fn x_segment_max(&self, i: usize) -> f64 {
+        self.x_segment_max[i]
     }
 }

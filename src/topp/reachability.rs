@@ -160,7 +160,7 @@ impl Stage {
         let grid = pc.grid();
         let two = 2.0 * (grid[i + 1] - grid[i]);
         let mut x_lo = 0.0;
-        let mut x_hi = pc.x_max(i).min(x_cap);
+        let mut x_hi = pc.x_max(i).min(pc.x_segment_max(i)).min(x_cap);
         let sides_x = [x_lo, x_hi];
         // The u interval of the row half-planes at x = x_lo and x = x_hi as they start, for
         // the quick optimality test of `extreme_x` (valid while no row moves the box).
