@@ -8,9 +8,9 @@
 //!     cargo bench --bench plan -- torque  # only the torque method
 //!     cargo bench --bench plan -- jerk    # only the jerk method
 //!
-//! Each figure is the median of repeated runs (at least 20 for the torque method, 5 for
-//! the jerk method, or 0.5 s per figure); time per grid point shows whether the growth
-//! is linear in N.
+//! Each figure is a median of repeated runs (at least 20 for the torque method, 5 for
+//! the jerk method, or 0.1 s), the lowest of five such batches; time per grid point shows
+//! whether the growth is linear in N.
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -26,18 +26,26 @@ use tpj::{Path, PlanOptions, Robot, topp};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-/// Median wall time of `f` in seconds over at least `runs` runs (and 0.5 s).
+/// Wall time of `f` in seconds: the median of at least `runs` runs (and 0.1 s), taken in
+/// five batches, the lowest batch median reported. The machines this runs on are shared:
+/// a batch that overlaps another job's burst reads high, and the quietest one is the
+/// best estimate of what the code costs.
 fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
     f(); // warm-up
-    let mut times = Vec::new();
-    let started = Instant::now();
-    while times.len() < runs || (started.elapsed().as_secs_f64() < 0.5 && times.len() < 10_000) {
-        let t = Instant::now();
-        f();
-        times.push(t.elapsed().as_secs_f64());
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let mut times = Vec::new();
+        let started = Instant::now();
+        while times.len() < runs || (started.elapsed().as_secs_f64() < 0.1 && times.len() < 10_000)
+        {
+            let t = Instant::now();
+            f();
+            times.push(t.elapsed().as_secs_f64());
+        }
+        times.sort_by(f64::total_cmp);
+        best = best.min(times[times.len() / 2]);
     }
-    times.sort_by(f64::total_cmp);
-    times[times.len() / 2]
+    best
 }
 
 fn main() {

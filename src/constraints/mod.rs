@@ -184,8 +184,8 @@ fn midpoint_weights(grid: &[f64], i: usize) -> (usize, [f64; 4]) {
 /// row uses [`velocity_midpoint_forms`].
 const FLAT_VELOCITY_ROW: f64 = 1.5;
 
-/// The midpoint forms of a velocity row (b = q'_j^2 at [start, end, mid], bound
-/// `hi` = qd_max^2) written on the squared-velocity limit X(s) = hi / b(s) instead of on
+/// The midpoint forms of a velocity row (b = q'_j^2 at [start, end, mid], finite bound
+/// `hi` = qd_max^2, which the forms compare with) written on the squared-velocity limit X(s) = hi / b(s) instead of on
 /// b x: with g = X - x, quadratic through its values at the ends and the midpoint, g >= 0
 /// on the segment when g_0, g_1 >= 0 (the velocity bounds at the grid points) and
 /// g_m -+ (g_0 - g_1) / 2 >= 0, i.e. x_i <= X_m + (X_0 - X_1) / 2 and
@@ -196,20 +196,20 @@ const FLAT_VELOCITY_ROW: f64 = 1.5;
 /// grid point). Where b varies by more than [`FLAT_VELOCITY_ROW`] on the segment that
 /// coefficient does not cancel, while X = hi / b may curve too much for its quadratic
 /// model (near q'_j = 0, X grows without bound): the generic forms apply there (`None`).
-fn velocity_midpoint_forms(half: f64, b: [f64; 3], hi: f64) -> Option<[Form; 2]> {
-    let (least, most) = b
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(l, m), &v| (l.min(v), m.max(v)));
-    if !(least > 0.0 && most <= FLAT_VELOCITY_ROW * least && hi.is_finite()) {
+fn velocity_midpoint_forms(half: f64, b: [f64; 3]) -> Option<[Form; 2]> {
+    let [b0, b1, bm] = b;
+    let (least, most) = (b0.min(b1).min(bm), b0.max(b1).max(bm));
+    if !(least > 0.0 && most <= FLAT_VELOCITY_ROW * least) {
         return None;
     }
-    let [x0, x1, xm] = b.map(|v| hi / v);
-    let (start, end) = (xm + 0.5 * (x0 - x1), xm - 0.5 * (x0 - x1));
+    // X_m +- (X_0 - X_1) / 2 = hi (p +- q) / (p b_m) with X = hi / b, p = 2 b_0 b_1 and
+    // q = b_m (b_1 - b_0): the forms are beta x <= hi with beta = p b_m / (p +- q).
+    let (p, q) = (2.0 * b0 * b1, bm * (b1 - b0));
+    let (start, end) = (p + q, p - q);
     if !(start > 0.0 && end > 0.0) {
         return None;
     }
-    // beta x <= hi with beta = hi / bound, so the forms keep the row's units.
-    let (b_start, b_end) = (hi / start, hi / end);
+    let (b_start, b_end) = (p * bm / start, p * bm / end);
     Some([
         Form {
             alpha: 0.0,
@@ -469,7 +469,7 @@ impl PathConstraints {
                     );
                     let b = [here.at[1], next.at[1], here.mid[1]];
                     // The x-only form beta x <= hi, or nothing (generic forms).
-                    velocity_midpoint_forms(half, b, self.rows[k].hi)
+                    velocity_midpoint_forms(half, b)
                         .map_or(f64::INFINITY, |forms| self.rows[k].hi / forms[0].beta)
                 };
                 velocity_rows
@@ -553,7 +553,7 @@ impl PathConstraints {
         let mut forms = forms_of(half, column(0), column(1), column(2), [f0, f1, f]);
         let row = &self.rows[k];
         if row.kind == LimitKind::Velocity
-            && let Some(mid) = velocity_midpoint_forms(half, column(1), row.hi)
+            && let Some(mid) = velocity_midpoint_forms(half, column(1))
         {
             forms[2..].copy_from_slice(&mid);
         }
