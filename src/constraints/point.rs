@@ -268,13 +268,19 @@ impl PointData {
     /// reverses, this is what bounds sd; elsewhere path jerk can cancel the state terms and
     /// the bound is loose. A guide for tracking, not a limit: the jerk interval itself
     /// ([`Self::jerk_bounds`]) is what steps are checked against.
-    pub fn x_jerk_cap(&self, jerk_max: &[f64], sdd: f64, share: f64) -> f64 {
+    ///
+    /// Returns the smaller of that and `x_limit` (>= 0): a joint whose terms stay within
+    /// its budget at sd = sqrt(x_limit) cannot cap below it and costs no root.
+    pub fn x_jerk_cap(&self, jerk_max: &[f64], sdd: f64, share: f64, x_limit: f64) -> f64 {
         let n = self.dof;
         let budgets = self.jerk_budgets(jerk_max, share);
-        let mut v_cap = f64::INFINITY;
+        let (mut v_cap, mut capped) = (x_limit.max(0.0).sqrt(), false);
         for (k, &budget) in budgets[..n].iter().enumerate() {
             let (c3, c1) = (self.dddq[k].abs(), 3.0 * self.ddq[k].abs() * sdd.abs());
-            if !budget.is_finite() || (c3 == 0.0 && c1 == 0.0) {
+            if !budget.is_finite()
+                || (c3 == 0.0 && c1 == 0.0)
+                || c3 * v_cap * v_cap * v_cap + c1 * v_cap <= budget
+            {
                 continue;
             }
             // The root of c3 v^3 + c1 v = budget (increasing in v) lies in [upper / 2,
@@ -300,9 +306,12 @@ impl PointData {
                 }
                 v -= f / df;
             }
-            v_cap = v_cap.min(v.max(0.0));
+            if v.max(0.0) < v_cap {
+                v_cap = v.max(0.0);
+                capped = true;
+            }
         }
-        v_cap * v_cap
+        if capped { v_cap * v_cap } else { x_limit }
     }
 
     /// The admissible path jerk [eta, gamma] at (sd, sdd) (Eq. 12); see

@@ -553,7 +553,8 @@ fn dent(
                 width,
                 depth,
             });
-            let mut trial = samples[..keep].to_vec();
+            // The trial continues from the last kept sample (which gets its step's jerk).
+            let mut trial = vec![samples[keep - 1]];
             let sweep = Sweep {
                 problem,
                 direction,
@@ -561,7 +562,7 @@ fn dent(
                 landing,
             };
             let ok = sweep.run(&mut trial, sigma_f + PASS_MARGIN * width).is_ok();
-            stats.steps += trial.len() - keep;
+            stats.steps += trial.len() - 1;
             target.pop();
             ok.then_some(trial)
         };
@@ -585,7 +586,8 @@ fn dent(
             width,
             depth: hi,
         });
-        *samples = best;
+        samples.truncate(keep - 1);
+        samples.extend(best);
         // The stretch's last step carries no jerk yet: the sweep continues from it.
         if let Some(z) = samples.last_mut() {
             z.j = 0.0;

@@ -336,7 +336,7 @@ impl Sweep<'_> {
         if x_vel < x {
             (x, u) = (x_vel, 0.5 * dx_vel);
         }
-        let x_jerk = p.x_jerk_cap(self.problem.plan_jerk, a, JERK_ROOM_SHARE);
+        let x_jerk = p.x_jerk_cap(self.problem.plan_jerk, a, JERK_ROOM_SHARE, x);
         if x_jerk < x {
             (x, u) = (x_jerk, 0.0);
         }
