@@ -216,6 +216,35 @@ fn lower_jerk_limits_never_shorten_the_trajectory() {
     }
 }
 
+/// Low jerk limits on a pick-and-place path: 100 and 50 rad/s^3 still plan within every
+/// limit at 1 kHz (50 only through the lowered target of the last resort) and neither is
+/// faster than the plan at the next higher limit.
+#[test]
+fn low_jerk_limits_still_plan_within_every_limit() {
+    let (name, robot, path) = cases()
+        .into_iter()
+        .find(|(name, ..)| name == "industrial6_pick (quintic)")
+        .unwrap();
+    let n = robot.dof();
+    let mut last = 0.0;
+    for jerk in [250.0, 100.0, 50.0] {
+        let options = jerk_options(n, jerk);
+        let limits = options.limits(&robot).unwrap();
+        let t = tpj::plan(&robot, &path, &options).unwrap_or_else(|e| panic!("{jerk}: {e}"));
+        let (peaks, fd) = sampled_peaks(&t, &limits, &[jerk; 32][..n]);
+        println!("{name}: jerk {jerk} -> {:.4} s", t.duration());
+        for p in peaks.into_iter().chain([fd]) {
+            assert!(p <= 1.0 + TOL, "{name} at jerk {jerk}: a limit reaches {p}");
+        }
+        assert!(
+            t.duration() >= last,
+            "{name}: jerk {jerk} gave {} < {last}",
+            t.duration()
+        );
+        last = t.duration();
+    }
+}
+
 #[test]
 fn bad_jerk_limits_name_the_joint() {
     let (_, robot, path) = cases().swap_remove(0);

@@ -76,7 +76,7 @@ const MAX_ROUNDS: usize = 8;
 /// Last resort: when no dent makes the integration pass, the whole target is lowered to
 /// these fractions of the baseline's x in turn (a uniform slow-down of the guide, not of
 /// the limits) and the refinement starts again.
-const GLOBAL_SCALES: [f64; 4] = [1.0, 0.9, 0.75, 0.5];
+const GLOBAL_SCALES: [f64; 6] = [1.0, 0.9, 0.75, 0.5, 0.25, 0.1];
 /// Integration steps one guide may spend, trials included, in sweeps over the baseline
 /// (a plan that succeeds takes 3-35).
 const STEP_BUDGET: usize = 60;
