@@ -119,7 +119,7 @@ fn shipped_robots_limits_hold_and_match_clarabel() {
 
 /// Largest violation (relative to the limit) allowed between grid points at the default
 /// N = 500: the midpoint forms leave a third-order remainder; measured at most 2.7e-6 for
-/// torque and 8.1e-6 for velocity on the shipped paths (without them: 2.5% and 0.9%).
+/// torque and 1.2e-7 for velocity on the shipped paths (without them: 2.5% and 0.9%).
 const TORQUE_BETWEEN: f64 = 1e-4;
 const VELOCITY_BETWEEN: f64 = 1e-4;
 

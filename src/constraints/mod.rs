@@ -24,8 +24,9 @@
 //!
 //! Coefficients are stored flat and row-major: row `k` at grid point `i` is entry
 //! `i * m + k` of one array holding a, b, c there and at the midpoint of the segment that
-//! starts there, so that the forms of a segment read two neighbouring entries. Each row knows its joint and [`LimitKind`], so an infeasible
-//! plan can say which limit of which joint could not be met.
+//! starts there, so that the forms of a segment read two neighbouring entries. Each row
+//! knows its joint and [`LimitKind`], so an infeasible plan can say which limit of which
+//! joint could not be met.
 //!
 //! # Between grid points
 //!
@@ -115,9 +116,10 @@ pub struct PathConstraints {
     x_max: Vec<f64>,
     /// The joint setting `x_max[i]`, `None` when `x_max[i]` is infinite.
     x_max_joint: Vec<Option<usize>>,
-    /// Upper bound on x_i from the velocity limits inside segment i (the x-only midpoint
-    /// form of [`velocity_midpoint_forms`]), per segment (1/s^2, `+inf` when none).
-    x_segment_max: Vec<f64>,
+    /// Per segment i, the bound on x_i from the velocity limits at s_i and inside the
+    /// segment (the x-only midpoint form of [`velocity_midpoint_forms`]), with the joint
+    /// that sets it (1/s^2; `+inf` and `None` when no joint limits it).
+    x_segment_max: Vec<(f64, Option<usize>)>,
     /// Coulomb friction F of the joint of each row (N·m; 0 for rows other than torque).
     friction: Vec<f64>,
     /// sign(q'_j) at every grid point, N x dof, row-major.
@@ -469,13 +471,16 @@ impl PathConstraints {
                     );
                     let b = [here.at[1], next.at[1], here.mid[1]];
                     // The x-only form beta x <= hi, or nothing (generic forms).
-                    velocity_midpoint_forms(half, b)
-                        .map_or(f64::INFINITY, |forms| self.rows[k].hi / forms[0].beta)
+                    let x = velocity_midpoint_forms(half, b)
+                        .map_or(f64::INFINITY, |forms| self.rows[k].hi / forms[0].beta);
+                    (x, Some(self.rows[k].joint))
                 };
-                velocity_rows
-                    .iter()
-                    .map(bound)
-                    .fold(f64::INFINITY, f64::min)
+                velocity_rows.iter().map(bound).fold(
+                    (self.x_max[i], self.x_max_joint[i]),
+                    |least, b| {
+                        if b.0 < least.0 { b } else { least }
+                    },
+                )
             })
             .collect();
     }
@@ -534,7 +539,9 @@ impl PathConstraints {
     /// The [`SEGMENT_FORMS`] linear forms in (u_i, x_i) that row `k` imposes on segment
     /// `i` (each within the row's [lo, hi]): its value at s_i, at s_{i+1} (where
     /// x = x_i + 2 Δ_i u_i), and the two midpoint forms that bound it in between (module
-    /// docs). Computed on demand from the stored coefficients (a few flops).
+    /// docs; for a velocity row where q'_j^2 is flat, the two on X - x described there, the
+    /// first of them x-only). Computed on demand from the stored coefficients (a few
+    /// flops).
     #[inline]
     pub fn segment_forms(&self, i: usize, k: usize) -> [Form; SEGMENT_FORMS] {
         let m = self.rows.len();
@@ -674,11 +681,12 @@ impl PathConstraints {
         self.x_max_joint[i]
     }
 
-    /// Upper bound on x_i that the joint velocity limits impose inside segment `i`
-    /// (1/s^2, `+inf` when none): the x-only one of the segment's velocity forms, also
-    /// among [`PathConstraints::segment_forms`], so that a pass can start from a box that
-    /// already holds it.
-    pub fn x_segment_max(&self, i: usize) -> f64 {
+    /// Upper bound on x_i that the joint velocity limits impose on segment `i` (`i` <
+    /// N - 1), with the joint that sets it (1/s^2; `+inf` and `None` when none): the
+    /// smaller of [`PathConstraints::x_max`] at s_i and the x-only one of the segment's
+    /// velocity forms (also among [`PathConstraints::segment_forms`]), so that a pass can
+    /// start from a box that already holds it.
+    pub fn x_segment_max(&self, i: usize) -> (f64, Option<usize>) {
         self.x_segment_max[i]
     }
 }

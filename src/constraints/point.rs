@@ -261,7 +261,7 @@ impl PointData {
     }
 
     /// A squared path velocity up to which the jerk limits leave room for every joint at
-    /// path acceleration `sdd`, 1/s^2 (`+inf` when no joint limits it): each joint k keeps
+    /// path acceleration `sdd`, 1/s^2, or `x_limit` when that is lower: each joint k keeps
     /// |q'''_k| sd^3 + 3 |q''_k| sd |sdd| <= J_k + |q'_k| j_room, where j_room is the
     /// path jerk that the other joints' limits leave (min over l != k of J_l / |q'_l|).
     /// Where every q' vanishes (the ends of a waypoint path) or one joint stops and

@@ -590,8 +590,9 @@ impl Sweep<'_> {
     /// exactly (s, sdot, sddot) on a landing knot, if one with admissible jerks (checked at
     /// both ends of both steps) exists; `None` to go on.
     ///
-    /// For a given h the two jerks follow linearly from the end sdot and sddot; h is then
-    /// found by bisection so that the end s matches.
+    /// For a given h the two jerks follow linearly from the end sdot and sddot; with them
+    /// the end s is quadratic in h, and h is its smallest root in range ([`bridge_length`])
+    /// at which the end s matches.
     fn try_land(&self, z: &Sample, p: &PointData) -> Option<Outcome> {
         let landing = self.landing?;
         if self.direction != Direction::Forward {

@@ -160,7 +160,7 @@ impl Stage {
         let grid = pc.grid();
         let two = 2.0 * (grid[i + 1] - grid[i]);
         let mut x_lo = 0.0;
-        let mut x_hi = pc.x_max(i).min(pc.x_segment_max(i)).min(x_cap);
+        let mut x_hi = pc.x_segment_max(i).0.min(x_cap);
         let sides_x = [x_lo, x_hi];
         // The u interval of the row half-planes at x = x_lo and x = x_hi as they start, for
         // the quick optimality test of `extreme_x` (valid while no row moves the box).
@@ -424,7 +424,7 @@ pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Pr
     let grid = pc.grid();
     let mut k = backward(pc, x_end, x_cap(x_start, x_end))?;
     check_start(pc, x_start, k.lo[0], k.hi[0], k.active0)?;
-    let k_hi = k.hi;
+    let (k_lo, k_hi) = (k.lo, k.hi);
 
     // Forward pass: greedy largest u.
     let mut x = vec![0.0; n];
@@ -437,9 +437,13 @@ pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Pr
             ((x_end - xi) / two, x_end)
         } else if xi == k_hi[i] && k.u_at_hi[i].is_finite() {
             // On the upper end of K_i, 1e-12 below the vertex of the stage's max-x LP, the
-            // feasible u shrink to that vertex's u: the LP has already found the step.
-            let ui = k.u_at_hi[i].min((k_hi[i + 1] - xi) / two);
-            (ui, xi + two * ui)
+            // feasible u shrink to that vertex's u: the LP has already found the step
+            // (kept in K_{i+1} and x >= 0, which the vertex, at x = hi_i, meets to rounding).
+            let ui = k.u_at_hi[i]
+                .min((k_hi[i + 1] - xi) / two)
+                .max((k_lo[i + 1] - xi) / two)
+                .max(-xi / two);
+            (ui, (xi + two * ui).max(0.0))
         } else {
             let (r_lo, r_hi) = k.stage.u_interval(pc, i, xi);
             // Rows are hard; membership of K_{i+1} is kept up to rounding. An interval
@@ -512,8 +516,9 @@ fn check_start(
     // Relative to the size of K_0 (its lower end may be a rounding error above 0).
     let tol = 1e-9 * hi.max(x_start);
     if x_start > hi + tol {
-        let (joint, limit) = if x_start > pc.x_max(0) {
-            (pc.x_max_joint(0), Some(LimitKind::Velocity))
+        let (x_velocity, velocity_joint) = pc.x_segment_max(0);
+        let (joint, limit) = if x_start > x_velocity {
+            (velocity_joint, Some(LimitKind::Velocity))
         } else {
             match active.iter().find(|&&a| a < SLOTS_PER_ROW * pc.num_rows()) {
                 Some(&a) => {
@@ -596,12 +601,12 @@ fn diagnose(
         _ => Error::Infeasible {
             grid_point: i,
             s: pc.grid()[i],
-            joint: pc.x_max_joint(i),
+            joint: pc.x_segment_max(i).1,
             limit: Some(LimitKind::Velocity),
             detail: format!(
                 "the joint velocity limits (sdot^2 <= {:.6e}) and the limits on the rest of the \
                  path (sdot^2 in [{:.6e}, {:.6e}] at s = {:.6}) cannot be met together",
-                pc.x_max(i),
+                pc.x_segment_max(i).0,
                 next.0,
                 next.1,
                 pc.grid()[i + 1]
