@@ -50,6 +50,33 @@ fn cases() -> Vec<(String, Arc<Robot>, Arc<Path>)> {
     out
 }
 
+/// The shipped case called `name` (e.g. "industrial6_fig6 (quintic)").
+fn case(name: &str) -> (String, Arc<Robot>, Arc<Path>) {
+    cases()
+        .into_iter()
+        .find(|(n, ..)| n == name)
+        .unwrap_or_else(|| panic!("no case {name}"))
+}
+
+/// Plans `robot` along `path` with `options` and asserts every limit (torque, velocity,
+/// acceleration, jerk, servo-rate jerk) at every 1 kHz sample; `what` names the plan.
+fn plan_within_every_limit(
+    what: &str,
+    robot: &Arc<Robot>,
+    path: &Arc<Path>,
+    options: &PlanOptions,
+) -> Trajectory {
+    let n = robot.dof();
+    let limits = options.limits(robot).unwrap();
+    let jerk = options.jerk_max.clone().unwrap();
+    let t = tpj::plan(robot, path, options).unwrap_or_else(|e| panic!("{what}: {e}"));
+    let (peaks, fd) = sampled_peaks(&t, &limits, &jerk[..n]);
+    for p in peaks.into_iter().chain([fd]) {
+        assert!(p <= 1.0 + TOL, "{what}: a limit reaches {p}");
+    }
+    t
+}
+
 fn jerk_options(n: usize, jerk: f64) -> PlanOptions {
     PlanOptions {
         method: Method::Jerk,
@@ -162,18 +189,12 @@ fn every_shipped_path_keeps_every_limit_at_1khz() {
 #[test]
 fn a_coarse_grid_plans_within_every_limit() {
     for (name, robot, path) in cases().into_iter().filter(|(n, ..)| n.contains("fig6")) {
-        let n = robot.dof();
         let options = PlanOptions {
             grid_points: 100,
-            ..jerk_options(n, JERK)
+            ..jerk_options(robot.dof(), JERK)
         };
-        let limits = options.limits(&robot).unwrap();
-        let t = tpj::plan(&robot, &path, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
-        let (peaks, fd) = sampled_peaks(&t, &limits, &[JERK; 32][..n]);
+        let t = plan_within_every_limit(&format!("{name} at N = 100"), &robot, &path, &options);
         println!("{name} at N = 100: T = {:.4} s", t.duration());
-        for p in peaks.into_iter().chain([fd]) {
-            assert!(p <= 1.0 + TOL, "{name} at N = 100: a limit reaches {p}");
-        }
         assert_continuous(&name, &t);
     }
 }
@@ -221,21 +242,12 @@ fn lower_jerk_limits_never_shorten_the_trajectory() {
 /// faster than the plan at the next higher limit.
 #[test]
 fn low_jerk_limits_still_plan_within_every_limit() {
-    let (name, robot, path) = cases()
-        .into_iter()
-        .find(|(name, ..)| name == "industrial6_pick (quintic)")
-        .unwrap();
-    let n = robot.dof();
+    let (name, robot, path) = case("industrial6_pick (quintic)");
     let mut last = 0.0;
     for jerk in [250.0, 100.0, 50.0] {
-        let options = jerk_options(n, jerk);
-        let limits = options.limits(&robot).unwrap();
-        let t = tpj::plan(&robot, &path, &options).unwrap_or_else(|e| panic!("{jerk}: {e}"));
-        let (peaks, fd) = sampled_peaks(&t, &limits, &[jerk; 32][..n]);
+        let options = jerk_options(robot.dof(), jerk);
+        let t = plan_within_every_limit(&format!("{name} at jerk {jerk}"), &robot, &path, &options);
         println!("{name}: jerk {jerk} -> {:.4} s", t.duration());
-        for p in peaks.into_iter().chain([fd]) {
-            assert!(p <= 1.0 + TOL, "{name} at jerk {jerk}: a limit reaches {p}");
-        }
         assert!(
             t.duration() >= last,
             "{name}: jerk {jerk} gave {} < {last}",
@@ -277,10 +289,7 @@ fn bad_jerk_limits_name_the_joint() {
 
 #[test]
 fn fig6_torque_rate_falls_as_in_table_iii() {
-    let (_, robot, path) = cases()
-        .into_iter()
-        .find(|(name, ..)| name == "industrial6_fig6 (quintic)")
-        .unwrap();
+    let (_, robot, path) = case("industrial6_fig6 (quintic)");
     let n = robot.dof();
     let limits = PlanOptions::default().limits(&robot).unwrap();
     let jerk = vec![JERK; n];

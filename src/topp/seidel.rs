@@ -26,19 +26,6 @@ pub(crate) const PAR_TOL: f64 = 1e-12;
 /// "No half-plane" (the box, or nothing yet) in active sets and warm starts.
 pub(crate) const NONE: usize = usize::MAX;
 
-/// The larger of two finite numbers: one `maxsd`, without `f64::max`'s NaN handling,
-/// which the hot loops of the passes do not need (every input is validated finite).
-#[inline(always)]
-pub(crate) fn larger(a: f64, b: f64) -> f64 {
-    if a > b { a } else { b }
-}
-
-/// The smaller of two finite numbers (see [`larger`]).
-#[inline(always)]
-pub(crate) fn smaller(a: f64, b: f64) -> f64 {
-    if a < b { a } else { b }
-}
-
 /// One half-plane `alpha u + beta x <= gamma`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct HalfPlane {
@@ -123,9 +110,9 @@ impl Lp2 {
         for h in &self.planes[..self.len] {
             let rest = h.gamma - h.beta * x;
             if h.alpha > 0.0 {
-                hi = smaller(hi, rest / h.alpha);
+                hi = hi.min(rest / h.alpha);
             } else if h.alpha < 0.0 {
-                lo = larger(lo, rest / h.alpha);
+                lo = lo.max(rest / h.alpha);
             } else if rest < 0.0 {
                 return false;
             }
