@@ -37,7 +37,7 @@ use crate::constraints::{ConstraintRow, Form, PathConstraints, SEGMENT_FORMS};
 use crate::error::{Error, LimitKind, Result};
 
 use super::Profile;
-use super::seidel::{Bounds, FEAS_TOL, HalfPlane, Lp2, NONE, Outcome};
+use super::seidel::{Bounds, FEAS_TOL, HalfPlane, Lp2, NONE, Outcome, larger, smaller};
 
 /// Upper bound on x (1/s^2) where no velocity limit bounds it (see the module docs).
 pub const X_CAP: f64 = 1e12;
@@ -193,9 +193,9 @@ impl Stage {
                         for (interval, x) in side_u.iter_mut().zip(sides_x) {
                             let u = (hp.gamma - hp.beta * x) * rs;
                             if rs > 0.0 {
-                                interval.1 = interval.1.min(u);
+                                interval.1 = smaller(interval.1, u);
                             } else {
-                                interval.0 = interval.0.max(u);
+                                interval.0 = larger(interval.0, u);
                             }
                         }
                         self.lp.set(slot(k, form, side), hp);
@@ -317,8 +317,8 @@ impl Stage {
                     (row.hi - rest - f.spread) * r,
                 );
                 let (l, h) = if f.alpha > 0.0 { (l, h) } else { (h, l) };
-                lo = lo.max(l);
-                hi = hi.min(h);
+                lo = larger(lo, l);
+                hi = smaller(hi, h);
             }
         }
         (lo, hi)

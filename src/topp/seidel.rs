@@ -26,6 +26,20 @@ pub(crate) const PAR_TOL: f64 = 1e-12;
 /// "No half-plane" (the box, or nothing yet) in active sets and warm starts.
 pub(crate) const NONE: usize = usize::MAX;
 
+/// The larger of two finite numbers: one `maxsd`, without `f64::max`'s NaN handling,
+/// which the hot loops of the passes do not need (every input is validated finite). With
+/// `f64::max`/`min` there the passes take 10% longer (0.224 against 0.203 ms at N = 500).
+#[inline(always)]
+pub(crate) fn larger(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
+/// The smaller of two finite numbers (see [`larger`]).
+#[inline(always)]
+pub(crate) fn smaller(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
 /// One half-plane `alpha u + beta x <= gamma`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct HalfPlane {
@@ -110,9 +124,9 @@ impl Lp2 {
         for h in &self.planes[..self.len] {
             let rest = h.gamma - h.beta * x;
             if h.alpha > 0.0 {
-                hi = hi.min(rest / h.alpha);
+                hi = smaller(hi, rest / h.alpha);
             } else if h.alpha < 0.0 {
-                lo = lo.max(rest / h.alpha);
+                lo = larger(lo, rest / h.alpha);
             } else if rest < 0.0 {
                 return false;
             }
