@@ -147,13 +147,9 @@ pub unsafe extern "C" fn tpj_plan(
                 let c_options = if options.is_null() {
                     TpjPlanOptions::default_value()
                 } else {
-                    // Only the leading `struct_size` is read before it is checked: a caller
-                    // built against another layout may have passed a smaller struct. Every
-                    // TpjPlanOptions starts with it.
                     check_struct_size(
+                        options,
                         "options->struct_size",
-                        std::ptr::read(options.cast::<u32>()),
-                        std::mem::size_of::<TpjPlanOptions>(),
                         "fill the options with tpj_plan_options_default()",
                     )?;
                     *options

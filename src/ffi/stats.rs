@@ -164,28 +164,26 @@ pub unsafe extern "C" fn tpj_trajectory_stats(
         if stats.is_null() {
             return Err(Failure::Null("stats"));
         }
-        // Only the leading `struct_size` of each struct is read before it is checked: a
-        // caller built against another layout may have passed a smaller struct.
         // SAFETY: non-NULL and, by the caller's contract, a (possibly smaller) struct that
         // starts with its `uint32_t struct_size`.
-        let stats_size = unsafe { std::ptr::read(stats.cast::<u32>()) };
-        check_struct_size(
-            "stats->struct_size",
-            stats_size,
-            std::mem::size_of::<TpjTrajectoryStats>(),
-            "set it to sizeof(TpjTrajectoryStats)",
-        )?;
+        unsafe {
+            check_struct_size(
+                stats.cast_const(),
+                "stats->struct_size",
+                "set it to sizeof(TpjTrajectoryStats)",
+            )
+        }?;
         let options = if options.is_null() {
             TpjStatsOptions::default_value()
         } else {
             // SAFETY: as for `stats` above.
-            let size = unsafe { std::ptr::read(options.cast::<u32>()) };
-            check_struct_size(
-                "options->struct_size",
-                size,
-                std::mem::size_of::<TpjStatsOptions>(),
-                "fill the options with tpj_stats_options_default()",
-            )?;
+            unsafe {
+                check_struct_size(
+                    options,
+                    "options->struct_size",
+                    "fill the options with tpj_stats_options_default()",
+                )
+            }?;
             // SAFETY: the size matches this layout; readable by the caller's contract.
             unsafe { *options }
         };
