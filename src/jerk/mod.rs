@@ -164,7 +164,7 @@ pub fn refine(
             u: baseline.u.iter().map(|u| u * scale).collect(),
         };
         // Every guide is planned and verified; the shortest result is kept, and a guide
-        // gives up as soon as it cannot beat it.
+        // gives up as soon as it falls behind the best one so far (`Bound::behind`).
         let mut best: Option<(Trajectory, RefineStats)> = None;
         for &opening in &OPENING_TIMES {
             let mut run = RefineStats { opening, ..stats };
