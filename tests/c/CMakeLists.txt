@@ -1,13 +1,16 @@
-# C and C++ tests of the C ABI, built with the system compilers against include/tpj.h and
-# the built libtpj.so, run by ctest (scripts/test-all does all of this).
+# C and C++ tests of the C ABI, built with the system compilers against an installed tpj
+# (include/tpj.h, libtpj.so, the CMake package) and run by ctest; scripts/test-c does all
+# of this:
 #
-#   cargo build --release
-#   cmake -S tests/c -B target/c-tests && cmake --build target/c-tests && ctest --test-dir target/c-tests
+#   scripts/install --prefix /tmp/tpj
+#   cmake -S tests/c -B target/c-tests -DCMAKE_PREFIX_PATH=/tmp/tpj
+#   cmake --build target/c-tests && ctest --test-dir target/c-tests
 cmake_minimum_required(VERSION 3.16)
 project(tpj_c_tests C CXX)
 
 get_filename_component(TPJ_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
-set(TPJ_ROOT "${TPJ_ROOT}" CACHE PATH "tpj source tree")
+set(TPJ_ROOT "${TPJ_ROOT}" CACHE PATH "tpj source tree (robots, paths)")
+find_package(tpj 0.1 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 # The KDL cross-check is part of the suite: it must not silently drop out.
 set(TPJ_REQUIRE_KDL ON CACHE BOOL "fail when KDL or kdl_parser is missing" FORCE)
@@ -19,7 +22,7 @@ foreach(test plan_limits errors stats)
   add_executable(${test} ${test}.c)
   target_include_directories(${test} PRIVATE "${TPJ_ROOT}/examples-c")
   target_compile_options(${test} PRIVATE -Wall -Wextra -Werror -pedantic)
-  target_link_libraries(${test} PRIVATE tpj Threads::Threads m)
+  target_link_libraries(${test} PRIVATE tpj::tpj Threads::Threads m)
 endforeach()
 
 set(R "${TPJ_ROOT}/robots")
@@ -38,4 +41,6 @@ add_test(NAME example_controller_loop COMMAND 03_controller_loop ${R}/industrial
 foreach(robot industrial6 ur5e panda)
   add_test(NAME kdl_crosscheck_${robot} COMMAND 02_kdl_crosscheck ${R}/${robot}.urdf 300)
 endforeach()
-add_test(NAME soname COMMAND sh -c "readelf -d ${TPJ_ROOT}/target/release/libtpj.so | grep -q 'SONAME.*libtpj.so.0'")
+add_test(NAME abi_surface COMMAND ${CMAKE_COMMAND}
+  -DLIBRARY=$<TARGET_FILE:tpj::tpj> -DHEADER=$<TARGET_PROPERTY:tpj::tpj,INTERFACE_INCLUDE_DIRECTORIES>/tpj.h
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/abi_surface.cmake)
