@@ -19,8 +19,12 @@ add_compile_options($<$<COMPILE_LANGUAGE:C>:-Wall> $<$<COMPILE_LANGUAGE:C>:-Wext
 add_executable(01_plan_and_sample 01_plan_and_sample.c)
 target_link_libraries(01_plan_and_sample PRIVATE tpj::tpj)
 
+# 03 runs its servo loop in a POSIX thread and finds the real malloc with dlsym.
+find_package(Threads REQUIRED)
 add_executable(03_controller_loop 03_controller_loop.c)
-target_link_libraries(03_controller_loop PRIVATE tpj::tpj)
+set_target_properties(03_controller_loop PROPERTIES C_EXTENSIONS OFF)
+target_compile_options(03_controller_loop PRIVATE -Wall -Wextra -Wpedantic -Werror)
+target_link_libraries(03_controller_loop PRIVATE tpj::tpj Threads::Threads ${CMAKE_DL_LIBS} m)
 
 # KDL and kdl_parser as Debian packages them (liborocos-kdl-dev, libkdl-parser-dev).
 # kdl_parser's own CMake package drags in the ROS 2 build system, so it is found by hand.
@@ -31,11 +35,24 @@ find_library(KDL_PARSER_LIBRARY kdl_parser)
 find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp)
 if(orocos_kdl_FOUND AND Eigen3_FOUND AND KDL_PARSER_LIBRARY AND KDL_PARSER_INCLUDE_DIR)
   add_executable(02_kdl_crosscheck 02_kdl_crosscheck.cpp)
-  target_compile_options(02_kdl_crosscheck PRIVATE -Wall -Wextra -Werror)
+  set_target_properties(02_kdl_crosscheck PROPERTIES CXX_EXTENSIONS OFF)
+  target_compile_options(02_kdl_crosscheck PRIVATE -Wall -Wextra -Wpedantic -Werror)
   target_include_directories(02_kdl_crosscheck PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${KDL_PARSER_INCLUDE_DIR})
   target_link_libraries(02_kdl_crosscheck PRIVATE tpj::tpj ${orocos_kdl_LIBRARIES} ${KDL_PARSER_LIBRARY} Eigen3::Eigen)
 elseif(TPJ_REQUIRE_KDL)
   message(FATAL_ERROR "KDL (liborocos-kdl-dev), kdl_parser (libkdl-parser-dev) or Eigen (libeigen3-dev) not found")
 else()
   message(STATUS "KDL or kdl_parser not found: 02_kdl_crosscheck is not built")
+endif()
+
+# 04 needs Eigen (libeigen3-dev) but not KDL.
+if(Eigen3_FOUND)
+  add_executable(04_replace_topp_stage 04_replace_topp_stage.cpp)
+  set_target_properties(04_replace_topp_stage PROPERTIES CXX_EXTENSIONS OFF)
+  target_compile_options(04_replace_topp_stage PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  target_link_libraries(04_replace_topp_stage PRIVATE tpj::tpj Eigen3::Eigen)
+elseif(TPJ_REQUIRE_KDL)
+  message(FATAL_ERROR "Eigen (libeigen3-dev) not found")
+else()
+  message(STATUS "Eigen not found: 04_replace_topp_stage is not built")
 endif()
