@@ -1,8 +1,9 @@
 /*
- * 01: plan a torque-limited trajectory through joint waypoints and sample it at the
- * servo rate. This is the README's example.
+ * 01: plan a torque- and jerk-limited trajectory of a 6-axis arm through joint waypoints,
+ * sample it at the 1 kHz servo rate, and print a summary of its peaks as fractions of
+ * the limits (exit 1 if any is above its limit). This is the README's example.
  *
- *   01_plan_and_sample [robot.urdf]
+ *   01_plan_and_sample [robot.urdf]      (default robots/industrial6.urdf)
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,19 +30,27 @@ int main(int argc, char **argv) {
         1.0, -0.5, 0.7, -0.2, 0.6, 0.8,
         1.4, -0.8, 1.0, 0.1, 0.3, 1.2,
     };
+    size_t dof = 0;
+    tpj_robot_dof(robot, &dof);
+    if (dof != 6) {
+        fprintf(stderr, "%s has %zu joints; this example plans a 6-axis arm\n", urdf, dof);
+        return EXIT_FAILURE;
+    }
     TpjPath *path = NULL;
     st = tpj_path_from_waypoints(waypoints, 4, 6, &path);
     if (st != TPJ_OK) return fail("tpj_path_from_waypoints", st);
 
     TpjPlanOptions options;
     tpj_plan_options_default(&options); /* torque method, 500 grid points, URDF limits */
+    const double jerk_max[6] = {250, 250, 250, 250, 250, 250}; /* rad/s^3 */
+    options.method = TPJ_METHOD_JERK;   /* torque (URDF effort) and jerk limits */
+    options.jerk_max = jerk_max;
     TpjTrajectory *trajectory = NULL;
     st = tpj_plan(robot, path, &options, &trajectory);
     if (st != TPJ_OK) return fail("tpj_plan", st);
 
     double duration = 0.0;
     tpj_trajectory_duration(trajectory, &duration);
-    printf("duration %.4f s\n", duration);
 
     const double dt = 0.001; /* 1 kHz servo cycle */
     double q[6], qd[6], tau[6];
@@ -54,8 +63,27 @@ int main(int argc, char **argv) {
             printf("t=%.3f q0=%+.4f qd0=%+.4f tau1=%+8.3f\n", t, q[0], qd[0], tau[1]);
     }
 
+    /* The summary, from the 1 kHz samples; pass the limits the plan was made with. */
+    TpjStatsOptions stats_options;
+    tpj_stats_options_default(&stats_options);
+    stats_options.jerk_max = jerk_max;
+    TpjTrajectoryStats stats = {.struct_size = sizeof stats};
+    st = tpj_trajectory_stats(trajectory, &stats_options, &stats);
+    if (st != TPJ_OK) return fail("tpj_trajectory_stats", st);
+    printf("duration %.4f s, planned in %.1f ms, %zu samples at 1 kHz\n", stats.duration,
+           stats.planning_time * 1e3, stats.samples);
+    printf("joint  peak |tau|/limit  peak |qd|/limit  peak |jerk|/limit\n");
+    int within = 1;
+    for (size_t j = 0; j < dof; ++j) {
+        printf("%5zu  %15.4f  %15.4f  %17.4f\n", j, stats.tau_fraction[j], stats.qd_fraction[j],
+               stats.jerk_fraction[j]);
+        within &= stats.tau_fraction[j] <= 1 + 1e-6 && stats.qd_fraction[j] <= 1 + 1e-6 &&
+                  stats.jerk_fraction[j] <= 1 + 1e-6;
+    }
+
     tpj_trajectory_free(trajectory);
     tpj_path_free(path);
     tpj_robot_free(robot);
-    return EXIT_SUCCESS;
+    if (!within) fprintf(stderr, "a peak is above its limit\n");
+    return within ? EXIT_SUCCESS : EXIT_FAILURE;
 }

@@ -8,8 +8,24 @@
  * returns a TpjStatus and writes results through out-pointers; on an error,
  * tpj_last_error() returns a message naming the argument, joint, grid point or
  * limit. Arrays are `const double *` with `dof` elements, matrices row-major.
- * Handles are opaque; freeing NULL is a no-op. A TpjTrajectory is immutable and
- * may be sampled from several threads; tpj_trajectory_sample never allocates.
+ *
+ * NULL: an output documented as optional ("any may be NULL") is skipped when NULL;
+ * every other NULL pointer is TPJ_ERR_NULL_POINTER with the argument's name.
+ *
+ * Ownership: a handle returned through an out-pointer (`TpjRobot **`, `TpjPath **`,
+ * `TpjTrajectory **`) belongs to the caller, who frees it once with the matching
+ * tpj_*_free; freeing NULL is a no-op. After a failure the out-handle is NULL. A
+ * trajectory owns everything it needs: it stays valid after its robot and path are
+ * freed. Strings returned by tpj_status_name and tpj_version_string are static.
+ * Input arrays and option structs are read during the call only.
+ *
+ * Threads: every function may be called from any thread. Handles may be shared
+ * between threads for reading (a TpjTrajectory is immutable and may be sampled from
+ * several threads at once); tpj_robot_set_gravity needs the robot to itself. The
+ * error message is per thread. tpj_trajectory_sample and tpj_trajectory_torque are
+ * real-time safe: no allocation, lock or I/O.
+ *
+ * C99 and C++ (the declarations are `extern "C"`), self-contained.
  */
 
 #ifndef TPJ_H
@@ -88,9 +104,13 @@ typedef struct TpjTrajectory TpjTrajectory;
 // URDF velocity limit,
 // NULL `qdd_max` and `jerk_max` no limit. Arrays are read during `tpj_plan` only.
 typedef struct TpjPlanOptions {
-  // `sizeof(TpjPlanOptions)` as the caller knows it; set by the default function.
+  // `sizeof(TpjPlanOptions)` as the caller knows it; set by the default function. Any
+  // size but this library's is `TPJ_ERR_INVALID_ARGUMENT` (nothing beyond it is read):
+  // a caller built against another tpj.h fills the struct with this library's
+  // `tpj_plan_options_default`.
   uint32_t struct_size;
-  // `TPJ_METHOD_TORQUE`, `TPJ_METHOD_JERK` or `TPJ_METHOD_JERK_CONVEX`.
+  // `TPJ_METHOD_TORQUE`, `TPJ_METHOD_JERK` or `TPJ_METHOD_JERK_CONVEX`; any other value
+  // is `TPJ_ERR_UNSUPPORTED`.
   int32_t method;
   // Number of grid points along the path, >= 2 (default 500).
   uint32_t grid_points;
@@ -121,7 +141,10 @@ typedef struct TpjPlanOptions {
 // `tau_min` means -tau_max, NULL `qd_max` the URDF velocity limit, NULL `jerk_max` no
 // jerk limit (the jerk fractions are then NaN). Arrays are read during the call only.
 typedef struct TpjStatsOptions {
-  // `sizeof(TpjStatsOptions)` as the caller knows it; set by the default function.
+  // `sizeof(TpjStatsOptions)` as the caller knows it; set by the default function. Any
+  // size but this library's is `TPJ_ERR_INVALID_ARGUMENT` (nothing beyond it is read):
+  // a caller built against another tpj.h fills the struct with this library's
+  // `tpj_stats_options_default`.
   uint32_t struct_size;
   // Sampling period, s, finite and in [1e-6, 1] (default 0.001: 1 kHz).
   double dt;
@@ -141,7 +164,8 @@ typedef struct TpjStatsOptions {
 // torque rate of interval k is taudot_k = (tau_{k+1} - tau_k) / h_k. Entries `dof` and
 // beyond of every array are NaN.
 typedef struct TpjTrajectoryStats {
-  // Set by the caller to `sizeof(TpjTrajectoryStats)` before the call; checked.
+  // Set by the caller to `sizeof(TpjTrajectoryStats)` before the call; checked: any
+  // other size (also a larger struct of a newer tpj.h) is `TPJ_ERR_INVALID_ARGUMENT`.
   uint32_t struct_size;
   // Number of joints: the valid length of each array.
   uint32_t dof;

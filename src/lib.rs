@@ -5,7 +5,8 @@
 //! [`robot::Robot`] (URDF, RNEA) and [`path::Path`] (q(s) and its derivatives) give, per
 //! grid point, the coefficients of [`constraints`]; [`topp`] computes the torque-limited
 //! baseline profile; [`trajectory::Trajectory`] samples the result at any time.
-//! [`plan::plan`] runs the whole flow; [`ffi`] is the C face of it.
+//! [`plan::plan`] runs the whole flow; [`ffi`] is the C face of it; [`simulate`] executes a
+//! plan on a flexible-joint model of the arm and measures its residual vibration.
 
 pub mod constraints;
 pub mod error;
@@ -16,6 +17,7 @@ pub mod metrics;
 pub mod path;
 pub mod plan;
 pub mod robot;
+pub mod simulate;
 pub mod topp;
 pub mod trajectory;
 pub mod validate;

@@ -46,6 +46,28 @@ pub fn check_sample_period(name: &str, dt: f64) -> Result<()> {
     }
 }
 
+/// Most samples [`Stats::measure`] takes: about 28 hours of trajectory at 1 kHz, a minute
+/// or two of computing. A longer trajectory or a finer `dt` is refused rather than left to
+/// run for days.
+pub const MAX_SAMPLES: f64 = 1e8;
+
+/// Checks that sampling `duration` every `dt` takes at most [`MAX_SAMPLES`] samples; the
+/// error names the argument `name`.
+pub fn check_sample_count(name: &str, duration: f64, dt: f64) -> Result<()> {
+    let samples = duration / dt;
+    if samples <= MAX_SAMPLES {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            name,
+            format!(
+                "samples the trajectory of {duration} s {samples:.3e} times, more than \
+                 {MAX_SAMPLES:e}: use a larger sampling period"
+            ),
+        ))
+    }
+}
+
 /// The fraction of a two-sided limit [lo, hi] (lo < 0 < hi) that `v` uses.
 pub fn limit_fraction(v: f64, lo: f64, hi: f64) -> f64 {
     if v >= 0.0 { v / hi } else { v / lo }
@@ -120,8 +142,8 @@ impl Stats {
     /// and velocity fractions, `jerk_max` (rad/s^3, one per joint, optional) the jerk
     /// fractions.
     ///
-    /// Errors ([`Error::InvalidArgument`]): `dt` not finite or outside [1e-6, 1] s
-    /// (naming `dt`), a `limits` array or `jerk_max` without one value per joint, a
+    /// Errors ([`Error::InvalidArgument`]): `dt` not finite or outside [1e-6, 1] s, or
+    /// more than [`MAX_SAMPLES`] samples (naming `dt`), a `limits` array or `jerk_max` without one value per joint, a
     /// `jerk_max` value not finite and > 0. Allocates only the returned vectors.
     pub fn measure(
         trajectory: &Trajectory,
@@ -130,6 +152,7 @@ impl Stats {
         dt: f64,
     ) -> Result<Stats> {
         check_sample_period("dt", dt)?;
+        check_sample_count("dt", trajectory.duration(), dt)?;
         let n = trajectory.dof();
         for (name, v) in [
             ("tau_min", &limits.tau_min),

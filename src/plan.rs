@@ -6,7 +6,8 @@ use std::time::Instant;
 
 use crate::constraints::{Limits, PathConstraints};
 use crate::error::{Error, Result};
-use crate::jerk::{self, JerkOptions};
+use crate::jerk::{self, JerkOptions, RefineStats};
+use crate::topp::Profile;
 use crate::trajectory::PlanTiming;
 use crate::{Path, Robot, Trajectory, topp, validate};
 
@@ -192,8 +193,34 @@ impl PlanOptions {
     }
 }
 
+/// What [`plan_details`] computed on the way to the trajectory, for plots and reports.
+#[derive(Debug, Clone)]
+pub struct PlanDetails {
+    /// The trajectory [`plan`] returns.
+    pub trajectory: Trajectory,
+    /// The constraint coefficients on the grid (for [`topp::accel_bounds`] and
+    /// [`topp::max_velocity_curve`]).
+    pub constraints: PathConstraints,
+    /// The torque-limited baseline: x = sdot^2 (1/s^2) at the grid points, sddot on the
+    /// segments. For [`Method::JerkConvex`] the tracked target was the convex profile.
+    pub baseline: Profile,
+    /// What the jerk-limited refinement did (its dents among it); `None` for
+    /// [`Method::Torque`].
+    pub refinement: Option<RefineStats>,
+}
+
 /// Plans a trajectory of `robot` along `path` under `options`.
 pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Result<Trajectory> {
+    plan_details(robot, path, options).map(|d| d.trajectory)
+}
+
+/// [`plan`], returning with the trajectory the grid constraints, the baseline profile and
+/// the refinement's record. Errors as [`plan`].
+pub fn plan_details(
+    robot: &Arc<Robot>,
+    path: &Arc<Path>,
+    options: &PlanOptions,
+) -> Result<PlanDetails> {
     let started = Instant::now();
     options.check_scalars()?;
     crate::validate::same_joints(path, robot)?;
@@ -216,20 +243,24 @@ pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Resu
         options.sdot_end * options.sdot_end,
     )?;
     let passes_done = Instant::now();
-    let trajectory = match jerk_max {
-        None => Trajectory::from_profile(robot.clone(), path.clone(), &profile)?,
+    let (trajectory, refinement) = match jerk_max {
+        None => (
+            Trajectory::from_profile(robot.clone(), path.clone(), &profile)?,
+            None,
+        ),
         Some(jerk_max) => {
-            let target = match options.method {
+            let convex;
+            let profile = match options.method {
                 Method::JerkConvex => {
                     let (x0, x1) = (
                         options.sdot_start * options.sdot_start,
                         options.sdot_end * options.sdot_end,
                     );
-                    jerk::convex::solve(&constraints, path, &jerk_max, x0, x1)?.profile
+                    convex = jerk::convex::solve(&constraints, path, &jerk_max, x0, x1)?.profile;
+                    &convex
                 }
-                _ => profile,
+                _ => &profile,
             };
-            let profile = &target;
             let jerk_options = JerkOptions {
                 jerk_max,
                 dt: options.integration_step,
@@ -237,7 +268,8 @@ pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Resu
                 sdot_start: options.sdot_start,
                 sdot_end: options.sdot_end,
             };
-            jerk::refine(robot, path, &limits, profile, &jerk_options)?.0
+            let (trajectory, stats) = jerk::refine(robot, path, &limits, profile, &jerk_options)?;
+            (trajectory, Some(stats))
         }
     };
     let timing = PlanTiming {
@@ -245,5 +277,10 @@ pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Resu
         passes: (passes_done - coefficients_done).as_secs_f64(),
         total: started.elapsed().as_secs_f64(),
     };
-    Ok(trajectory.with_timing(timing))
+    Ok(PlanDetails {
+        trajectory: trajectory.with_timing(timing),
+        constraints,
+        baseline: profile,
+        refinement,
+    })
 }

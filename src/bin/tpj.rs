@@ -3,12 +3,18 @@
 //! `tpj plan` with no arguments plans the shipped default robot and path
 //! (`robots/industrial6.urdf`, `robots/paths/industrial6_fig6.csv`).
 
+#[path = "tpj/plots/mod.rs"]
+mod plots;
+#[path = "tpj/simulate.rs"]
+mod simulate;
+
 use std::path::{Path as FsPath, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use tpj::metrics::{Peaks, Stats, servo_times};
+use tpj::plan::PlanDetails;
 use tpj::{Error, Method, Path, PlanOptions, Robot, Trajectory};
 
 const DEFAULT_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/industrial6.urdf");
@@ -36,17 +42,25 @@ enum Command {
     Spline(SplineArgs),
     /// Plan torque-only and jerk-limited on the same inputs and print the paper's Table III
     /// (RMS torque rate and ISTR per joint, sampled every --dt) with the durations; the
-    /// jerk limit defaults to 250 rad/s^3 on every joint, --method is ignored.
+    /// jerk limit defaults to 250 rad/s^3 on every joint, --method is ignored. With
+    /// --out DIR, also plan the convex reference and write the plots into DIR as SVG and
+    /// PNG: path_velocity, torque_jerk, velocity_acceleration.
     Compare(Box<PlanArgs>),
+    /// Plan, execute the plan on a flexible-joint model of the arm (motor, spring and
+    /// damper per joint, motor-side PD servo every --dt) and print the residual vibration
+    /// of the end effector after the motion: RMS, peak and settling time into ±0.5 mm.
+    Simulate(Box<simulate::SimulateArgs>),
 }
 
 /// The paper's jerk limit (Section IV.A), rad/s^3, used by `compare` by default.
 const PAPER_JERK_LIMIT: f64 = 250.0;
 
-fn compare(args: &PlanArgs) -> Result<(), Error> {
-    let loaded = load(args)?;
-    let (robot, path) = (&loaded.robot, &loaded.path);
-    let n = robot.dof();
+/// The torque-only and the jerk-limited options of `compare` (and `simulate --compare`)
+/// and their jerk limits: --jerk-max, or the paper's limit on every joint.
+fn paired_options(
+    args: &PlanArgs,
+    n: usize,
+) -> Result<(PlanOptions, PlanOptions, Vec<f64>), Error> {
     let mut torque = options(args, n)?;
     torque.method = Method::Torque;
     let jerk_max = torque
@@ -58,12 +72,21 @@ fn compare(args: &PlanArgs) -> Result<(), Error> {
         jerk_max: Some(jerk_max.clone()),
         ..torque.clone()
     };
+    Ok((torque, jerk, jerk_max))
+}
+
+fn compare(args: &PlanArgs) -> Result<(), Error> {
+    let loaded = load(args)?;
+    let (robot, path) = (&loaded.robot, &loaded.path);
+    let n = robot.dof();
+    let (torque, jerk, jerk_max) = paired_options(args, n)?;
     let limits = torque.limits(robot)?;
-    let stats = |options: &PlanOptions| -> Result<Stats, Error> {
-        let trajectory = tpj::plan(robot, path, options)?;
-        Stats::measure(&trajectory, &limits, Some(&jerk_max), args.dt)
+    let details = |options: &PlanOptions| tpj::plan::plan_details(robot, path, options);
+    let (base_plan, jerk_plan) = (details(&torque)?, details(&jerk)?);
+    let stats = |plan: &PlanDetails| -> Result<Stats, Error> {
+        Stats::measure(&plan.trajectory, &limits, Some(&jerk_max), args.dt)
     };
-    let (base, refined) = (stats(&torque)?, stats(&jerk)?);
+    let (base, refined) = (stats(&base_plan)?, stats(&jerk_plan)?);
     let mut out = format!(
         "{} on {}, samples every {} s, jerk limit {} rad/s^3\n\n\
          | Method | duration | planning | peak servo-rate jerk / limit |\n|---|---:|---:|---:|\n",
@@ -122,6 +145,23 @@ fn compare(args: &PlanArgs) -> Result<(), Error> {
                 .map(|(b, r)| format!(" {r:.3e} ({:.1}%) |", 100.0 * (1.0 - r / b)))
                 .collect::<String>()
         );
+    }
+    if let Some(dir) = &args.out {
+        let convex = details(&PlanOptions {
+            method: Method::JerkConvex,
+            ..jerk.clone()
+        })?;
+        let inputs = plots::Inputs {
+            torque: &base_plan,
+            jerk: &jerk_plan,
+            convex: &convex,
+            limits: &limits,
+            jerk_max: &jerk_max,
+            dt: args.dt,
+        };
+        let files = plots::write(dir, &inputs)?;
+        let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+        out += &format!("\nplots: {}\n", names.join(", "));
     }
     let _ = std::io::Write::write_all(&mut std::io::stdout().lock(), out.as_bytes());
     Ok(())
@@ -214,7 +254,8 @@ struct PlanArgs {
     /// Step of the jerk-limited integration, s (default: dt / 4).
     #[arg(long, allow_negative_numbers = true)]
     integration_step: Option<f64>,
-    /// Write the sampled trajectory here as CSV (t, q, qd, qdd, qddd, tau per joint).
+    /// plan: write the sampled trajectory here as CSV (t, q, qd, qdd, qddd, tau per
+    /// joint); compare: write the plots into this directory (SVG and PNG).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Summary format on stdout.
@@ -436,6 +477,7 @@ fn main() -> ExitCode {
         Command::Plan(args) => plan(args),
         Command::Spline(args) => spline(args),
         Command::Compare(args) => compare(args),
+        Command::Simulate(args) => simulate::simulate(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -139,6 +139,19 @@ pub(crate) unsafe fn optional_str<'a>(
         .map_err(|_| Error::invalid(name, "is not valid UTF-8").into())
 }
 
+/// Sets the out-handle `*out` to NULL unless `out` itself is NULL: the first thing every
+/// constructor does, so that `*out` is NULL after any failure, also one found before
+/// [`create`] runs.
+///
+/// # Safety
+/// `out` is NULL or writable.
+pub(crate) unsafe fn clear_out<T>(out: *mut *mut T) {
+    // SAFETY: forwarded to the caller.
+    if let Some(out) = unsafe { out.as_mut() } {
+        *out = std::ptr::null_mut();
+    }
+}
+
 /// Writes a new handle holding what `build` makes to `*out` (the out-argument `name`, which
 /// must not be NULL); `*out` is NULL whenever `build` fails.
 ///

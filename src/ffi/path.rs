@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use super::TpjStatus;
 use super::boundary::{
-    Failure, call, create, free_handle, input, optional_output, reference, reference_mut,
+    Failure, call, clear_out, create, free_handle, input, optional_output, reference, reference_mut,
 };
 use crate::Path;
 use crate::error::Error;
@@ -56,6 +56,8 @@ pub unsafe extern "C" fn tpj_path_from_waypoints(
     path: *mut *mut TpjPath,
 ) -> TpjStatus {
     call("tpj_path_from_waypoints", || {
+        // SAFETY: `path` is NULL or writable by the caller's contract.
+        unsafe { clear_out(path) };
         let len = count("n_waypoints * dof", n_waypoints, dof)?;
         // SAFETY: checked for NULL; `len` readable doubles by the caller's contract.
         let w = unsafe { input(waypoints, len, "waypoints") }?;
@@ -85,6 +87,10 @@ pub unsafe extern "C" fn tpj_path_from_ppoly(
     path: *mut *mut TpjPath,
 ) -> TpjStatus {
     call("tpj_path_from_ppoly", || {
+        // SAFETY: `path` is NULL or writable by the caller's contract.
+        unsafe { clear_out(path) };
+        // A count no array can have is named before a slice of it is made.
+        count("n_breaks", n_breaks, 1)?;
         // SAFETY: checked for NULL; `n_breaks` readable doubles by the caller's contract.
         let b = unsafe { input(breaks, n_breaks, "breaks") }?;
         if n_breaks < 2 {

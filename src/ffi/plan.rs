@@ -28,9 +28,13 @@ pub const TPJ_METHOD_JERK_CONVEX: i32 = 2;
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct TpjPlanOptions {
-    /// `sizeof(TpjPlanOptions)` as the caller knows it; set by the default function.
+    /// `sizeof(TpjPlanOptions)` as the caller knows it; set by the default function. Any
+    /// size but this library's is `TPJ_ERR_INVALID_ARGUMENT` (nothing beyond it is read):
+    /// a caller built against another tpj.h fills the struct with this library's
+    /// `tpj_plan_options_default`.
     pub struct_size: u32,
-    /// `TPJ_METHOD_TORQUE`, `TPJ_METHOD_JERK` or `TPJ_METHOD_JERK_CONVEX`.
+    /// `TPJ_METHOD_TORQUE`, `TPJ_METHOD_JERK` or `TPJ_METHOD_JERK_CONVEX`; any other value
+    /// is `TPJ_ERR_UNSUPPORTED`.
     pub method: i32,
     /// Number of grid points along the path, >= 2 (default 500).
     pub grid_points: u32,
@@ -82,14 +86,12 @@ impl TpjPlanOptions {
             TPJ_METHOD_TORQUE => Method::Torque,
             TPJ_METHOD_JERK => Method::Jerk,
             TPJ_METHOD_JERK_CONVEX => Method::JerkConvex,
+            // Valid for some tpj.h perhaps, but not a method of this build.
             other => {
-                return Err(Error::invalid(
-                    "options->method",
-                    format!(
-                        "unknown method {other} (TPJ_METHOD_TORQUE = 0, TPJ_METHOD_JERK = 1, \
-                         TPJ_METHOD_JERK_CONVEX = 2)"
-                    ),
-                )
+                return Err(Error::Unsupported(format!(
+                    "`options->method`: unknown method {other} (this libtpj has \
+                     TPJ_METHOD_TORQUE = 0, TPJ_METHOD_JERK = 1, TPJ_METHOD_JERK_CONVEX = 2)"
+                ))
                 .into());
             }
         };

@@ -5,8 +5,8 @@ use std::sync::Arc;
 
 use super::TpjStatus;
 use super::boundary::{
-    Failure, call, create, free_handle, input, optional_output, optional_str, output, reference,
-    reference_mut,
+    Failure, call, clear_out, create, free_handle, input, optional_output, optional_str, output,
+    reference, reference_mut,
 };
 use crate::Robot;
 use crate::error::Error;
@@ -48,6 +48,8 @@ pub unsafe extern "C" fn tpj_robot_load_urdf(
     robot: *mut *mut TpjRobot,
 ) -> TpjStatus {
     call("tpj_robot_load_urdf", || {
+        // SAFETY: `robot` is NULL or writable by the caller's contract.
+        unsafe { clear_out(robot) };
         // SAFETY: NUL-terminated or NULL by the caller's contract.
         let (file, base, tip) = unsafe {
             (
@@ -80,6 +82,8 @@ pub unsafe extern "C" fn tpj_robot_parse_urdf(
     robot: *mut *mut TpjRobot,
 ) -> TpjStatus {
     call("tpj_robot_parse_urdf", || {
+        // SAFETY: `robot` is NULL or writable by the caller's contract.
+        unsafe { clear_out(robot) };
         if xml.is_null() {
             return Err(Failure::Null("xml"));
         }
@@ -209,6 +213,19 @@ pub unsafe extern "C" fn tpj_robot_inverse_dynamics(
             crate::validate::finite(name, v)?;
         }
         robot.robot.inverse_dynamics(q, qd, qdd, tau);
+        // Finite inputs can still overflow (a URDF with lengths or masses near 1e300, or a
+        // state far out): an error rather than inf or NaN torques with TPJ_OK.
+        if let Some(j) = tau.iter().position(|t| !t.is_finite()) {
+            return Err(Error::invalid(
+                "q, qd, qdd",
+                format!(
+                    "give a torque that overflows double precision (tau[{j}] = {}): the state \
+                     or the robot's masses, inertias and lengths are too large",
+                    tau[j]
+                ),
+            )
+            .into());
+        }
         Ok(TpjStatus::TPJ_OK)
     })
 }

@@ -6,7 +6,7 @@ use super::TpjStatus;
 use super::boundary::{Failure, call, check_struct_size, optional_input, reference, reference_mut};
 use super::trajectory::TpjTrajectory;
 use crate::PlanOptions;
-use crate::metrics::{Stats, check_sample_period};
+use crate::metrics::{Stats, check_sample_count, check_sample_period};
 use crate::plan::DEFAULT_SERVO_PERIOD;
 
 /// Largest number of joints of a robot, and the length of the per-joint arrays of
@@ -24,7 +24,10 @@ const _: () = assert!(TPJ_MAX_DOF == crate::robot::MAX_DOF);
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct TpjStatsOptions {
-    /// `sizeof(TpjStatsOptions)` as the caller knows it; set by the default function.
+    /// `sizeof(TpjStatsOptions)` as the caller knows it; set by the default function. Any
+    /// size but this library's is `TPJ_ERR_INVALID_ARGUMENT` (nothing beyond it is read):
+    /// a caller built against another tpj.h fills the struct with this library's
+    /// `tpj_stats_options_default`.
     pub struct_size: u32,
     /// Sampling period, s, finite and in [1e-6, 1] (default 0.001: 1 kHz).
     pub dt: f64,
@@ -46,7 +49,8 @@ pub struct TpjStatsOptions {
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct TpjTrajectoryStats {
-    /// Set by the caller to `sizeof(TpjTrajectoryStats)` before the call; checked.
+    /// Set by the caller to `sizeof(TpjTrajectoryStats)` before the call; checked: any
+    /// other size (also a larger struct of a newer tpj.h) is `TPJ_ERR_INVALID_ARGUMENT`.
     pub struct_size: u32,
     /// Number of joints: the valid length of each array.
     pub dof: u32,
@@ -188,6 +192,7 @@ pub unsafe extern "C" fn tpj_trajectory_stats(
             unsafe { *options }
         };
         check_sample_period("options->dt", options.dt)?;
+        check_sample_count("options->dt", traj.duration(), options.dt)?;
         let robot = traj.robot();
         let n = robot.dof();
         // SAFETY: NULL or `dof` readable doubles by the caller's contract.

@@ -82,6 +82,11 @@ const GLOBAL_SCALES: [f64; 6] = [1.0, 0.9, 0.75, 0.5, 0.25, 0.1];
 const STEP_BUDGET: usize = 60;
 /// Longest sweep, in multiples of the baseline's duration.
 const MAX_SWEEP_LENGTH: usize = 20;
+/// Most integration steps a sweep over the baseline may take (1000 s of trajectory at the
+/// default step of 0.25 ms): time and memory grow with the baseline's duration over the
+/// step, and a longer plan is refused up front rather than left to run for hours and
+/// exhaust memory.
+const MAX_SWEEP_STEPS: f64 = 4e6;
 /// Total dents before giving up.
 const MAX_DENTS: usize = 2000;
 
@@ -100,10 +105,11 @@ pub struct JerkOptions {
 }
 
 /// What the refinement did, for reports.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct RefineStats {
-    /// Dents in the target that produced the result.
-    pub dents: usize,
+    /// The dents of the target that produced the result, in the order they were added
+    /// (center and half-width in path units, depth relative to the guide's x).
+    pub dents: Vec<Dent>,
     /// Integration and verification rounds of the last target tried.
     pub rounds: usize,
     /// Integration steps taken in all, trials included.
@@ -139,6 +145,17 @@ pub fn refine(
     baseline: &Profile,
     options: &JerkOptions,
 ) -> Result<(Trajectory, RefineStats)> {
+    let sweep_steps = baseline.duration() / options.dt;
+    if sweep_steps.is_nan() || sweep_steps > MAX_SWEEP_STEPS {
+        return Err(Error::Unsupported(format!(
+            "`integration_step`: the torque-limited baseline lasts {:.6e} s, {sweep_steps:.3e} \
+             steps of integration_step = {} s, more than the {MAX_SWEEP_STEPS:e} a \
+             jerk-limited plan may take (its time and memory grow with the duration over the \
+             step); plan a shorter path or use a larger integration_step",
+            baseline.duration(),
+            options.dt
+        )));
+    }
     let plan = shrink(limits, LIMIT_MARGIN);
     let check = shrink(limits, 0.5 * LIMIT_MARGIN);
     let jerk_of = |m: f64| -> Vec<f64> { options.jerk_max.iter().map(|j| j * (1.0 - m)).collect() };
@@ -152,7 +169,7 @@ pub fn refine(
         check_jerk: &check_jerk,
         dt: options.dt,
         jerk_cap: jerk_cap(path, baseline, &options.jerk_max),
-        max_samples: MAX_SWEEP_LENGTH * (baseline.duration() / options.dt).min(1e8) as usize,
+        max_samples: MAX_SWEEP_LENGTH * sweep_steps as usize,
     };
     let mut stats = RefineStats::default();
     let mut failure = None;
@@ -167,7 +184,10 @@ pub fn refine(
         // gives up as soon as it falls behind the best one so far (`Bound::behind`).
         let mut best: Option<(Trajectory, RefineStats)> = None;
         for &opening in &OPENING_TIMES {
-            let mut run = RefineStats { opening, ..stats };
+            let mut run = RefineStats {
+                opening,
+                ..stats.clone()
+            };
             let width = opening * mean_velocity(&scaled);
             let best_law = best.as_ref().map_or(Vec::new(), |(b, _)| {
                 let knots = b.time_law().knots();
@@ -177,9 +197,11 @@ pub fn refine(
                 baseline: &scaled,
                 best_law,
             };
-            match refine_target(
+            let result = refine_target(
                 robot, path, limits, &problem, &bound, width, options, &mut run,
-            ) {
+            );
+            stats.steps = run.steps;
+            match result {
                 Ok(t)
                     if best
                         .as_ref()
@@ -191,7 +213,6 @@ pub fn refine(
                 Err(e @ Error::Infeasible { .. }) => failure = Some(e),
                 Err(e) => return Err(e),
             }
-            stats.steps = run.steps;
         }
         if let Some((trajectory, mut run)) = best {
             run.steps = stats.steps;
@@ -277,7 +298,7 @@ fn refine_target(
         let trajectory = Trajectory::from_segments(robot.clone(), path.clone(), knots)?;
         let found =
             verify::violations(&trajectory, limits, &options.jerk_max, options.servo_period);
-        stats.dents = target.dents().len();
+        stats.dents = target.dents().to_vec();
         let Some(&first) = found.first() else {
             return Ok(trajectory);
         };

@@ -177,6 +177,10 @@ impl Landing {
 
     /// (x, sdd) of the landing profile at s >= its first knot, linear between knots.
     fn at(&self, s: f64) -> (f64, f64) {
+        // A backward sweep that took no step (it starts where it stops) is its end state.
+        if let [only] = self.knots.as_slice() {
+            return (only.sd * only.sd, only.sdd);
+        }
         let k = self
             .knots
             .partition_point(|kn| kn.s <= s)

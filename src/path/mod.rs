@@ -79,7 +79,9 @@ impl Path {
         dof: usize,
         ends: SplineEnds,
     ) -> crate::Result<Path> {
-        quintic::interpolate(waypoints, n_waypoints, dof, ends).map(|pieces| Path { pieces })
+        let pieces = quintic::interpolate(waypoints, n_waypoints, dof, ends)?;
+        pieces.check_bounded()?;
+        Ok(Path { pieces })
     }
 
     /// A given piecewise polynomial, scipy `PPoly` layout: `breaks` s_0 < ... < s_K,
@@ -129,6 +131,7 @@ impl Path {
         let pieces = ppoly::Pieces::new(breaks.to_vec(), degree, dof, |k, j, p| {
             coeffs[((degree - p) * segments + k) * dof + j]
         });
+        pieces.check_bounded()?;
         check_continuity(&pieces)?;
         Ok(Path { pieces })
     }

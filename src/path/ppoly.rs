@@ -74,6 +74,44 @@ impl Pieces {
         &self.breaks
     }
 
+    /// Rejects pieces whose values can overflow on their own segment: for every segment k
+    /// of length h, h^degree and the bound sum_p |c_p| h^p of each of q, q', q'', q''' must
+    /// be finite, which keeps every evaluation on the domain finite. The error names the
+    /// segment, the joint and the derivative.
+    pub(crate) fn check_bounded(&self) -> crate::Result<()> {
+        for (k, b) in self.breaks.windows(2).enumerate() {
+            let h = b[1] - b[0];
+            let overflow = |r: usize, j: usize| {
+                crate::Error::Path(format!(
+                    "{} of joint {j} overflows on segment {k} (s in [{}, {}]): breaks or \
+                     coefficients too large to evaluate in double precision",
+                    ["q", "q'", "q''", "q'''"][r],
+                    b[0],
+                    b[1]
+                ))
+            };
+            if !h.powi(self.degree as i32).is_finite() {
+                return Err(overflow(0, 0));
+            }
+            for r in 0..ORDERS {
+                for j in 0..self.dof {
+                    let cell = &self.table[(k * ORDERS + r) * self.dof + j];
+                    let (mut bound, mut hp) = (0.0f64, 1.0);
+                    for &c in &cell[..=self.degree] {
+                        if c != 0.0 {
+                            bound += c.abs() * hp;
+                        }
+                        hp *= h;
+                    }
+                    if !bound.is_finite() {
+                        return Err(overflow(r, j));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Index k of the segment [s_k, s_{k+1}) holding `s` (the last segment for s >= s_K,
     /// the first for s < s_1). O(log K).
     fn segment(&self, s: f64) -> usize {
@@ -93,8 +131,11 @@ impl Pieces {
     /// Writes the derivatives of piece `k` at `t = s - s_k` (not clamped: t = s_{k+1} - s_k
     /// gives the limit from the left at s_{k+1}).
     pub(crate) fn eval_piece(&self, k: usize, t: f64, outs: [Option<&mut [f64]>; ORDERS]) {
-        let mut powers = [1.0; CELL];
-        for p in 1..CELL {
+        // Powers above the degree multiply zero coefficients: left at 0, an overflowing
+        // t^p cannot turn into 0 * inf = NaN.
+        let mut powers = [0.0; CELL];
+        powers[0] = 1.0;
+        for p in 1..=self.degree {
             powers[p] = powers[p - 1] * t;
         }
         let block = &self.table[k * ORDERS * self.dof..][..ORDERS * self.dof];

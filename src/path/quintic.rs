@@ -56,6 +56,25 @@ pub(crate) fn chord_breaks(waypoints: &[f64], n: usize, dof: usize) -> Result<Ve
         })
         .collect();
     let total: f64 = chords.iter().sum();
+    if !total.is_finite() {
+        // Finite waypoints whose distances (or their sum) overflow: the first waypoint at
+        // which the length of the path is no longer a number.
+        let mut length = 0.0;
+        let k = chords
+            .iter()
+            .position(|c| {
+                length += c;
+                !f64::is_finite(length)
+            })
+            .unwrap_or(0);
+        return Err(Error::invalid(
+            format!("waypoints[{}]", k + 1),
+            format!(
+                "is so far from waypoint {k} that the joint-space length of the path \
+                 overflows (waypoints are joint positions, rad or m)"
+            ),
+        ));
+    }
     let min_chord = MIN_CHORD_ABS.max(MIN_CHORD_REL * total);
     if let Some(k) = chords.iter().position(|&c| c < min_chord) {
         return Err(Error::Path(format!(

@@ -33,6 +33,8 @@
 
 use nalgebra::Vector3;
 
+mod crba;
+mod forward;
 mod rnea;
 
 pub(crate) use rnea::sign;
@@ -192,32 +194,15 @@ impl Robot {
     }
 
     /// Joint-space inertia matrix M(q), kg·m^2 (kg for prismatic rows/columns), written
-    /// row-major into `out` (length n·n). Column j is the RNEA torque of a unit
-    /// acceleration of joint j at rest without gravity; M is symmetric positive definite
-    /// when every joint moves some inertia. Does not allocate.
+    /// row-major into `out` (length n·n), by the composite-rigid-body algorithm. Column j
+    /// equals the RNEA torque of a unit acceleration of joint j at rest without gravity;
+    /// M is symmetric positive definite when every joint moves some inertia. Does not
+    /// allocate.
     pub fn mass_matrix(&self, q: &[f64], out: &mut [f64]) {
         let n = self.dof();
         self.check_len("mass_matrix", &[q.len()]);
         assert_eq!(out.len(), n * n, "mass_matrix: out must have n*n values");
-        let zero = [0.0; MAX_DOF];
-        let mut unit = [0.0; MAX_DOF];
-        let mut col = [0.0; MAX_DOF];
-        let g0 = Vector3::zeros();
-        for j in 0..n {
-            unit[j] = 1.0;
-            rnea::rnea(
-                &self.chain.bodies,
-                &g0,
-                q,
-                &zero[..n],
-                &unit[..n],
-                &mut col[..n],
-            );
-            unit[j] = 0.0;
-            for (i, &v) in col[..n].iter().enumerate() {
-                out[i * n + j] = v;
-            }
-        }
+        crba::crba(&self.chain.bodies, q, out);
     }
 
     /// Gravity torques g(q), N·m (N): the torques that hold the arm at rest at `q`,

@@ -16,14 +16,17 @@
 //! and two midpoint forms that bound it in between; with 0 <= x_i <= x_max_i. Where no velocity limit bounds x it is capped at [`X_CAP`]
 //! (1/s^2); rows whose coefficients vanish (relative to [`DEG_TOL`]) are checks on their
 //! constant term or bounds on x alone. Files: `reachability.rs` (the two passes and the
-//! infeasibility diagnosis), `seidel.rs` (the 2-variable LP), `convex.rs` (clarabel).
+//! infeasibility diagnosis), `seidel.rs` (the 2-variable LP), `convex.rs` (clarabel),
+//! `admissible.rs` (alpha, beta and the maximum velocity curve, for plots).
 
+mod admissible;
 pub(crate) mod convex;
 mod reachability;
 mod seidel;
 
 use crate::constraints::PathConstraints;
 
+pub use admissible::{accel_bounds, max_velocity_curve};
 pub use reachability::{DEG_TOL, K_MARGIN, X_CAP};
 
 /// A discretized profile: x_i = sdot^2 at the grid points, u_i = sddot constant on

@@ -63,12 +63,16 @@ enum Shape {
     General,
 }
 
-/// The largest finite |bound| of a row (0 if none).
+/// The smallest finite |bound| of a row (0 if none): the scale below which its
+/// coefficients count as zero. Not the largest: with asymmetric limits (tau_min = -26,
+/// tau_max = 1e20) a tolerance sized by the far bound would drop the near one.
 fn bound_scale(row: &ConstraintRow) -> f64 {
     [row.lo, row.hi]
-        .iter()
+        .into_iter()
         .filter(|v| v.is_finite())
-        .fold(0.0_f64, |m, v| m.max(v.abs()))
+        .map(f64::abs)
+        .reduce(f64::min)
+        .unwrap_or(0.0)
 }
 
 fn shape(alpha: f64, beta: f64, c: f64, row: &ConstraintRow) -> Shape {

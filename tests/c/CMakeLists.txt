@@ -18,7 +18,7 @@ set(TPJ_REQUIRE_KDL ON CACHE BOOL "fail when KDL or kdl_parser is missing" FORCE
 add_subdirectory("${TPJ_ROOT}/examples-c" examples)
 enable_testing()
 
-foreach(test plan_limits errors stats)
+foreach(test plan_limits errors stats null_arguments nonfinite sizes struct_sizes plan_options last_error threads)
   add_executable(${test} ${test}.c)
   target_include_directories(${test} PRIVATE "${TPJ_ROOT}/examples-c")
   target_compile_options(${test} PRIVATE -Wall -Wextra -Werror -pedantic)
@@ -36,11 +36,100 @@ add_test(NAME plan_limits COMMAND plan_limits
   ${R}/panda.urdf ${R}/paths/panda_short.csv)
 add_test(NAME errors COMMAND errors ${R}/industrial6.urdf)
 add_test(NAME stats COMMAND stats ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv)
+add_test(NAME null_arguments COMMAND null_arguments ${R}/industrial6.urdf)
+add_test(NAME nonfinite COMMAND nonfinite ${R}/industrial6.urdf)
+add_test(NAME sizes COMMAND sizes ${R}/industrial6.urdf)
+add_test(NAME struct_sizes COMMAND struct_sizes ${R}/industrial6.urdf)
+add_test(NAME plan_options COMMAND plan_options ${R}/industrial6.urdf)
+add_test(NAME last_error COMMAND last_error)
+add_test(NAME threads COMMAND threads ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv)
 add_test(NAME example_plan_and_sample COMMAND 01_plan_and_sample ${R}/industrial6.urdf)
 add_test(NAME example_controller_loop COMMAND 03_controller_loop ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv --no-sleep)
-foreach(robot industrial6 ur5e panda)
-  add_test(NAME kdl_crosscheck_${robot} COMMAND 02_kdl_crosscheck ${R}/${robot}.urdf 300)
+# One second of the real 1 ms loop (sleeping to deadlines, SCHED_FIFO where permitted).
+add_test(NAME example_controller_loop_realtime COMMAND 03_controller_loop ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv --cycles 1000)
+add_test(NAME example_replace_topp_stage COMMAND 04_replace_topp_stage ${R}/industrial6.urdf ${R}/paths/industrial6_pick.csv)
+# Random states and a jerk-limited trajectory along each shipped path (<robot>_<name>.csv).
+foreach(path industrial6_fig6 industrial6_pick industrial6_short ur5e_pick ur5e_short panda_pick panda_short)
+  string(REGEX REPLACE "_[^_]*$" "" robot "${path}")
+  add_test(NAME kdl_crosscheck_${path} COMMAND 02_kdl_crosscheck ${R}/${robot}.urdf ${R}/paths/${path}.csv --samples 300)
 endforeach()
 add_test(NAME abi_surface COMMAND ${CMAKE_COMMAND}
   -DLIBRARY=$<TARGET_FILE:tpj::tpj> -DHEADER=$<TARGET_PROPERTY:tpj::tpj,INTERFACE_INCLUDE_DIRECTORIES>/tpj.h
   -P ${CMAKE_CURRENT_SOURCE_DIR}/abi_surface.cmake)
+
+# ==== Sanitizer and valgrind runs ====================================================
+# The whole suite above (tests and examples) once more, in a build tree of its own, with
+# one of these options:
+#
+#   -DTPJ_SANITIZE=ON  every test and example compiled and linked with AddressSanitizer
+#                      and UndefinedBehaviorSanitizer; any report fails its test.
+#   -DTPJ_VALGRIND=ON  every test program run under valgrind memcheck; an error or a
+#                      definite leak fails its test (suppressions: valgrind.supp). The
+#                      tests that plan long paths run a lighter argument set instead
+#                      (<test>_valgrind, the original shown as disabled).
+#
+# libtpj.so (Rust) is not instrumented by the sanitizers; the C and C++ code is, and
+# libtpj's heap goes through the checking allocator in both runs.
+option(TPJ_SANITIZE "build the tests and examples with ASan and UBSan" OFF)
+option(TPJ_VALGRIND "run the tests under valgrind memcheck" OFF)
+if(TPJ_SANITIZE AND TPJ_VALGRIND)
+  message(FATAL_ERROR "TPJ_SANITIZE and TPJ_VALGRIND need separate build trees")
+endif()
+
+# Every program built here and in examples-c.
+get_property(_tpj_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+get_property(_tpj_example_targets DIRECTORY "${TPJ_ROOT}/examples-c" PROPERTY BUILDSYSTEM_TARGETS)
+set(_tpj_programs "")
+foreach(_tpj_target IN LISTS _tpj_targets _tpj_example_targets)
+  get_target_property(_tpj_type ${_tpj_target} TYPE)
+  if(_tpj_type STREQUAL "EXECUTABLE")
+    list(APPEND _tpj_programs ${_tpj_target})
+  endif()
+endforeach()
+
+if(TPJ_SANITIZE)
+  foreach(_tpj_target IN LISTS _tpj_programs)
+    set_property(TARGET ${_tpj_target} APPEND PROPERTY COMPILE_OPTIONS
+      -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+    set_property(TARGET ${_tpj_target} APPEND PROPERTY LINK_OPTIONS -fsanitize=address,undefined)
+  endforeach()
+  get_property(_tpj_tests DIRECTORY PROPERTY TESTS)
+  set_property(TEST ${_tpj_tests} APPEND PROPERTY ENVIRONMENT
+    "ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1"
+    "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
+endif()
+
+if(TPJ_VALGRIND)
+  find_program(TPJ_VALGRIND_COMMAND valgrind)
+  if(NOT TPJ_VALGRIND_COMMAND)
+    message(FATAL_ERROR "TPJ_VALGRIND: valgrind not found (Debian: apt-get install valgrind)")
+  endif()
+  # CMake puts a target's CROSSCOMPILING_EMULATOR in front of every add_test command that
+  # names that target, so this wraps exactly the test programs (not the cmake/sh checks).
+  # somalloc=nouserintercepts: 03_controller_loop defines malloc itself (to count
+  # allocations) and forwards to the C library's, which memcheck then checks.
+  set(_tpj_memcheck ${TPJ_VALGRIND_COMMAND} --tool=memcheck -q --error-exitcode=1
+    --leak-check=full --errors-for-leak-kinds=definite --show-leak-kinds=definite
+    --soname-synonyms=somalloc=nouserintercepts
+    --suppressions=${CMAKE_CURRENT_SOURCE_DIR}/valgrind.supp)
+  foreach(_tpj_target IN LISTS _tpj_programs)
+    set_property(TARGET ${_tpj_target} PROPERTY CROSSCOMPILING_EMULATOR ${_tpj_memcheck})
+  endforeach()
+  # Lighter argument sets (memcheck is 30-50x slower; planning the long paths with the
+  # jerk method would take minutes): the short paths of every robot, and the
+  # KDL cross-check's random states without a path on the robots of the long paths.
+  set(_tpj_heavy plan_limits example_replace_topp_stage)
+  add_test(NAME plan_limits_valgrind COMMAND plan_limits
+    ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv
+    ${R}/ur5e.urdf ${R}/paths/ur5e_short.csv
+    ${R}/panda.urdf ${R}/paths/panda_short.csv)
+  add_test(NAME example_replace_topp_stage_valgrind COMMAND 04_replace_topp_stage
+    ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv)
+  foreach(path industrial6_fig6 industrial6_pick ur5e_pick panda_pick)
+    string(REGEX REPLACE "_[^_]*$" "" robot "${path}")
+    list(APPEND _tpj_heavy kdl_crosscheck_${path})
+    add_test(NAME kdl_crosscheck_${path}_valgrind COMMAND 02_kdl_crosscheck ${R}/${robot}.urdf --samples 300)
+  endforeach()
+  set_tests_properties(${_tpj_heavy} PROPERTIES DISABLED TRUE)
+endif()
+# ==== end of the sanitizer and valgrind runs ==========================================

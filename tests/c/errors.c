@@ -101,8 +101,8 @@ int main(int argc, char **argv) {
     opt.sdot_end = -1.0;
     CHECK_ERROR(tpj_plan(robot, path, &opt, &traj), TPJ_ERR_INVALID_ARGUMENT, "sdot_end");
     opt.sdot_end = 0.0;
-    opt.method = 7;
-    CHECK_ERROR(tpj_plan(robot, path, &opt, &traj), TPJ_ERR_INVALID_ARGUMENT, "method");
+    opt.method = 7; /* no method of this build: unsupported, as the header says */
+    CHECK_ERROR(tpj_plan(robot, path, &opt, &traj), TPJ_ERR_UNSUPPORTED, "method");
     /* The jerk method needs a jerk limit per joint, each finite and > 0. */
     opt.method = TPJ_METHOD_JERK;
     CHECK_ERROR(tpj_plan(robot, path, &opt, &traj), TPJ_ERR_INVALID_ARGUMENT, "jerk_max");
