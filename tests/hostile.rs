@@ -17,7 +17,7 @@
 //! `PROPTEST_CASES=N` and `PROPTEST_RNG_SEED=S` explore further. Each minimal input a
 //! property has found is kept as a plain `#[test]` at the end of this file.
 
-use std::ffi::{CStr, CString, c_char};
+use std::ffi::{CStr, CString};
 use std::ptr;
 use std::sync::mpsc;
 use std::time::Duration;
@@ -27,7 +27,6 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
 use tpj::ffi::TpjStatus;
-use tpj::ffi::last_error::tpj_last_error;
 use tpj::ffi::path::{
     TpjPath, tpj_path_dof, tpj_path_domain, tpj_path_eval, tpj_path_free, tpj_path_from_ppoly,
     tpj_path_from_waypoints,
@@ -70,83 +69,9 @@ const MAX_SAMPLES: usize = 100_000;
 /// 2 s on an idle machine).
 const DEADLINE: f64 = 120.0;
 
-/// The calling thread's last error message.
-fn last_error() -> String {
-    // SAFETY: NULL buffer with length 0 asks for the size only.
-    let n = unsafe { tpj_last_error(ptr::null_mut(), 0) };
-    let mut buf = vec![0 as c_char; n + 1];
-    // SAFETY: `buf` has n + 1 writable bytes.
-    let m = unsafe { tpj_last_error(buf.as_mut_ptr(), buf.len()) };
-    assert_eq!(m, n, "tpj_last_error changed its length between two calls");
-    // SAFETY: tpj_last_error NUL-terminates within the buffer.
-    let text = unsafe { CStr::from_ptr(buf.as_ptr()) };
-    text.to_str()
-        .expect("tpj_last_error gives UTF-8")
-        .to_owned()
-}
-
-/// The message a failing `tpj_path_dof(NULL, NULL)` leaves: planted before every call
-/// under test, so that an error status whose call sets no message of its own is caught.
-fn plant_sentinel() -> String {
-    // SAFETY: NULL arguments are allowed and rejected.
-    let status = unsafe { tpj_path_dof(ptr::null(), ptr::null_mut()) };
-    assert_eq!(status, TpjStatus::TPJ_ERR_NULL_POINTER);
-    last_error()
-}
-
-/// Runs one C call of the function `function` and checks the boundary contract on its
-/// status: never `TPJ_ERR_PANIC`; an error leaves a message of its own that starts with
-/// the function name and, for an invalid or NULL argument, names it in backquotes.
-fn ffi(function: &str, call: impl FnOnce() -> TpjStatus) -> TpjStatus {
-    let sentinel = plant_sentinel();
-    let status = call();
-    if matches!(status, TpjStatus::TPJ_OK | TpjStatus::TPJ_CLAMPED) {
-        return status;
-    }
-    let message = last_error();
-    assert_ne!(
-        status,
-        TpjStatus::TPJ_ERR_PANIC,
-        "{function} panicked inside tpj: {message}"
-    );
-    assert!(
-        message != sentinel && message.starts_with(&format!("{function}: ")),
-        "{function} returned {status:?} without a message of its own (last error: {message:?})"
-    );
-    if matches!(
-        status,
-        TpjStatus::TPJ_ERR_INVALID_ARGUMENT | TpjStatus::TPJ_ERR_NULL_POINTER
-    ) {
-        assert!(
-            message.contains("argument `"),
-            "{function} returned {status:?} without naming the argument: {message}"
-        );
-    }
-    status
-}
-
-fn succeeded(status: TpjStatus) -> bool {
-    matches!(status, TpjStatus::TPJ_OK | TpjStatus::TPJ_CLAMPED)
-}
-
-/// A non-NULL garbage value for out-handles, so that a call that fails without setting
-/// `*out = NULL` is caught.
-fn garbage<T>() -> *mut T {
-    ptr::NonNull::dangling().as_ptr()
-}
-
-/// Checks the out-handle contract after a constructor returned `status`: a live handle on
-/// success, NULL on failure.
-fn check_handle<T>(function: &str, status: TpjStatus, handle: *mut T) {
-    if succeeded(status) {
-        assert!(!handle.is_null(), "{function} succeeded with a NULL handle");
-    } else {
-        assert!(
-            handle.is_null(),
-            "{function} failed with {status:?} but left its out-handle non-NULL"
-        );
-    }
-}
+#[path = "support/boundary_contract.rs"]
+mod boundary_contract;
+use boundary_contract::{check_handle, ffi, garbage, last_error, succeeded};
 
 /// Owns a robot handle.
 struct Robot(*mut TpjRobot);

@@ -6,71 +6,11 @@
 //! the panic hook of libfuzzer-sys already aborts at the panic itself), an error status
 //! without a message of its own, an out-handle left non-NULL after a failure.
 
-use std::ffi::{CStr, c_char};
-use std::ptr;
-
 use libfuzzer_sys::arbitrary::{Result, Unstructured};
-use tpj::ffi::TpjStatus;
-use tpj::ffi::last_error::tpj_last_error;
-use tpj::ffi::path::tpj_path_dof;
 
-/// The calling thread's last error message.
-pub fn last_error() -> String {
-    // SAFETY: NULL buffer with length 0 asks for the size only.
-    let n = unsafe { tpj_last_error(ptr::null_mut(), 0) };
-    let mut buf = vec![0 as c_char; n + 1];
-    // SAFETY: `buf` has n + 1 writable bytes.
-    unsafe { tpj_last_error(buf.as_mut_ptr(), buf.len()) };
-    // SAFETY: tpj_last_error NUL-terminates within the buffer.
-    let text = unsafe { CStr::from_ptr(buf.as_ptr()) };
-    text.to_string_lossy().into_owned()
-}
-
-/// Success or clamped.
-pub fn succeeded(status: TpjStatus) -> bool {
-    matches!(status, TpjStatus::TPJ_OK | TpjStatus::TPJ_CLAMPED)
-}
-
-/// Runs one C call of `function` and checks its status: never `TPJ_ERR_PANIC`, and an
-/// error leaves a message of its own that starts with the function name (a message left
-/// by an earlier call is replaced first by a known one, which must not survive).
-pub fn ffi(function: &str, call: impl FnOnce() -> TpjStatus) -> TpjStatus {
-    // SAFETY: NULL arguments are allowed and rejected.
-    let planted = unsafe { tpj_path_dof(ptr::null(), ptr::null_mut()) };
-    assert_eq!(planted, TpjStatus::TPJ_ERR_NULL_POINTER);
-    let sentinel = last_error();
-    let status = call();
-    if succeeded(status) {
-        return status;
-    }
-    let message = last_error();
-    assert_ne!(
-        status,
-        TpjStatus::TPJ_ERR_PANIC,
-        "{function} panicked inside tpj: {message}"
-    );
-    assert!(
-        message != sentinel && message.starts_with(&format!("{function}: ")),
-        "{function} returned {status:?} without a message of its own (last error: {message:?})"
-    );
-    status
-}
-
-/// Checks the out-handle of a constructor that returned `status`: non-NULL on success,
-/// NULL on failure.
-pub fn check_handle<T>(function: &str, status: TpjStatus, handle: *mut T) {
-    assert_eq!(
-        handle.is_null(),
-        !succeeded(status),
-        "{function} returned {status:?} with the out-handle {handle:?}"
-    );
-}
-
-/// A non-NULL garbage value for out-handles, so that a failure that leaves them alone is
-/// caught.
-pub fn garbage<T>() -> *mut T {
-    ptr::NonNull::dangling().as_ptr()
-}
+#[path = "../../tests/support/boundary_contract.rs"]
+pub mod boundary_contract;
+pub use boundary_contract::{check_handle, ffi, garbage, succeeded};
 
 /// The special values hostile numbers are drawn from.
 const SPECIALS: [f64; 14] = [

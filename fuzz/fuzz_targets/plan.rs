@@ -80,7 +80,12 @@ fn robots() -> &'static [Loaded] {
                         &mut robot,
                     )
                 };
-                assert_eq!(status, TpjStatus::TPJ_OK, "{}", common::last_error());
+                assert_eq!(
+                    status,
+                    TpjStatus::TPJ_OK,
+                    "{}",
+                    common::boundary_contract::last_error()
+                );
                 Loaded(robot)
             })
             .collect()
