@@ -74,6 +74,16 @@ pub enum Error {
     /// A numerical solver failed (not an infeasibility of the problem itself).
     #[error("solver: {0}")]
     Solver(String),
+
+    /// The EtherCAT bus could not be opened or configured: no such interface, wrong
+    /// number of drives, an SDO or PDO configuration a drive refused, a missing mandatory
+    /// object, an AL state not reached. The message names the drive and the object.
+    #[error("EtherCAT: {0}")]
+    EtherCat(String),
+
+    /// The executor is already executing a trajectory (from another thread).
+    #[error("busy: {0}")]
+    Busy(String),
 }
 
 fn joint_suffix(joint: Option<usize>, limit: Option<LimitKind>) -> String {

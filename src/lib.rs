@@ -6,10 +6,12 @@
 //! grid point, the coefficients of [`constraints`]; [`topp`] computes the torque-limited
 //! baseline profile; [`trajectory::Trajectory`] samples the result at any time.
 //! [`plan::plan`] runs the whole flow; [`ffi`] is the C face of it; [`simulate`] executes a
-//! plan on a flexible-joint model of the arm and measures its residual vibration.
+//! plan on a flexible-joint model of the arm and measures its residual vibration;
+//! [`exec`] streams a trajectory to CiA-402 drives over EtherCAT.
 
 pub mod constraints;
 pub mod error;
+pub mod exec;
 pub mod ffi;
 pub mod io;
 pub mod jerk;

@@ -34,6 +34,29 @@ pub enum TpjStatus {
     TPJ_ERR_SOLVER = 10,
     /// A bug inside tpj was caught at the C boundary; the message says where.
     TPJ_ERR_PANIC = 11,
+    /// The EtherCAT bus could not be opened or configured; the message names the drive
+    /// and the object (or the interface).
+    TPJ_ERR_ETHERCAT = 12,
+    /// `tpj_execute` refused to move: a joint's actual position is farther from the
+    /// trajectory's start than the start tolerance.
+    TPJ_ERR_SAFETY = 13,
+    /// The execution was stopped by `tpj_executor_stop`.
+    TPJ_ERR_STOPPED = 14,
+    /// A drive reported a fault; the report holds its statusword and error code.
+    TPJ_ERR_DRIVE_FAULT = 15,
+    /// The EtherCAT link was lost (no frame came back for too many cycles).
+    TPJ_ERR_LINK_LOST = 16,
+    /// More frames were lost than the lost-frame budget allows.
+    TPJ_ERR_LOST_FRAMES = 17,
+    /// A joint's following error exceeded its limit.
+    TPJ_ERR_FOLLOWING_ERROR = 18,
+    /// More cycles overran their deadline than the overrun budget allows.
+    TPJ_ERR_OVERRUN = 19,
+    /// A drive did not reach the requested CiA-402 state in time (e.g. stuck in
+    /// Switch-on disabled).
+    TPJ_ERR_DRIVE_STATE = 20,
+    /// The executor is already executing a trajectory.
+    TPJ_ERR_BUSY = 21,
 }
 
 impl TpjStatus {
@@ -52,11 +75,21 @@ impl TpjStatus {
             TpjStatus::TPJ_ERR_UNSUPPORTED => c"TPJ_ERR_UNSUPPORTED",
             TpjStatus::TPJ_ERR_SOLVER => c"TPJ_ERR_SOLVER",
             TpjStatus::TPJ_ERR_PANIC => c"TPJ_ERR_PANIC",
+            TpjStatus::TPJ_ERR_ETHERCAT => c"TPJ_ERR_ETHERCAT",
+            TpjStatus::TPJ_ERR_SAFETY => c"TPJ_ERR_SAFETY",
+            TpjStatus::TPJ_ERR_STOPPED => c"TPJ_ERR_STOPPED",
+            TpjStatus::TPJ_ERR_DRIVE_FAULT => c"TPJ_ERR_DRIVE_FAULT",
+            TpjStatus::TPJ_ERR_LINK_LOST => c"TPJ_ERR_LINK_LOST",
+            TpjStatus::TPJ_ERR_LOST_FRAMES => c"TPJ_ERR_LOST_FRAMES",
+            TpjStatus::TPJ_ERR_FOLLOWING_ERROR => c"TPJ_ERR_FOLLOWING_ERROR",
+            TpjStatus::TPJ_ERR_OVERRUN => c"TPJ_ERR_OVERRUN",
+            TpjStatus::TPJ_ERR_DRIVE_STATE => c"TPJ_ERR_DRIVE_STATE",
+            TpjStatus::TPJ_ERR_BUSY => c"TPJ_ERR_BUSY",
         }
     }
 
     /// All values, in numeric order.
-    const ALL: [TpjStatus; 12] = [
+    const ALL: [TpjStatus; 22] = [
         TpjStatus::TPJ_OK,
         TpjStatus::TPJ_CLAMPED,
         TpjStatus::TPJ_ERR_NULL_POINTER,
@@ -69,6 +102,16 @@ impl TpjStatus {
         TpjStatus::TPJ_ERR_UNSUPPORTED,
         TpjStatus::TPJ_ERR_SOLVER,
         TpjStatus::TPJ_ERR_PANIC,
+        TpjStatus::TPJ_ERR_ETHERCAT,
+        TpjStatus::TPJ_ERR_SAFETY,
+        TpjStatus::TPJ_ERR_STOPPED,
+        TpjStatus::TPJ_ERR_DRIVE_FAULT,
+        TpjStatus::TPJ_ERR_LINK_LOST,
+        TpjStatus::TPJ_ERR_LOST_FRAMES,
+        TpjStatus::TPJ_ERR_FOLLOWING_ERROR,
+        TpjStatus::TPJ_ERR_OVERRUN,
+        TpjStatus::TPJ_ERR_DRIVE_STATE,
+        TpjStatus::TPJ_ERR_BUSY,
     ];
 }
 
@@ -83,6 +126,8 @@ impl From<&Error> for TpjStatus {
             Error::Infeasible { .. } => TpjStatus::TPJ_ERR_INFEASIBLE,
             Error::Unsupported(_) => TpjStatus::TPJ_ERR_UNSUPPORTED,
             Error::Solver(_) => TpjStatus::TPJ_ERR_SOLVER,
+            Error::EtherCat(_) => TpjStatus::TPJ_ERR_ETHERCAT,
+            Error::Busy(_) => TpjStatus::TPJ_ERR_BUSY,
         }
     }
 }
@@ -95,4 +140,21 @@ pub extern "C" fn tpj_status_name(status: i32) -> *const std::ffi::c_char {
         .iter()
         .find(|s| **s as i32 == status)
         .map_or(c"TPJ_UNKNOWN_STATUS".as_ptr(), |s| s.name().as_ptr())
+}
+
+impl From<crate::exec::StopReason> for TpjStatus {
+    fn from(reason: crate::exec::StopReason) -> Self {
+        use crate::exec::StopReason;
+        match reason {
+            StopReason::Completed => TpjStatus::TPJ_OK,
+            StopReason::StopRequested => TpjStatus::TPJ_ERR_STOPPED,
+            StopReason::DriveFault => TpjStatus::TPJ_ERR_DRIVE_FAULT,
+            StopReason::LinkLost => TpjStatus::TPJ_ERR_LINK_LOST,
+            StopReason::LostFrames => TpjStatus::TPJ_ERR_LOST_FRAMES,
+            StopReason::FollowingError => TpjStatus::TPJ_ERR_FOLLOWING_ERROR,
+            StopReason::Overrun => TpjStatus::TPJ_ERR_OVERRUN,
+            StopReason::DriveState => TpjStatus::TPJ_ERR_DRIVE_STATE,
+            StopReason::StartMismatch => TpjStatus::TPJ_ERR_SAFETY,
+        }
+    }
 }
