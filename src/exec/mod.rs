@@ -9,8 +9,10 @@
 //! disables them again, returning an [`ExecReport`]; [`Executor::stop`] may be called
 //! from any thread; dropping the executor (or `close`) takes the bus back to INIT.
 
+pub mod cia402;
 pub mod config;
 pub mod emulator;
+pub mod objects;
 pub mod report;
 pub mod stop_reason;
 
