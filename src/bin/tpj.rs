@@ -3,6 +3,8 @@
 //! `tpj plan` with no arguments plans the shipped default robot and path
 //! (`robots/industrial6.urdf`, `robots/paths/industrial6_fig6.csv`).
 
+#[path = "tpj/compare.rs"]
+mod compare;
 #[path = "tpj/plots/mod.rs"]
 mod plots;
 #[path = "tpj/simulate.rs"]
@@ -13,8 +15,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use tpj::metrics::{Peaks, Stats, servo_times};
-use tpj::plan::PlanDetails;
+use tpj::metrics::{Peaks, servo_times};
 use tpj::{Error, Method, Path, PlanOptions, Robot, Trajectory};
 
 const DEFAULT_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/industrial6.urdf");
@@ -40,12 +41,14 @@ enum Command {
     Plan(Box<PlanArgs>),
     /// Write the natural cubic spline through joint waypoints as PPoly JSON (for --ppoly).
     Spline(SplineArgs),
-    /// Plan torque-only and jerk-limited on the same inputs and print the paper's Table III
-    /// (RMS torque rate and ISTR per joint, sampled every --dt) with the durations; the
-    /// jerk limit defaults to 250 rad/s^3 on every joint, --method is ignored. With
-    /// --out DIR, also plan the convex reference and write the plots into DIR as SVG and
-    /// PNG: path_velocity, torque_jerk, velocity_acceleration.
-    Compare(Box<PlanArgs>),
+    /// Plan with every method (torque-only, jerk-limited, convex reference) on the same
+    /// inputs and print them side by side: planning time, duration, peak torque and jerk
+    /// per joint, and the paper's Table III (RMS torque rate and ISTR per joint, sampled
+    /// every --dt, with their reductions relative to torque-only); the jerk limit
+    /// defaults to 250 rad/s^3 on every joint, --method is ignored. Also writes the plots
+    /// into --out DIR (default ./tpj-compare) as SVG and PNG: path_velocity,
+    /// torque_jerk, velocity_acceleration.
+    Compare(Box<compare::CompareArgs>),
     /// Plan, execute the plan on a flexible-joint model of the arm (motor, spring and
     /// damper per joint, motor-side PD servo every --dt) and print the residual vibration
     /// of the end effector after the motion: RMS, peak and settling time into ±0.5 mm.
@@ -73,98 +76,6 @@ fn paired_options(
         ..torque.clone()
     };
     Ok((torque, jerk, jerk_max))
-}
-
-fn compare(args: &PlanArgs) -> Result<(), Error> {
-    let loaded = load(args)?;
-    let (robot, path) = (&loaded.robot, &loaded.path);
-    let n = robot.dof();
-    let (torque, jerk, jerk_max) = paired_options(args, n)?;
-    let limits = torque.limits(robot)?;
-    let details = |options: &PlanOptions| tpj::plan::plan_details(robot, path, options);
-    let (base_plan, jerk_plan) = (details(&torque)?, details(&jerk)?);
-    let stats = |plan: &PlanDetails| -> Result<Stats, Error> {
-        Stats::measure(&plan.trajectory, &limits, Some(&jerk_max), args.dt)
-    };
-    let (base, refined) = (stats(&base_plan)?, stats(&jerk_plan)?);
-    let mut out = format!(
-        "{} on {}, samples every {} s, jerk limit {} rad/s^3\n\n\
-         | Method | duration | planning | peak servo-rate jerk / limit |\n|---|---:|---:|---:|\n",
-        loaded.path_file.display(),
-        loaded.urdf.display(),
-        args.dt,
-        jerk_max
-            .iter()
-            .map(|j| format!("{j}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    for (name, st) in [("torque-only (TOPP-RA)", &base), ("jerk-limited", &refined)] {
-        // Servo-rate jerk, as the drives see it (the analytic jerk of a bang-bang profile
-        // misses its acceleration steps).
-        let peak = st
-            .peaks
-            .jerk_abs
-            .iter()
-            .zip(&jerk_max)
-            .map(|(p, l)| p / l)
-            .fold(0.0, f64::max);
-        out += &format!(
-            "| {name} | {:.4} s ({:+.1}%) | {:.1} ms | {peak:.3} |\n",
-            st.duration,
-            100.0 * (st.duration / base.duration - 1.0),
-            st.planning_time * 1e3,
-        );
-    }
-    let header: String = (1..=n).map(|j| format!(" J{j} |")).collect();
-    let rule: String = (0..n).map(|_| "---:|").collect();
-    for (title, unit, get) in [
-        (
-            "(A) RMS torque rate",
-            "N·m/s",
-            (|s: &Stats| s.rms_torque_rate.clone()) as fn(&Stats) -> Vec<f64>,
-        ),
-        (
-            "(B) ISTR (integral of torque rate squared)",
-            "N²·m²/s",
-            |s: &Stats| s.istr.clone(),
-        ),
-    ] {
-        out += &format!(
-            "\n{title}, {unit}, reduction relative to torque-only\n\n| Method |{header}\n|---|{rule}\n"
-        );
-        let (b, r) = (get(&base), get(&refined));
-        out += &format!(
-            "| torque-only (TOPP-RA) |{}\n",
-            b.iter().map(|v| format!(" {v:.3e} |")).collect::<String>()
-        );
-        out += &format!(
-            "| jerk-limited |{}\n",
-            b.iter()
-                .zip(&r)
-                .map(|(b, r)| format!(" {r:.3e} ({:.1}%) |", 100.0 * (1.0 - r / b)))
-                .collect::<String>()
-        );
-    }
-    if let Some(dir) = &args.out {
-        let convex = details(&PlanOptions {
-            method: Method::JerkConvex,
-            ..jerk.clone()
-        })?;
-        let inputs = plots::Inputs {
-            torque: &base_plan,
-            jerk: &jerk_plan,
-            convex: &convex,
-            limits: &limits,
-            jerk_max: &jerk_max,
-            dt: args.dt,
-        };
-        let files = plots::write(dir, &inputs)?;
-        let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
-        out += &format!("\nplots: {}\n", names.join(", "));
-    }
-    let _ = std::io::Write::write_all(&mut std::io::stdout().lock(), out.as_bytes());
-    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -476,7 +387,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Plan(args) => plan(args),
         Command::Spline(args) => spline(args),
-        Command::Compare(args) => compare(args),
+        Command::Compare(args) => compare::compare(args),
         Command::Simulate(args) => simulate::simulate(args),
     };
     match result {
