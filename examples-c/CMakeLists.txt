@@ -26,6 +26,11 @@ set_target_properties(03_controller_loop PROPERTIES C_EXTENSIONS OFF)
 target_compile_options(03_controller_loop PRIVATE -Wall -Wextra -Wpedantic -Werror)
 target_link_libraries(03_controller_loop PRIVATE tpj::tpj Threads::Threads ${CMAKE_DL_LIBS} m)
 
+# 05 executes on EtherCAT (emulated drives by default); a thread watches for Ctrl-C.
+add_executable(05_execute 05_execute.c)
+set_target_properties(05_execute PROPERTIES C_EXTENSIONS OFF)
+target_link_libraries(05_execute PRIVATE tpj::tpj Threads::Threads)
+
 # KDL and kdl_parser as Debian packages them (liborocos-kdl-dev, libkdl-parser-dev).
 # kdl_parser's own CMake package drags in the ROS 2 build system, so it is found by hand.
 option(TPJ_REQUIRE_KDL "fail when KDL or kdl_parser is missing" OFF)

@@ -87,7 +87,33 @@ typedef enum TpjStatus {
   TPJ_ERR_SOLVER = 10,
   // A bug inside tpj was caught at the C boundary; the message says where.
   TPJ_ERR_PANIC = 11,
+  // The EtherCAT bus could not be opened or configured; the message names the drive
+  // and the object (or the interface).
+  TPJ_ERR_ETHERCAT = 12,
+  // `tpj_execute` refused to move: a joint's actual position is farther from the
+  // trajectory's start than the start tolerance.
+  TPJ_ERR_SAFETY = 13,
+  // The execution was stopped by `tpj_executor_stop`.
+  TPJ_ERR_STOPPED = 14,
+  // A drive reported a fault; the report holds its statusword and error code.
+  TPJ_ERR_DRIVE_FAULT = 15,
+  // The EtherCAT link was lost (no frame came back for too many cycles).
+  TPJ_ERR_LINK_LOST = 16,
+  // More frames were lost than the lost-frame budget allows.
+  TPJ_ERR_LOST_FRAMES = 17,
+  // A joint's following error exceeded its limit.
+  TPJ_ERR_FOLLOWING_ERROR = 18,
+  // More cycles overran their deadline than the overrun budget allows.
+  TPJ_ERR_OVERRUN = 19,
+  // A drive did not reach the requested CiA-402 state in time (e.g. stuck in
+  // Switch-on disabled).
+  TPJ_ERR_DRIVE_STATE = 20,
+  // The executor is already executing a trajectory.
+  TPJ_ERR_BUSY = 21,
 } TpjStatus;
+
+// An open EtherCAT bus with its drives in OP and the cyclic thread running.
+typedef struct TpjExecutor TpjExecutor;
 
 // Opaque path handle: q(s) for s in [s_start, s_end] with analytic derivatives.
 typedef struct TpjPath TpjPath;
@@ -97,6 +123,113 @@ typedef struct TpjRobot TpjRobot;
 
 // Opaque trajectory handle. Immutable: may be sampled from several threads at once.
 typedef struct TpjTrajectory TpjTrajectory;
+
+// How one joint maps onto one CiA-402 drive. Fill with `tpj_joint_drive_default`.
+typedef struct TpjJointDrive {
+  // Index of the drive among the bus's CiA-402 drives, in bus order.
+  uint32_t drive;
+  // +1 when the drive counts up as the joint moves positive, -1 otherwise.
+  int32_t direction;
+  // Encoder counts per radian of joint motion (per metre for a prismatic joint), gear
+  // ratio included; > 0 (default 2^20 / 2 pi).
+  double counts_per_unit;
+  // Drive position (counts) at joint position 0 (default 0).
+  int64_t offset_counts;
+  // Largest |actual - commanded| position while streaming, rad (default 0.05).
+  double following_error_limit;
+  // Joint torque per unit of 0x6077 (per mille of rated torque), N*m (default 0.001).
+  double torque_per_unit;
+} TpjJointDrive;
+
+// Executor settings. Fill with `tpj_executor_config_default`, then change fields.
+typedef struct TpjExecutorConfig {
+  // `sizeof(TpjExecutorConfig)`; set by the default function. Any other size is
+  // `TPJ_ERR_INVALID_ARGUMENT` (nothing beyond it is read).
+  uint32_t struct_size;
+  // Try a fault reset when a drive is found in Fault before enabling (default 1).
+  int32_t fault_reset;
+  // Servo period, ns (default 1000000).
+  uint64_t cycle_period_ns;
+  // Number of entries of `joints`; 0 (the default) means joint i is drive i with the
+  // `tpj_joint_drive_default` settings.
+  size_t n_joints;
+  // `n_joints` joint settings in joint order, copied by `tpj_executor_open`.
+  const struct TpjJointDrive *joints;
+  // Largest |actual - start| accepted before the first cycle, rad (default 0.01);
+  // beyond it `tpj_execute` returns `TPJ_ERR_SAFETY` without moving.
+  double start_tolerance;
+  // Time the final position is held after the last sample, s (default 0.5).
+  double settle_time;
+  // Consecutive cycles without a returned frame that count as a lost link (default 20).
+  uint32_t link_loss_cycles;
+  // Lost frames tolerated per execution (default 10).
+  uint32_t lost_frame_budget;
+  // Overrun cycles tolerated per execution (default 10).
+  uint32_t overrun_budget;
+  // Use distributed clocks (SYNC0) on drives that support them (default 1).
+  int32_t distributed_clocks;
+  // Time allowed for each CiA-402 and AL state change, s (default 1).
+  double state_timeout;
+  // Duration of the stop ramp along the path, s (default 0.2).
+  double stop_ramp_time;
+  // SCHED_FIFO priority of the cyclic thread, 1..99, or 0 (default) for none.
+  int32_t realtime_priority;
+  // CPU the cyclic thread is pinned to, or -1 (default) for none.
+  int32_t cpu;
+  // Nonzero: `mlockall` before the first cycle (default 0).
+  int32_t lock_memory;
+} TpjExecutorConfig;
+
+// What `tpj_execute` hands back. The caller sets `struct_size` (with
+// `tpj_exec_report_init`) and, to record every cycle, `record_capacity` and any of the
+// record buffers (each `record_capacity * dof` doubles, joint-major within a cycle, or
+// NULL to skip it); tpj fills everything else.
+typedef struct TpjExecReport {
+  // `sizeof(TpjExecReport)`; any other size is `TPJ_ERR_INVALID_ARGUMENT`.
+  uint32_t struct_size;
+  // Status of the end of the execution: `TPJ_OK` when it completed, otherwise the
+  // same value `tpj_execute` returned (`TPJ_ERR_DRIVE_FAULT`, ...).
+  int32_t stop_status;
+  // Cycles run, from the first streamed sample to the end of the settle time or stop.
+  uint64_t cycles;
+  // Mean and largest measured cycle period, ns.
+  double period_mean_ns;
+  double period_max_ns;
+  // 99th percentile and largest |period - nominal|, ns.
+  double jitter_p99_ns;
+  double jitter_max_ns;
+  // Mean and largest CPU time per cycle in tpj's own code, ns.
+  double work_mean_ns;
+  double work_max_ns;
+  // Cycles that missed their deadline.
+  uint64_t overruns;
+  // Frames lost or returned with a wrong working counter.
+  uint64_t lost_frames;
+  // Largest |actual - commanded| position seen, rad, and its joint.
+  double max_following_error;
+  uint32_t max_following_error_joint;
+  // Drive index of the first fault, or -1 when no drive faulted.
+  int32_t fault_drive;
+  // Statusword (0x6041) at the first fault.
+  uint32_t fault_statusword;
+  // Error code (0x603F) at the first fault, or -1 when the drive does not map it.
+  int32_t fault_error_code;
+  // In: cycles each record buffer holds (0: record nothing).
+  size_t record_capacity;
+  // Out: cycles recorded (at most `record_capacity`).
+  size_t recorded_cycles;
+  // In: record buffers, each NULL or `record_capacity * dof` doubles. Time since the
+  // first streamed sample (s; `record_capacity` doubles only), commanded and actual
+  // position (rad), velocity (rad/s) and torque (N*m); actual velocity or torque is
+  // NaN where the drive does not map it.
+  double *time;
+  double *commanded_position;
+  double *commanded_velocity;
+  double *commanded_torque;
+  double *actual_position;
+  double *actual_velocity;
+  double *actual_torque;
+} TpjExecReport;
 
 // Options of `tpj_plan`. Fill with `tpj_plan_options_default`, then change fields.
 // Every limit array is NULL (the default) or holds one value per joint:
@@ -202,6 +335,75 @@ typedef struct TpjTrajectoryStats {
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
+
+// Fills `*config` with the defaults and its `struct_size`.
+//
+// # Safety
+// `config` is NULL or writable.
+enum TpjStatus tpj_executor_config_default(struct TpjExecutorConfig *config);
+
+// Fills `*joint` with the default joint settings for drive `drive`.
+//
+// # Safety
+// `joint` is NULL or writable.
+enum TpjStatus tpj_joint_drive_default(uint32_t drive, struct TpjJointDrive *joint);
+
+// Sets `report->struct_size`, clears its outputs and sets no recording
+// (`record_capacity` 0, every buffer NULL).
+//
+// # Safety
+// `report` is NULL or writable.
+enum TpjStatus tpj_exec_report_init(struct TpjExecReport *report);
+
+// Opens the EtherCAT bus on `interface` (a network interface name such as `"eth1"`,
+// opened as a raw socket, which needs CAP_NET_RAW; or `"sim:N"` for N emulated drives
+// in-process, with injected faults after `?` as the README documents), configures every
+// CiA-402 drive for CSP, brings the bus to OP and starts the cyclic thread. `config`
+// NULL means the defaults. On success `*executor` is a handle to close with
+// `tpj_executor_close`; on failure it is NULL and `tpj_last_error` names the interface,
+// drive or object (`TPJ_ERR_ETHERCAT`) or the setting (`TPJ_ERR_INVALID_ARGUMENT`).
+//
+// # Safety
+// `interface` is NULL or NUL-terminated; `config` is NULL or filled by
+// `tpj_executor_config_default` with `joints` holding `n_joints` entries; `executor` is
+// NULL or writable.
+enum TpjStatus tpj_executor_open(const char *interface,
+                                 const struct TpjExecutorConfig *config,
+                                 struct TpjExecutor **executor);
+
+// Streams `trajectory` to the drives: enables them (CiA-402), checks that every joint
+// is within the start tolerance of the trajectory's start, sends one sample per cycle,
+// holds the end for the settle time, disables them, and fills `*report`. Blocks until
+// then. Returns `TPJ_OK` when the trajectory completed, otherwise the reason it stopped
+// (`TPJ_ERR_SAFETY`, `TPJ_ERR_STOPPED`, `TPJ_ERR_DRIVE_FAULT`, `TPJ_ERR_LINK_LOST`,
+// `TPJ_ERR_LOST_FRAMES`, `TPJ_ERR_FOLLOWING_ERROR`, `TPJ_ERR_OVERRUN`,
+// `TPJ_ERR_DRIVE_STATE`; the drives are disabled in every case), `TPJ_ERR_BUSY` while
+// another thread executes on the same executor, or an argument error. `report` is
+// filled whenever the execution started.
+//
+// # Safety
+// `executor` and `trajectory` are NULL or live handles; `report` is NULL or a struct
+// set up by `tpj_exec_report_init` whose non-NULL buffers hold `record_capacity * dof`
+// writable doubles (`time`: `record_capacity`).
+enum TpjStatus tpj_execute(const struct TpjExecutor *executor,
+                           const struct TpjTrajectory *trajectory,
+                           struct TpjExecReport *report);
+
+// Asks a running `tpj_execute` on `executor` to stop: it ramps down along the path
+// within the stop ramp time, disables the drives and returns `TPJ_ERR_STOPPED`. Safe to
+// call from any thread (also from a signal-handling thread, not from a signal handler);
+// a no-op when nothing is executing.
+//
+// # Safety
+// `executor` is NULL or a live handle.
+enum TpjStatus tpj_executor_stop(const struct TpjExecutor *executor);
+
+// Takes the bus back to INIT, stops the cyclic thread and frees the handle; NULL is a
+// no-op. Must not be called while `tpj_execute` runs on it.
+//
+// # Safety
+// `executor` is NULL or a live handle not used by any other thread.
+void tpj_executor_close(struct TpjExecutor *executor);
 
 // Copies the calling thread's last error message into `buffer` (at most `len` bytes
 // including the terminating NUL; truncated if needed, always NUL-terminated when

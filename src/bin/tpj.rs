@@ -5,6 +5,8 @@
 
 #[path = "tpj/compare.rs"]
 mod compare;
+#[path = "tpj/execute.rs"]
+mod execute;
 #[path = "tpj/plots/mod.rs"]
 mod plots;
 #[path = "tpj/simulate.rs"]
@@ -53,6 +55,14 @@ enum Command {
     /// damper per joint, motor-side PD servo every --dt) and print the residual vibration
     /// of the end effector after the motion: RMS, peak and settling time into ±0.5 mm.
     Simulate(Box<simulate::SimulateArgs>),
+    /// Plan, stream the plan to CiA-402 drives in CSP mode over EtherCAT (--interface: a
+    /// network interface, or sim:N for N emulated drives in-process) and print the
+    /// executor's report: cycles, period and jitter, tpj's CPU time per cycle, lost
+    /// frames, following error, why it stopped. Exits 1 unless the motion completed.
+    Execute(Box<execute::ExecuteArgs>),
+    /// Serve emulated CiA-402 drives on a network interface until SIGINT or SIGTERM, for
+    /// a dry run of `tpj execute` on the other end of a cable or veth pair.
+    Emulate(execute::EmulateArgs),
 }
 
 /// The paper's jerk limit (Section IV.A), rad/s^3, used by `compare` by default.
@@ -389,6 +399,8 @@ fn main() -> ExitCode {
         Command::Spline(args) => spline(args),
         Command::Compare(args) => compare::compare(args),
         Command::Simulate(args) => simulate::simulate(args),
+        Command::Execute(args) => execute::execute(args),
+        Command::Emulate(args) => execute::emulate(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

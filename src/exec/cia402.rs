@@ -48,6 +48,14 @@ pub mod controlword {
     pub const HALT: u16 = 1 << 8;
 }
 
+/// Error codes (0x603F) of drive faults (the CiA 301 / IEC 61800-7-201 error code table).
+pub mod error_code {
+    /// Communication (e.g. the master's outputs were lost while enabled).
+    pub const COMMUNICATION: u16 = 0x7500;
+    /// Following error: the position fell too far behind the target.
+    pub const FOLLOWING_ERROR: u16 = 0x8611;
+}
+
 /// A device-control command, as the controlword encodes it (IEC 61800-7-201 Table 6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {

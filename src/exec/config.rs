@@ -1,6 +1,9 @@
 //! What the executor needs to know about the bus, the drives and the joints. All values
 //! are checked by [`ExecutorConfig::validate`] before the bus is touched; every error
-//! names the field (and joint).
+//! names the field (and joint). [`JointDrive`] also converts between joint units and
+//! drive units (counts, counts/s, per mille of rated torque).
+
+use crate::error::{Error, Result};
 
 /// How one joint maps onto one CiA-402 drive.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,8 +59,9 @@ pub struct ExecutorConfig {
     /// Consecutive cycles without any returned frame after which the link counts as lost;
     /// default 20.
     pub link_loss_cycles: u32,
-    /// Lost (or wrong working counter) frames tolerated per execution; one more stops it;
-    /// default 10.
+    /// Cycles without fresh feedback (the frame lost, late, or back with a wrong working
+    /// counter) tolerated per execution; one more stops it; default 10. A frame not back
+    /// after half the link-loss window is given up.
     pub lost_frame_budget: u32,
     /// Overrun cycles tolerated per execution; one more stops it; default 10.
     pub overrun_budget: u32,
@@ -79,6 +83,13 @@ pub struct ExecutorConfig {
     pub cpu: i32,
     /// `mlockall(MCL_CURRENT | MCL_FUTURE)` before the first cycle; default false.
     pub lock_memory: bool,
+    /// Lateness of a cycle's start beyond its deadline that counts as an overrun, ns;
+    /// default 500_000 (half the default period); > 0.
+    pub overrun_threshold_ns: u64,
+    /// Time over which the difference between the actual position and the trajectory's
+    /// start (at most `start_tolerance`) is blended out of the commands, s; default 0.1.
+    /// 0 takes the difference up in the first cycle.
+    pub start_blend_time: f64,
 }
 
 impl Default for ExecutorConfig {
@@ -98,6 +109,229 @@ impl Default for ExecutorConfig {
             realtime_priority: 0,
             cpu: -1,
             lock_memory: false,
+            overrun_threshold_ns: 500_000,
+            start_blend_time: 0.1,
         }
+    }
+}
+
+impl JointDrive {
+    /// Drive position (counts, 0x607A/0x6064) of joint position `q` (rad or m), rounded
+    /// and saturated to the INTEGER32 range.
+    pub fn position_to_counts(&self, q: f64) -> i32 {
+        let counts =
+            self.offset_counts as f64 + f64::from(self.direction) * self.counts_per_unit * q;
+        saturate_i32(counts.round())
+    }
+
+    /// Joint position (rad or m) of drive position `counts`.
+    pub fn counts_to_position(&self, counts: i32) -> f64 {
+        (f64::from(counts) - self.offset_counts as f64) / self.counts_per_unit
+            * f64::from(self.direction)
+    }
+
+    /// Drive velocity (counts/s, 0x60B1) of joint velocity `qd`, saturated to INTEGER32.
+    pub fn velocity_to_counts(&self, qd: f64) -> i32 {
+        saturate_i32((f64::from(self.direction) * self.counts_per_unit * qd).round())
+    }
+
+    /// Joint velocity of drive velocity `counts` (counts/s, 0x606C).
+    pub fn counts_to_velocity(&self, counts: i32) -> f64 {
+        f64::from(counts) / self.counts_per_unit * f64::from(self.direction)
+    }
+
+    /// Drive torque (per mille of rated torque, 0x60B2) of joint torque `tau`, saturated
+    /// to INTEGER16.
+    pub fn torque_to_units(&self, tau: f64) -> i16 {
+        let units = (f64::from(self.direction) * tau / self.torque_per_unit).round();
+        units.clamp(f64::from(i16::MIN), f64::from(i16::MAX)) as i16
+    }
+
+    /// Joint torque of drive torque `units` (per mille of rated torque, 0x6077).
+    pub fn units_to_torque(&self, units: i16) -> f64 {
+        f64::from(units) * self.torque_per_unit * f64::from(self.direction)
+    }
+}
+
+/// `x` (already rounded) clamped to the INTEGER32 range; NaN gives 0.
+fn saturate_i32(x: f64) -> i32 {
+    if x.is_nan() {
+        0
+    } else {
+        x.clamp(f64::from(i32::MIN), f64::from(i32::MAX)) as i32
+    }
+}
+
+impl ExecutorConfig {
+    /// Checks every field. With `dof` (the trajectory's joint count) also checks that an
+    /// explicit joint map has one entry per joint. Errors are
+    /// [`Error::InvalidArgument`] naming the field, e.g. `joints[2].counts_per_unit`.
+    pub fn validate(&self, dof: Option<usize>) -> Result<()> {
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::invalid(
+                    name,
+                    format!("is {v}; it must be finite and > 0"),
+                ))
+            }
+        };
+        let non_negative = |name: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(Error::invalid(
+                    name,
+                    format!("is {v}; it must be finite and >= 0"),
+                ))
+            }
+        };
+        // SYNC0 and ethercrab's DC configuration take the period as u32 nanoseconds.
+        if self.cycle_period_ns < 100_000 || self.cycle_period_ns > u64::from(u32::MAX) {
+            return Err(Error::invalid(
+                "cycle_period_ns",
+                format!(
+                    "is {}; it must be in [100000, {}] (0.1 ms to 4.29 s)",
+                    self.cycle_period_ns,
+                    u32::MAX
+                ),
+            ));
+        }
+        positive("start_tolerance", self.start_tolerance)?;
+        non_negative("settle_time", self.settle_time)?;
+        positive("state_timeout", self.state_timeout)?;
+        positive("stop_ramp_time", self.stop_ramp_time)?;
+        non_negative("start_blend_time", self.start_blend_time)?;
+        if self.link_loss_cycles == 0 {
+            return Err(Error::invalid("link_loss_cycles", "is 0; it must be >= 1"));
+        }
+        if self.overrun_threshold_ns == 0 {
+            return Err(Error::invalid(
+                "overrun_threshold_ns",
+                "is 0; it must be > 0",
+            ));
+        }
+        if !(0..=99).contains(&self.realtime_priority) {
+            return Err(Error::invalid(
+                "realtime_priority",
+                format!(
+                    "is {}; it must be 0 (none) or 1..=99",
+                    self.realtime_priority
+                ),
+            ));
+        }
+        if self.cpu < -1 {
+            return Err(Error::invalid(
+                "cpu",
+                format!("is {}; it must be -1 (none) or a CPU number", self.cpu),
+            ));
+        }
+        for (i, j) in self.joints.iter().enumerate() {
+            positive(&format!("joints[{i}].counts_per_unit"), j.counts_per_unit)?;
+            positive(
+                &format!("joints[{i}].following_error_limit"),
+                j.following_error_limit,
+            )?;
+            positive(&format!("joints[{i}].torque_per_unit"), j.torque_per_unit)?;
+            if j.direction != 1 && j.direction != -1 {
+                return Err(Error::invalid(
+                    format!("joints[{i}].direction"),
+                    format!("is {}; it must be +1 or -1", j.direction),
+                ));
+            }
+            if let Some(k) = self.joints[..i].iter().position(|o| o.drive == j.drive) {
+                return Err(Error::invalid(
+                    format!("joints[{i}].drive"),
+                    format!("is {}, the drive of joints[{k}] too", j.drive),
+                ));
+            }
+        }
+        match dof {
+            Some(dof) if !self.joints.is_empty() && self.joints.len() != dof => {
+                Err(Error::invalid(
+                    "joints",
+                    format!(
+                        "has {} entries but the trajectory has {dof} joints",
+                        self.joints.len()
+                    ),
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// The joint map for a trajectory of `dof` joints: the explicit one, or joint i on
+    /// drive i with the default settings.
+    pub fn joint_map(&self, dof: usize) -> Vec<JointDrive> {
+        if self.joints.is_empty() {
+            (0..dof)
+                .map(|drive| JointDrive {
+                    drive,
+                    ..JointDrive::default()
+                })
+                .collect()
+        } else {
+            self.joints.clone()
+        }
+    }
+
+    /// The servo period, s.
+    pub fn period(&self) -> f64 {
+        self.cycle_period_ns as f64 * 1e-9
+    }
+
+    /// `seconds` as a whole number of cycles, rounded up (at least 1).
+    pub fn cycles(&self, seconds: f64) -> u64 {
+        ((seconds / self.period()).ceil() as u64).max(1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scaling_round_trips_with_direction_and_offset() {
+        let j = JointDrive {
+            counts_per_unit: 1000.0,
+            offset_counts: -500,
+            direction: -1,
+            torque_per_unit: 0.5,
+            ..JointDrive::default()
+        };
+        assert_eq!(j.position_to_counts(1.0), -1500);
+        assert_eq!(j.counts_to_position(-1500), 1.0);
+        assert_eq!(j.velocity_to_counts(2.0), -2000);
+        assert_eq!(j.counts_to_velocity(-2000), 2.0);
+        assert_eq!(j.torque_to_units(10.0), -20);
+        assert_eq!(j.units_to_torque(-20), 10.0);
+        assert_eq!(j.position_to_counts(1e12), i32::MIN);
+        assert_eq!(j.torque_to_units(1e9), i16::MIN);
+    }
+
+    #[test]
+    fn validate_names_the_field_and_joint() {
+        let mut c = ExecutorConfig {
+            joints: vec![JointDrive::default(); 3],
+            ..ExecutorConfig::default()
+        };
+        for (i, j) in c.joints.iter_mut().enumerate() {
+            j.drive = i;
+        }
+        assert!(c.validate(Some(3)).is_ok());
+        c.joints[2].counts_per_unit = 0.0;
+        let e = c.validate(None).unwrap_err().to_string();
+        assert!(e.contains("joints[2].counts_per_unit"), "{e}");
+        c.joints[2].counts_per_unit = 1.0;
+        c.joints[1].drive = 0;
+        let e = c.validate(None).unwrap_err().to_string();
+        assert!(e.contains("joints[1].drive"), "{e}");
+        c.joints[1].drive = 1;
+        let e = c.validate(Some(4)).unwrap_err().to_string();
+        assert!(e.contains("joints") && e.contains('4'), "{e}");
+        c.cycle_period_ns = 10;
+        let e = c.validate(None).unwrap_err().to_string();
+        assert!(e.contains("cycle_period_ns"), "{e}");
     }
 }

@@ -2,20 +2,38 @@
 //! servo drives in cyclic synchronous position mode (CSP) over ethercrab, watches every
 //! drive and stops safely on any fault.
 //!
-//! Flow: [`Executor::open`] opens the bus (a raw-socket interface, or `sim:N` for N
-//! [`emulator`] drives in-process), configures every drive in PRE-OP by SDO, brings the
-//! bus to OP and starts the cyclic thread; [`Executor::execute`] enables the drives,
-//! streams one trajectory at the servo period, holds the end for the settle time and
-//! disables them again, returning an [`ExecReport`]; [`Executor::stop`] may be called
-//! from any thread; dropping the executor (or `close`) takes the bus back to INIT.
+//! Flow: [`Executor::open`] opens the bus (`link`: a raw-socket interface, or `sim:N` for
+//! N [`emulator`] drives in-process), configures every drive in PRE-OP by SDO (`bus`:
+//! CSP, PDO mapping read back into a `pdo_layout`, interpolation period, SYNC0), brings
+//! the bus to OP and starts the cyclic thread (`cyclic`), which exchanges one frame per
+//! servo period until close; [`Executor::execute`] hands it an `execution` that checks
+//! the start position (`start_check`), enables the drives (`cia402_control`), streams
+//! the trajectory, holds the end for the settle time and disables them again, stopping
+//! along the path (`stop_ramp`) or by quick stop when something goes wrong, and returns
+//! an [`ExecReport`] with the cycle `timing`; [`Executor::stop`] may be called from any
+//! thread; dropping the executor (or `close`) takes the bus back to INIT. The module
+//! documentation of each of these private modules details its part (the stop design is
+//! in `execution`, the ethercrab timeouts in `bus`, the allocation-free loop in
+//! `cyclic`).
 
+mod bus;
 pub mod cia402;
+mod cia402_control;
 pub mod config;
+mod cyclic;
 pub mod emulator;
+mod execution;
+mod executor;
+mod link;
 pub mod objects;
+mod pdo_layout;
 pub mod report;
+mod start_check;
+mod stop_ramp;
 pub mod stop_reason;
+mod timing;
 
 pub use config::{ExecutorConfig, JointDrive};
-pub use report::{DriveFault, ExecReport, Recording};
+pub use executor::{DriveInfo, Executor};
+pub use report::{DriveFault, ExecReport, JointSample, Recording};
 pub use stop_reason::StopReason;

@@ -8,6 +8,7 @@
 //! Rust API.
 
 pub mod boundary;
+pub mod exec;
 pub mod last_error;
 pub mod path;
 pub mod plan;

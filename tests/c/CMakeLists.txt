@@ -18,7 +18,7 @@ set(TPJ_REQUIRE_KDL ON CACHE BOOL "fail when KDL or kdl_parser is missing" FORCE
 add_subdirectory("${TPJ_ROOT}/examples-c" examples)
 enable_testing()
 
-foreach(test plan_limits errors stats null_arguments nonfinite sizes struct_sizes plan_options last_error threads)
+foreach(test plan_limits errors stats null_arguments nonfinite sizes struct_sizes plan_options last_error threads executor)
   add_executable(${test} ${test}.c)
   target_include_directories(${test} PRIVATE "${TPJ_ROOT}/examples-c")
   target_compile_options(${test} PRIVATE -Wall -Wextra -Werror -pedantic)
@@ -43,10 +43,12 @@ add_test(NAME struct_sizes COMMAND struct_sizes ${R}/industrial6.urdf)
 add_test(NAME plan_options COMMAND plan_options ${R}/industrial6.urdf)
 add_test(NAME last_error COMMAND last_error)
 add_test(NAME threads COMMAND threads ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv)
+add_test(NAME executor COMMAND executor ${R}/industrial6.urdf)
 add_test(NAME example_plan_and_sample COMMAND 01_plan_and_sample ${R}/industrial6.urdf)
 add_test(NAME example_controller_loop COMMAND 03_controller_loop ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv --no-sleep)
 # One second of the real 1 ms loop (sleeping to deadlines, SCHED_FIFO where permitted).
 add_test(NAME example_controller_loop_realtime COMMAND 03_controller_loop ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv --cycles 1000)
+add_test(NAME example_execute COMMAND 05_execute ${R}/industrial6.urdf sim:6 ${CMAKE_CURRENT_BINARY_DIR}/execute_record.csv)
 add_test(NAME example_replace_topp_stage COMMAND 04_replace_topp_stage ${R}/industrial6.urdf ${R}/paths/industrial6_pick.csv)
 # Random states and a jerk-limited trajectory along each shipped path (<robot>_<name>.csv).
 foreach(path industrial6_fig6 industrial6_pick industrial6_short ur5e_pick ur5e_short panda_pick panda_short)

@@ -1,0 +1,412 @@
+//! The cyclic thread's loop: one process-data frame per servo period, from the moment
+//! the bus is up until it is closed, so the drives' SM watchdogs stay fed between
+//! executions too.
+//!
+//! Each cycle, at an absolute deadline on `CLOCK_MONOTONIC` (`clock_nanosleep` with
+//! `TIMER_ABSTIME`): collect the frame sent in the previous cycle (without waiting for
+//! it), decode every drive's inputs, let the running [`Execution`] (or the idle policy:
+//! disable voltage, target = actual) decide the outputs, encode them, and send the next
+//! frame. A frame that has not come back when the next cycle starts is a lost frame but
+//! stays in flight (no new frame is sent meanwhile, so a late reply is received
+//! normally); it is abandoned after half the link-loss window. No steady-state cycle
+//! allocates (only the cycles that start or end an execution, and the first one in OP,
+//! hand results over): feedback, commands, statistics and the execution's buffers are
+//! allocated before, the frame future lives on this thread's stack, and it is polled
+//! with a no-op waker (ethercrab's per-PDU timer is disabled, see `bus`).
+//!
+//! With distributed clocks, the deadline is nudged by at most period/1000 per cycle
+//! so frames pass the DC reference half a period after SYNC0 (the clocks drift apart
+//! otherwise).
+
+use std::future::Future;
+use std::pin::pin;
+use std::sync::atomic::Ordering;
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
+use std::task::{Context, Poll, Waker};
+
+use ethercrab::MainDevice;
+
+use super::bus::{Bus, Exchanged};
+use super::config::ExecutorConfig;
+use super::execution::{CycleStatus, DriveCommand, DriveFeedback, Execution};
+use super::executor::{Control, DriveInfo};
+use super::pdo_layout::DriveLayout;
+use super::report::ExecReport;
+use super::timing::TimingStats;
+use crate::error::{Error, Result};
+
+/// An execution handed to the cyclic thread, and where its report goes.
+pub struct Request {
+    pub execution: Box<Execution>,
+    pub reply: SyncSender<Result<ExecReport>>,
+}
+
+/// Nanoseconds of `clock`.
+fn clock_ns(clock: libc::clockid_t) -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec.
+    unsafe { libc::clock_gettime(clock, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// `CLOCK_MONOTONIC`, ns.
+pub fn monotonic_ns() -> u64 {
+    clock_ns(libc::CLOCK_MONOTONIC)
+}
+
+/// CPU time of the calling thread, ns.
+fn thread_cpu_ns() -> u64 {
+    clock_ns(libc::CLOCK_THREAD_CPUTIME_ID)
+}
+
+/// Sleeps until `deadline_ns` on `CLOCK_MONOTONIC` (absolute, so sleeping never
+/// accumulates drift); returns at once when it has passed.
+fn sleep_until(deadline_ns: u64) {
+    let ts = libc::timespec {
+        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
+    };
+    loop {
+        // SAFETY: `ts` is a valid timespec; no remaining-time output with TIMER_ABSTIME.
+        let rc = unsafe {
+            libc::clock_nanosleep(
+                libc::CLOCK_MONOTONIC,
+                libc::TIMER_ABSTIME,
+                &ts,
+                std::ptr::null_mut(),
+            )
+        };
+        if rc != libc::EINTR {
+            return;
+        }
+    }
+}
+
+/// Applies the real-time settings to the calling thread; returns a warning for each one
+/// the process may not use (the loop then runs without it).
+pub fn apply_realtime(config: &ExecutorConfig) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let os_error = || std::io::Error::last_os_error();
+    if config.lock_memory {
+        // SAFETY: plain system call.
+        if unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) } != 0 {
+            warnings.push(format!("mlockall failed: {}", os_error()));
+        }
+    }
+    if config.cpu >= 0 {
+        // SAFETY: a zeroed cpu_set_t is an empty set; CPU_SET stays within it for any
+        // CPU below CPU_SETSIZE (checked).
+        let rc = unsafe {
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            let cpu = config.cpu as usize;
+            if cpu >= libc::CPU_SETSIZE as usize {
+                -1
+            } else {
+                libc::CPU_SET(cpu, &mut set);
+                libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set)
+            }
+        };
+        if rc != 0 {
+            warnings.push(format!(
+                "pinning to CPU {} failed: {}",
+                config.cpu,
+                os_error()
+            ));
+        }
+    }
+    if let Err(w) = fifo_priority(config.realtime_priority) {
+        warnings.push(w);
+    }
+    warnings
+}
+
+/// Puts the calling thread under SCHED_FIFO at `priority` (nothing for 0); the warning
+/// when the process may not.
+pub fn fifo_priority(priority: i32) -> std::result::Result<(), String> {
+    if priority <= 0 {
+        return Ok(());
+    }
+    let param = libc::sched_param {
+        sched_priority: priority,
+    };
+    // SAFETY: `param` is valid; pid 0 is the calling thread.
+    if unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } != 0 {
+        return Err(format!(
+            "SCHED_FIFO priority {priority} failed: {}",
+            std::io::Error::last_os_error()
+        ));
+    }
+    Ok(())
+}
+
+fn decode(layout: &DriveLayout, inputs: &[u8]) -> DriveFeedback {
+    DriveFeedback {
+        statusword: layout.statusword.read(inputs) as u16,
+        position: layout.position_actual.read(inputs) as i32,
+        velocity: layout.velocity_actual.map(|f| f.read(inputs) as i32),
+        torque: layout.torque_actual.map(|f| f.read(inputs) as u16 as i16),
+        error_code: layout.error_code.map(|f| f.read(inputs) as u16),
+    }
+}
+
+fn encode(layout: &DriveLayout, command: &DriveCommand, outputs: &mut [u8]) {
+    layout
+        .controlword
+        .write(outputs, u32::from(command.controlword));
+    layout.target_position.write(outputs, command.target as u32);
+    if let Some(f) = layout.velocity_offset {
+        f.write(outputs, command.velocity_offset as u32);
+    }
+    if let Some(f) = layout.torque_offset {
+        f.write(outputs, u32::from(command.torque_offset as u16));
+    }
+}
+
+/// Deadline correction toward a SYNC0 phase of half a period, ns (see module docs).
+fn dc_correction(phase_ns: u64, period_ns: u64) -> i64 {
+    let period = period_ns as i64;
+    let error = (phase_ns % period_ns) as i64 - period / 2;
+    (-error / 64).clamp(-period / 1000, period / 1000)
+}
+
+/// Polls `fut` once with a no-op waker (the loop looks again next cycle).
+fn poll_once<F: Future>(fut: std::pin::Pin<&mut F>) -> Poll<F::Output> {
+    fut.poll(&mut Context::from_waker(Waker::noop()))
+}
+
+/// Runs the cyclic loop on `bus` until `requests` is closed (or OP is not reached at
+/// start-up: then `ready` gets the error). `ready` gets the drives once every SubDevice
+/// is in OP. Returns when the loop ends, with whether frames still came back (the
+/// caller takes the bus down only then).
+pub fn run(
+    maindevice: &MainDevice<'_>,
+    bus: &Bus,
+    config: &ExecutorConfig,
+    control: &Control,
+    requests: &Receiver<Request>,
+    ready: SyncSender<Result<Vec<DriveInfo>>>,
+) -> bool {
+    let period = config.cycle_period_ns;
+    let n = bus.drives.len();
+    let abandon_after = (config.link_loss_cycles / 2).max(1);
+    let mut feedback = vec![DriveFeedback::default(); n];
+    let mut commands = vec![DriveCommand::default(); n];
+    let mut stats = TimingStats::new(period);
+    let mut job: Option<Request> = None;
+    let mut ready = Some(ready);
+    let mut op_cycles_left = config.cycles(config.state_timeout);
+
+    let mut inflight = pin!(None);
+    let mut early: Option<std::result::Result<Exchanged, ethercrab::error::Error>> = None;
+    let mut pending_cycles = 0u32;
+    let mut silent_cycles = 0u32;
+    let mut cycle = 0u64;
+    let mut deadline = monotonic_ns() + period;
+    let mut last_start: Option<u64> = None;
+    let mut correction = 0i64;
+
+    loop {
+        sleep_until(deadline);
+        let now = monotonic_ns();
+        let lateness = now.saturating_sub(deadline);
+        let mut overruns = u32::from(lateness > config.overrun_threshold_ns);
+        if lateness >= period {
+            // Missed whole periods: skip their deadlines, staying on the absolute grid
+            // (the trajectory does not skip: it advances per command sent).
+            let skipped = lateness / period;
+            deadline += skipped * period;
+            overruns = overruns.max(skipped.min(u64::from(u32::MAX)) as u32);
+        }
+        if job.is_some()
+            && let Some(previous) = last_start
+        {
+            stats.record_period(now - previous);
+        }
+        last_start = Some(now);
+
+        // Collect the previous frame.
+        let outcome = match early.take() {
+            Some(r) => Some(r),
+            None => match inflight.as_mut().as_pin_mut().map(poll_once) {
+                Some(Poll::Ready(r)) => {
+                    inflight.set(None);
+                    Some(r)
+                }
+                Some(Poll::Pending) => {
+                    pending_cycles += 1;
+                    if pending_cycles >= abandon_after {
+                        inflight.set(None);
+                    }
+                    None
+                }
+                None => None,
+            },
+        };
+        let (returned, fresh, not_op) = match outcome {
+            Some(Ok(x)) => {
+                if let Some(phase) = x.sync0_phase_ns {
+                    correction = dc_correction(phase, period);
+                }
+                (
+                    true,
+                    x.working_counter == bus.expected_working_counter,
+                    x.not_op,
+                )
+            }
+            Some(Err(_)) | None => (false, false, None),
+        };
+        silent_cycles = if returned {
+            0
+        } else {
+            silent_cycles.saturating_add(1)
+        };
+
+        let work_start = thread_cpu_ns();
+        if fresh {
+            for (d, drive) in bus.drives.iter().enumerate() {
+                if let Some(fb) = bus.group.with_io(maindevice, drive.info.subdevice, |i, _| {
+                    decode(&drive.layout, i)
+                }) {
+                    feedback[d] = fb;
+                }
+            }
+        }
+
+        if let Some(opener) = ready.take() {
+            // Start-up: wait for every SubDevice to reach OP.
+            if returned && not_op.is_none() {
+                let drives = bus.drives.iter().map(|d| d.info.clone()).collect();
+                // The opener may have given up already; nothing to do then.
+                let _ = opener.send(Ok(drives));
+            } else if op_cycles_left == 0 {
+                let state = not_op.map_or("no answer".to_string(), |(sd, s)| {
+                    format!("SubDevice {sd} is in {s}")
+                });
+                let _ = opener.send(Err(Error::EtherCat(format!(
+                    "the bus did not reach OP within {} s: {state}",
+                    config.state_timeout
+                ))));
+                return false;
+            } else {
+                op_cycles_left -= 1;
+                ready = Some(opener);
+            }
+        } else if job.is_none() {
+            match requests.try_recv() {
+                Ok(request) if silent_cycles >= config.link_loss_cycles => {
+                    let _ = request.reply.send(Err(Error::EtherCat(format!(
+                        "the link is down: no frame came back for {silent_cycles} cycles"
+                    ))));
+                }
+                Ok(request) => {
+                    stats.reset();
+                    job = Some(request);
+                }
+                Err(TryRecvError::Empty) => {}
+                Err(TryRecvError::Disconnected) => {
+                    return silent_cycles < config.link_loss_cycles;
+                }
+            }
+        }
+
+        let finished = match job.as_mut() {
+            Some(request) => {
+                let status = CycleStatus {
+                    cycle,
+                    fresh,
+                    can_send: inflight.is_none(),
+                    silent_cycles,
+                    overruns,
+                    not_op,
+                    stop_requested: control.stop.load(Ordering::Relaxed),
+                };
+                request.execution.step(&status, &feedback, &mut commands)
+            }
+            None => {
+                for (c, fb) in commands.iter_mut().zip(&feedback) {
+                    *c = DriveCommand::idle(fb);
+                }
+                false
+            }
+        };
+
+        if inflight.is_none() {
+            for (d, drive) in bus.drives.iter().enumerate() {
+                bus.group.with_io(maindevice, drive.info.subdevice, |_, o| {
+                    encode(&drive.layout, &commands[d], o);
+                });
+            }
+        }
+        if job.is_some() {
+            stats.record_work(thread_cpu_ns() - work_start);
+        }
+
+        if inflight.is_none() {
+            inflight.set(Some(bus.group.exchange(maindevice)));
+            pending_cycles = 0;
+            if let Some(Poll::Ready(r)) = inflight.as_mut().as_pin_mut().map(poll_once) {
+                inflight.set(None);
+                early = Some(r);
+            }
+        }
+
+        if finished && let Some(request) = job.take() {
+            let report = request.execution.finish(stats.summary(), &feedback);
+            let _ = request.reply.send(Ok(report));
+        }
+
+        deadline = deadline.saturating_add_signed(period as i64 + correction);
+        cycle += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dc_correction_pulls_toward_half_a_period_and_is_bounded() {
+        let p = 1_000_000;
+        assert_eq!(dc_correction(p / 2, p), 0);
+        assert!(
+            dc_correction(p / 2 + 6400, p) < 0,
+            "late frames: shorter period"
+        );
+        assert!(dc_correction(p / 2 - 6400, p) > 0);
+        assert_eq!(dc_correction(p - 1, p), -1000);
+        assert_eq!(dc_correction(0, p), 1000);
+    }
+
+    #[test]
+    fn realtime_settings_degrade_with_a_warning() {
+        // On a thread of its own, so the test thread keeps its scheduling.
+        let warnings = std::thread::spawn(|| {
+            let pinned = ExecutorConfig {
+                cpu: 0,
+                ..ExecutorConfig::default()
+            };
+            let impossible = ExecutorConfig {
+                cpu: libc::CPU_SETSIZE,
+                ..ExecutorConfig::default()
+            };
+            (apply_realtime(&pinned), apply_realtime(&impossible))
+        })
+        .join()
+        .unwrap();
+        assert_eq!(warnings.0, Vec::<String>::new());
+        assert_eq!(warnings.1.len(), 1);
+        assert!(warnings.1[0].contains("CPU"), "{:?}", warnings.1);
+    }
+
+    #[test]
+    fn sleeping_until_a_past_deadline_returns_at_once() {
+        let before = monotonic_ns();
+        sleep_until(before.saturating_sub(1_000_000));
+        sleep_until(before + 100_000);
+        assert!(monotonic_ns() >= before + 100_000);
+        assert!(thread_cpu_ns() > 0);
+    }
+}

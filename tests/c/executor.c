@@ -1,0 +1,285 @@
+/*
+ * The executor through the C ABI, against emulated drives ("sim:6"): the defaults, every
+ * NULL argument, bad settings and interface names (each named in the message), a whole
+ * execution with every record buffer (the drives follow the commands with a lag and end
+ * where the trajectory ends), and the ends that are not completions, each with its own
+ * status: a start-position mismatch, a drive fault mid-motion, a stop from another
+ * thread and a second execute while one runs.
+ *
+ *   executor robots/industrial6.urdf
+ */
+#include <pthread.h>
+#include <stdint.h>
+#include <time.h>
+
+#include "fixtures.h"
+
+#define N FIXTURE_DOF
+
+#define CHECK_NULL(call, arg) CHECK_ERROR(call, TPJ_ERR_NULL_POINTER, "argument `" arg "` is NULL")
+
+/* "sim:6?offset=0:q0&...&offset=5:q5" (the emulated drives power up at the trajectory's
+ * start) followed by `extra` ("" or "&fault=..."). */
+static void sim_at_start(const TpjTrajectory *traj, const char *extra, char *name, size_t size) {
+    double q[N];
+    tpj_trajectory_sample(traj, 0.0, q, NULL, NULL, NULL);
+    int n = snprintf(name, size, "sim:%d?", N);
+    for (int j = 0; j < N; ++j)
+        n += snprintf(name + n, size - (size_t)n, "%soffset=%d:%.17g", j ? "&" : "", j, q[j]);
+    snprintf(name + n, size - (size_t)n, "%s", extra);
+}
+
+static TpjExecutorConfig quick_config(void) {
+    TpjExecutorConfig c;
+    CHECK_OK(tpj_executor_config_default(&c));
+    c.settle_time = 0.1;
+    /* A shared machine: scheduling delays are not what these tests are about. */
+    c.overrun_budget = UINT32_MAX;
+    c.lost_frame_budget = 1000;
+    return c;
+}
+
+static void defaults_and_nulls(const Fixture *f) {
+    TpjExecutorConfig c;
+    CHECK_OK(tpj_executor_config_default(&c));
+    CHECK(c.struct_size == sizeof c, "struct_size %u", c.struct_size);
+    CHECK(c.cycle_period_ns == 1000000 && c.n_joints == 0 && c.joints == NULL,
+          "defaults: period %llu, n_joints %zu", (unsigned long long)c.cycle_period_ns, c.n_joints);
+    TpjJointDrive j;
+    CHECK_OK(tpj_joint_drive_default(3, &j));
+    CHECK(j.drive == 3 && j.direction == 1 && fabs(j.counts_per_unit - 1048576.0 / 6.283185307179586) < 1e-9,
+          "joint default: drive %u direction %d counts %g", j.drive, j.direction, j.counts_per_unit);
+    TpjExecReport r;
+    CHECK_OK(tpj_exec_report_init(&r));
+    CHECK(r.struct_size == sizeof r && r.record_capacity == 0 && r.fault_drive == -1, "report init");
+
+    CHECK_NULL(tpj_executor_config_default(NULL), "config");
+    CHECK_NULL(tpj_joint_drive_default(0, NULL), "joint");
+    CHECK_NULL(tpj_exec_report_init(NULL), "report");
+    TpjExecutor *ex = POISON(TpjExecutor);
+    CHECK_NULL(tpj_executor_open(NULL, NULL, &ex), "interface");
+    CHECK_RESET(ex);
+    CHECK_NULL(tpj_executor_open("sim:6", NULL, NULL), "executor");
+    CHECK_NULL(tpj_execute(NULL, f->traj, &r), "executor");
+    CHECK_NULL(tpj_executor_stop(NULL), "executor");
+    tpj_executor_close(NULL); /* a no-op */
+
+    char name[512];
+    sim_at_start(f->traj, "", name, sizeof name);
+    CHECK_OK(tpj_executor_open(name, NULL, &ex));
+    CHECK_NULL(tpj_execute(ex, NULL, &r), "trajectory");
+    CHECK_NULL(tpj_execute(ex, f->traj, NULL), "report");
+    r.struct_size = 8;
+    CHECK_ERROR(tpj_execute(ex, f->traj, &r), TPJ_ERR_INVALID_ARGUMENT, "report->struct_size");
+    CHECK_OK(tpj_executor_stop(ex)); /* nothing running: a no-op */
+    tpj_executor_close(ex);
+}
+
+/* tpj_executor_open(name, config) fails with `status` and a message containing `needle`,
+ * leaving the out-handle NULL. */
+static void check_open_fails(const char *name, const TpjExecutorConfig *c, TpjStatus status,
+                             const char *needle) {
+    TpjExecutor *ex = POISON(TpjExecutor);
+    CHECK_ERROR(tpj_executor_open(name, c, &ex), status, needle);
+    CHECK_RESET(ex);
+    if (ex && ex != POISON(TpjExecutor)) tpj_executor_close(ex);
+}
+
+static void bad_settings(void) {
+    TpjExecutorConfig c = quick_config();
+    c.struct_size = 4;
+    check_open_fails("sim:6", &c, TPJ_ERR_INVALID_ARGUMENT, "config->struct_size");
+    c = quick_config();
+    c.n_joints = N;
+    check_open_fails("sim:6", &c, TPJ_ERR_NULL_POINTER, "config->joints");
+    TpjJointDrive joints[N];
+    for (int j = 0; j < N; ++j) tpj_joint_drive_default((uint32_t)j, &joints[j]);
+    c.joints = joints;
+    joints[2].direction = 0;
+    check_open_fails("sim:6", &c, TPJ_ERR_INVALID_ARGUMENT, "joints[2].direction");
+    joints[2].direction = -1;
+    joints[4].counts_per_unit = NAN;
+    check_open_fails("sim:6", &c, TPJ_ERR_INVALID_ARGUMENT, "joints[4].counts_per_unit");
+    joints[4].counts_per_unit = 1000.0;
+    joints[5].drive = 7;
+    /* Only the bus knows how many drives there are. */
+    check_open_fails("sim:6", &c, TPJ_ERR_ETHERCAT, "joints[5] is on drive 7");
+    c = quick_config();
+    c.cycle_period_ns = 0;
+    check_open_fails("sim:6", &c, TPJ_ERR_INVALID_ARGUMENT, "cycle_period_ns");
+    c = quick_config();
+    check_open_fails("sim:0", &c, TPJ_ERR_INVALID_ARGUMENT, "interface");
+    check_open_fails("sim:6?bogus=1", &c, TPJ_ERR_INVALID_ARGUMENT, "bogus");
+    check_open_fails("sim:6?fault=9@10", &c, TPJ_ERR_INVALID_ARGUMENT, "9");
+    check_open_fails("tpjnosuchnic0", &c, TPJ_ERR_ETHERCAT, "tpjnosuchnic0");
+}
+
+static void full_run(const Fixture *f) {
+    char name[512];
+    sim_at_start(f->traj, "", name, sizeof name);
+    TpjExecutorConfig c = quick_config();
+    TpjExecutor *ex = NULL;
+    CHECK_OK(tpj_executor_open(name, &c, &ex));
+    if (!ex) return;
+    size_t capacity = (size_t)((f->duration + c.settle_time) * 1000.0) + 100;
+    double *buf = calloc(capacity * (1 + 6 * N), sizeof(double));
+    TpjExecReport r;
+    tpj_exec_report_init(&r);
+    r.record_capacity = capacity;
+    r.time = buf;
+    r.commanded_position = buf + capacity;
+    r.commanded_velocity = buf + capacity * (1 + N);
+    r.commanded_torque = buf + capacity * (1 + 2 * N);
+    r.actual_position = buf + capacity * (1 + 3 * N);
+    r.actual_velocity = buf + capacity * (1 + 4 * N);
+    r.actual_torque = buf + capacity * (1 + 5 * N);
+    CHECK_OK(tpj_execute(ex, f->traj, &r));
+    CHECK(r.stop_status == TPJ_OK, "stop status %s", tpj_status_name(r.stop_status));
+    /* Every cycle is recorded: streaming, the settle time, then the few cycles of
+     * disabling the drives, at the time of the command (held after the end). */
+    size_t expected = (size_t)((f->duration + c.settle_time) * 1000.0);
+    CHECK(r.recorded_cycles == r.cycles, "%zu recorded of %llu", r.recorded_cycles,
+          (unsigned long long)r.cycles);
+    size_t advancing = 0;
+    for (size_t k = 1; k < r.recorded_cycles; ++k) {
+        double step = r.time[k] - r.time[k - 1];
+        CHECK(fabs(step - 1e-3) < 1e-9 || step == 0.0, "time step %zu: %g", k, step);
+        advancing += step > 0.0;
+    }
+    CHECK(advancing + 2 >= expected && advancing <= expected + 2 && r.cycles < expected + 100,
+          "%zu advancing steps of %llu cycles, expected %zu", advancing,
+          (unsigned long long)r.cycles, expected);
+    CHECK(r.period_mean_ns > 9e5 && r.period_mean_ns < 1.1e6, "mean period %g ns", r.period_mean_ns);
+    CHECK(r.fault_drive == -1, "fault on drive %d", r.fault_drive);
+    /* The drives lag (second-order model) but follow within the limit, and stand at the
+     * end of the trajectory after the settle time. */
+    CHECK(r.max_following_error > 1e-6 && r.max_following_error < 0.05, "following error %g",
+          r.max_following_error);
+    double q_end[N];
+    tpj_trajectory_sample(f->traj, f->duration, q_end, NULL, NULL, NULL);
+    size_t last = r.recorded_cycles ? r.recorded_cycles - 1 : 0;
+    for (int j = 0; j < N; ++j) {
+        double q = r.actual_position[last * N + (size_t)j];
+        CHECK(fabs(q - q_end[j]) < 1e-3, "joint %d ends at %g, trajectory at %g", j, q, q_end[j]);
+        CHECK(fabs(r.commanded_position[last * N + (size_t)j] - q_end[j]) < 1e-9,
+              "joint %d commanded %g at the end", j, r.commanded_position[last * N + (size_t)j]);
+    }
+    /* The commands are the trajectory's. */
+    size_t mid = r.recorded_cycles / 3;
+    double q_mid[N], qd_mid[N];
+    tpj_trajectory_sample(f->traj, r.time[mid], q_mid, qd_mid, NULL, NULL);
+    for (int j = 0; j < N; ++j) {
+        CHECK(fabs(r.commanded_position[mid * N + (size_t)j] - q_mid[j]) < 1e-6,
+              "joint %d commanded %g, trajectory %g", j, r.commanded_position[mid * N + (size_t)j], q_mid[j]);
+        CHECK(isfinite(r.actual_velocity[mid * N + (size_t)j]) && isfinite(r.actual_torque[mid * N + (size_t)j]),
+              "joint %d velocity/torque not recorded", j);
+    }
+    free(buf);
+    tpj_executor_close(ex);
+}
+
+static void start_mismatch(const Fixture *f) {
+    TpjExecutorConfig c = quick_config();
+    TpjExecutor *ex = NULL;
+    /* The drives power up at 0, the trajectory starts elsewhere. */
+    CHECK_OK(tpj_executor_open("sim:6", &c, &ex));
+    if (!ex) return;
+    TpjExecReport r;
+    tpj_exec_report_init(&r);
+    CHECK_ERROR(tpj_execute(ex, f->traj, &r), TPJ_ERR_SAFETY, "joint");
+    CHECK(r.cycles == 0 && r.stop_status == TPJ_ERR_SAFETY, "%llu cycles, stop %s",
+          (unsigned long long)r.cycles, tpj_status_name(r.stop_status));
+    tpj_executor_close(ex);
+}
+
+static void drive_fault(const Fixture *f) {
+    char name[512];
+    sim_at_start(f->traj, "&fault=2@200", name, sizeof name);
+    TpjExecutorConfig c = quick_config();
+    TpjExecutor *ex = NULL;
+    CHECK_OK(tpj_executor_open(name, &c, &ex));
+    if (!ex) return;
+    TpjExecReport r;
+    tpj_exec_report_init(&r);
+    CHECK_ERROR(tpj_execute(ex, f->traj, &r), TPJ_ERR_DRIVE_FAULT, "drive 2");
+    CHECK(r.fault_drive == 2 && r.fault_error_code == 0x7500 && (r.fault_statusword & 0x8),
+          "fault drive %d code %#x statusword %#x", r.fault_drive, r.fault_error_code, r.fault_statusword);
+    CHECK(r.cycles >= 200 && r.cycles < 200 + 1000, "%llu cycles", (unsigned long long)r.cycles);
+    tpj_executor_close(ex);
+}
+
+typedef struct {
+    TpjExecutor *ex;
+    const TpjTrajectory *traj;
+    TpjStatus status;
+} Other;
+
+static void sleep_ms(long ms) {
+    struct timespec t = {ms / 1000, (ms % 1000) * 1000000L};
+    nanosleep(&t, NULL);
+}
+
+static void *stop_later(void *arg) {
+    Other *o = arg;
+    sleep_ms(300);
+    o->status = tpj_executor_stop(o->ex);
+    return NULL;
+}
+
+static void *execute_too(void *arg) {
+    Other *o = arg;
+    sleep_ms(200);
+    TpjExecReport r;
+    tpj_exec_report_init(&r);
+    o->status = tpj_execute(o->ex, o->traj, &r);
+    char msg[256];
+    tpj_last_error(msg, sizeof msg);
+    CHECK(strstr(msg, "busy") != NULL, "second execute: %s", msg);
+    return NULL;
+}
+
+static void stop_and_busy(const Fixture *f) {
+    char name[512];
+    sim_at_start(f->traj, "", name, sizeof name);
+    TpjExecutorConfig c = quick_config();
+    TpjExecutor *ex = NULL;
+    CHECK_OK(tpj_executor_open(name, &c, &ex));
+    if (!ex) return;
+    Other stopper = {ex, f->traj, TPJ_ERR_PANIC}, second = {ex, f->traj, TPJ_OK};
+    pthread_t a, b;
+    pthread_create(&a, NULL, stop_later, &stopper);
+    pthread_create(&b, NULL, execute_too, &second);
+    TpjExecReport r;
+    tpj_exec_report_init(&r);
+    CHECK_ERROR(tpj_execute(ex, f->traj, &r), TPJ_ERR_STOPPED, "stop");
+    pthread_join(a, NULL);
+    pthread_join(b, NULL);
+    CHECK(stopper.status == TPJ_OK, "tpj_executor_stop returned %s", tpj_status_name(stopper.status));
+    CHECK(second.status == TPJ_ERR_BUSY, "the second execute returned %s", tpj_status_name(second.status));
+    size_t full = (size_t)((f->duration + c.settle_time) * 1000.0);
+    CHECK(r.cycles > 250 && r.cycles < full, "stopped after %llu of %zu cycles",
+          (unsigned long long)r.cycles, full);
+    /* The executor is usable again after a stop: the drives are back where the next
+     * trajectory must start from, so a run from the start is refused, safely. */
+    tpj_exec_report_init(&r);
+    TpjStatus again = tpj_execute(ex, f->traj, &r);
+    CHECK(again == TPJ_ERR_SAFETY, "execute after a stop returned %s", tpj_status_name(again));
+    tpj_executor_close(ex);
+}
+
+int main(int argc, char **argv) {
+    if (argc != 2) {
+        fprintf(stderr, "usage: %s robot.urdf\n", argv[0]);
+        return 2;
+    }
+    Fixture f = fixture_make(argv[1]);
+    defaults_and_nulls(&f);
+    bad_settings();
+    full_run(&f);
+    start_mismatch(&f);
+    drive_fault(&f);
+    stop_and_busy(&f);
+    fixture_free(&f);
+    if (check_failures) fprintf(stderr, "%d check(s) failed\n", check_failures);
+    return check_failures ? 1 : 0;
+}
