@@ -15,6 +15,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include <pthread.h>
+#include <stdint.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -95,6 +96,13 @@ int main(int argc, char **argv) {
     TpjExecutorConfig config;
     tpj_executor_config_default(&config); /* 1 ms, drive i = joint i, default scales */
     config.settle_time = 0.3;
+    if (interface == name) {
+        /* A dry run on emulated drives, often on a desktop without SCHED_FIFO: missed
+         * deadlines are counted and reported but do not stop the motion. On real drives
+         * keep the default budget (and run with a real-time priority). */
+        config.overrun_budget = UINT32_MAX;
+        config.lost_frame_budget = 1000;
+    }
     TpjExecutor *executor = NULL;
     st = tpj_executor_open(interface, &config, &executor);
     if (st != TPJ_OK) return fail("tpj_executor_open", st);
