@@ -1,10 +1,32 @@
-//! No allocation in the steady-state cycles of an execution: a counting global allocator
-//! counts per thread (by kernel thread id, without allocating) while the executor
-//! streams a trajectory to six emulated drives; between two instants well inside the
-//! motion the executor's cyclic thread ("tpj-ethercat") must not allocate, nor any other
-//! thread of the process but the emulator's link thread, which stands in for the
-//! network and drives (its own count is reported). Only this test runs in this binary,
-//! and the test thread only sleeps between the two readings.
+//! No allocation in the steady state of an in-process execution, in any thread: a
+//! counting global allocator counts allocations per thread (by kernel thread id, without
+//! allocating) while the executor streams a trajectory to six emulated drives (`sim:6`).
+//!
+//! # The steady-state window
+//!
+//! The test thread reads every thread's count at `t0` = `t_call` + 25 % and at `t1` =
+//! `t_call` + 75 % of the trajectory's duration, where `t_call` is taken just before the
+//! thread that calls `execute` is started. The bus is in OP (`open` returned), and the
+//! window lies inside the Stream phase (drives enabled) before the end of the motion,
+//! which the test checks from the report afterwards by the cyclic thread's schedule:
+//! cycle k of the stream starts no earlier than its deadline on the absolute period
+//! grid, which only skips whole periods and is nudged by at most period/1000 per cycle,
+//! and `execute` returns (`t_return`) after the last cycle. So with `N` streamed cycles,
+//! streaming began before `t_return - (N - 2) period + N period / 1000`, and the motion,
+//! the first `m` cycles of the stream, lasts at least until
+//! `t_call + 0.999 m period - period`.
+//!
+//! # What must not allocate in it
+//!
+//! Every thread of the process: the executor's cyclic thread ("tpj-ethercat"), the link
+//! thread running the emulated ring of ESCs and servos ("tpj-ethercat-link", which the
+//! kernel shortens to "tpj-ethercat-li"), the thread waiting in `execute`, the test
+//! harness and anything else. Only this test runs in this binary.
+//!
+//! The test can fail: in the middle of the window the test thread makes exactly one
+//! allocation of its own, and its count must show exactly that one. (While the emulated
+//! servo wrote its dictionary through an allocating setter, the link thread showed 36
+//! allocations per cycle here: six drives, six writes each.)
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::Arc;
@@ -16,7 +38,8 @@ use tpj::{Path, PlanOptions, Robot};
 
 struct Counting;
 
-/// Threads counted separately; later threads share the last slot.
+/// Threads counted separately; later threads would share the last slot (the test checks
+/// that none did).
 const SLOTS: usize = 64;
 static TIDS: [AtomicI32; SLOTS] = [const { AtomicI32::new(0) }; SLOTS];
 static COUNTS: [AtomicU64; SLOTS] = [const { AtomicU64::new(0) }; SLOTS];
@@ -39,17 +62,20 @@ fn count() {
     }
 }
 
-/// Every counted thread's id and count so far.
-fn snapshot() -> Vec<(i32, u64)> {
-    (0..SLOTS)
-        .map(|s| {
-            (
-                TIDS[s].load(Ordering::SeqCst),
-                COUNTS[s].load(Ordering::SeqCst),
-            )
-        })
-        .filter(|&(tid, _)| tid != 0)
-        .collect()
+/// Every slot's thread id (0: unused) and count so far; allocates nothing.
+fn snapshot() -> [(i32, u64); SLOTS] {
+    std::array::from_fn(|s| {
+        (
+            TIDS[s].load(Ordering::SeqCst),
+            COUNTS[s].load(Ordering::SeqCst),
+        )
+    })
+}
+
+/// The calling thread's kernel thread id.
+fn gettid() -> i32 {
+    // SAFETY: gettid has no preconditions.
+    unsafe { libc::gettid() }
 }
 
 /// The kernel's name of thread `tid` of this process (at most 15 characters).
@@ -90,8 +116,13 @@ static ALLOCATOR: Counting = Counting;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
+/// Sleeps until `instant` (at once if it has passed).
+fn sleep_until(instant: Instant) {
+    std::thread::sleep(instant.saturating_duration_since(Instant::now()));
+}
+
 #[test]
-fn steady_state_cycles_do_not_allocate() {
+fn steady_state_cycles_do_not_allocate_in_any_thread() {
     let urdf = format!("{ROOT}/robots/industrial6.urdf");
     let robot = Arc::new(Robot::from_urdf_file(std::path::Path::new(&urdf), None, None).unwrap());
     let csv = format!("{ROOT}/robots/paths/industrial6_pick.csv");
@@ -119,55 +150,117 @@ fn steady_state_cycles_do_not_allocate() {
     };
     let executor = Executor::open(&interface, &config).unwrap();
 
-    let duration = trajectory.duration();
-    let (report, before, after, window) = std::thread::scope(|s| {
-        let run = s.spawn(|| executor.execute(&trajectory, true));
-        // Well after enabling and well before the end.
-        std::thread::sleep(Duration::from_secs_f64(duration * 0.25));
+    let duration = Duration::from_secs_f64(trajectory.duration());
+    let test_thread = gettid();
+    let (report, t_call, t_return, before, after, t0, t1, names) = std::thread::scope(|s| {
+        let t_call = Instant::now();
+        let run = std::thread::Builder::new()
+            .name("tpj-execute".to_string())
+            .spawn_scoped(s, || {
+                let report = executor.execute(&trajectory, true);
+                (report, Instant::now())
+            })
+            .unwrap();
+        sleep_until(t_call + duration / 4);
         let (before, t0) = (snapshot(), Instant::now());
-        std::thread::sleep(Duration::from_secs_f64(duration * 0.5));
+        sleep_until(t_call + duration / 2);
+        // The one allocation the window must show, in the test thread.
+        drop(std::hint::black_box(Box::new(0u64)));
+        sleep_until(t_call + duration * 3 / 4);
         let (after, t1) = (snapshot(), Instant::now());
-        let report = run.join().unwrap().unwrap();
-        (report, before, after, t1 - t0)
+        // Named while every thread of the execution still runs.
+        let names: Vec<String> = after.iter().map(|&(tid, _)| thread_name(tid)).collect();
+        let (report, t_return) = run.join().unwrap();
+        (
+            report.unwrap(),
+            t_call,
+            t_return,
+            before,
+            after,
+            t0,
+            t1,
+            names,
+        )
     });
+    executor.close();
     assert_eq!(
         report.stop_reason,
         StopReason::Completed,
         "{}",
         report.detail
     );
-    let cycles = window.as_secs_f64() / config.period();
-    // SAFETY: gettid has no preconditions.
-    let test_thread = unsafe { libc::gettid() };
-    let mut cyclic_thread_seen = false;
-    let mut others = Vec::new();
-    for &(tid, count) in &after {
-        let earlier = before.iter().find(|b| b.0 == tid).map_or(0, |b| b.1);
-        let name = thread_name(tid);
-        let n = count - earlier;
-        eprintln!(
-            "{name}: {n} allocations in {:.0} ms of streaming (about {cycles:.0} cycles)",
-            window.as_secs_f64() * 1e3
-        );
-        if name == "tpj-ethercat" {
-            cyclic_thread_seen = true;
-            assert_eq!(
-                n, 0,
-                "the cyclic thread allocated during {cycles:.0} cycles"
-            );
-        } else if name != "tpj-ethercat-li" && tid != test_thread && n > 0 {
-            others.push((name, n));
+
+    // The window lies inside the motion (see the module documentation).
+    let period = config.period();
+    let recording = report.recording.as_ref().unwrap();
+    let streamed = report.cycles as f64;
+    assert_eq!(
+        recording.cycles as u64, report.cycles,
+        "every cycle recorded"
+    );
+    let motion_cycles = recording.time[..recording.cycles]
+        .iter()
+        .position(|&t| t >= trajectory.duration())
+        .unwrap_or(recording.cycles) as f64;
+    let since_call = |t: Instant| t.duration_since(t_call).as_secs_f64();
+    let streaming_began_by =
+        since_call(t_return) - (streamed - 2.0) * period + streamed * period / 1000.0;
+    let motion_lasts_until = motion_cycles * period * 0.999 - period;
+    eprintln!(
+        "window {:.3} .. {:.3} s after the call; streaming began by {streaming_began_by:.3} s, \
+         the motion lasted at least until {motion_lasts_until:.3} s",
+        since_call(t0),
+        since_call(t1)
+    );
+    assert!(
+        streaming_began_by <= since_call(t0),
+        "the window starts before streaming"
+    );
+    assert!(
+        motion_lasts_until >= since_call(t1),
+        "the window ends after the motion"
+    );
+
+    let cycles = (t1 - t0).as_secs_f64() / period;
+    let mut seen_cyclic = false;
+    let mut seen_link = false;
+    let mut allocating = Vec::new();
+    let mut canary = None;
+    for ((&(tid, count), &(tid_before, earlier)), name) in after.iter().zip(&before).zip(&names) {
+        if tid == 0 {
+            continue;
+        }
+        let n = count - if tid_before == tid { earlier } else { 0 };
+        eprintln!("{name} ({tid}): {n} allocations in about {cycles:.0} cycles");
+        seen_cyclic |= name == "tpj-ethercat";
+        seen_link |= name == "tpj-ethercat-li";
+        if tid == test_thread {
+            canary = Some(n);
+        } else if n > 0 {
+            allocating.push(format!("{name}: {n} ({:.2} per cycle)", n as f64 / cycles));
         }
     }
-    executor.close();
     eprintln!(
         "work mean {:.2} us max {:.2} us per cycle",
         report.work_mean_ns / 1e3,
         report.work_max_ns / 1e3
     );
-    assert!(
-        cyclic_thread_seen,
-        "the cyclic thread never allocated, not even at open"
+    assert_eq!(
+        after[SLOTS - 1].0,
+        0,
+        "too many threads to count them apart"
     );
-    assert!(others.is_empty(), "other threads allocated: {others:?}");
+    assert_eq!(
+        canary,
+        Some(1),
+        "the test thread's one allocation in the window is counted"
+    );
+    assert!(
+        seen_cyclic && seen_link,
+        "the cyclic and the link thread are counted (both allocate at start-up)"
+    );
+    assert!(
+        allocating.is_empty(),
+        "threads allocated in the steady state: {allocating:?}"
+    );
 }

@@ -24,6 +24,7 @@
 use super::al::{self, Decision, INVALID_MAILBOX_CONFIGURATION};
 use super::application::{AlState, Application};
 use super::dc::{DcUnit, FrameTiming};
+use super::frame;
 use super::mailbox::Mailbox;
 use super::registers::*;
 use super::sii::{self, CommandEffect, Eeprom, ReadSize};
@@ -168,9 +169,11 @@ pub struct Esc {
     pending_response: Option<Vec<u8>>,
     /// Process-data exchanges since the ESC entered SAFE-OP.
     exchanges: u64,
-    /// Copy of the outputs handed to the application (kept to avoid allocating).
+    /// Copy of the outputs handed to the application; reserved for the SM2 length on
+    /// entering SAFE-OP, so process-data exchanges never allocate.
     outputs: Vec<u8>,
-    /// Copy of the frame data a write brought (kept to avoid allocating).
+    /// Copy of the frame data a physical access brought; created with room for the
+    /// largest datagram, so accesses from frames never allocate.
     arrived: Vec<u8>,
 }
 
@@ -200,7 +203,7 @@ impl Esc {
             pending_response: None,
             exchanges: 0,
             outputs: Vec::new(),
-            arrived: Vec::new(),
+            arrived: Vec::with_capacity(frame::MAX_DATAGRAM_DATA),
         };
         let features = if esc.dc.is_some() {
             FEATURE_DC | FEATURE_DC_64 | FEATURE_DC_SYNC
@@ -507,6 +510,10 @@ impl Esc {
                 }
                 if from == AlState::PreOp && to == AlState::SafeOp {
                     self.exchanges = 0;
+                    let (outputs, _) = self.process_data_sms();
+                    self.outputs.clear();
+                    self.outputs
+                        .reserve(outputs.map_or(0, |sm| sm.buffer().len()));
                 }
                 self.memory[status] = to as u8;
             }

@@ -40,6 +40,8 @@ const TYPE_DLPDU: u16 = 1;
 /// Datagram length field: length bits, more-follows bit.
 const LEN_MASK: u16 = 0x07FF;
 const MORE_FOLLOWS: u16 = 0x8000;
+/// The most data bytes one datagram can carry (its 11-bit length field).
+pub const MAX_DATAGRAM_DATA: usize = LEN_MASK as usize;
 
 /// Physical accesses of the commands.
 const READ: PhysicalOp = PhysicalOp {

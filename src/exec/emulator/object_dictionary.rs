@@ -47,8 +47,10 @@ impl DataType {
 pub trait Scalar: Copy {
     /// The CoE data type of this Rust type.
     const DATA_TYPE: DataType;
-    /// The value as little-endian bytes.
-    fn to_le_vec(self) -> Vec<u8>;
+    /// Its little-endian bytes: an array of the type's size, on the stack.
+    type Bytes: AsRef<[u8]>;
+    /// The value as little-endian bytes (no allocation).
+    fn le_bytes(self) -> Self::Bytes;
     /// The value of little-endian `bytes`; `None` unless they are exactly its length.
     fn from_le_slice(bytes: &[u8]) -> Option<Self>;
 }
@@ -57,8 +59,9 @@ macro_rules! scalar {
     ($($t:ty => $d:ident),* $(,)?) => {$(
         impl Scalar for $t {
             const DATA_TYPE: DataType = DataType::$d;
-            fn to_le_vec(self) -> Vec<u8> {
-                self.to_le_bytes().to_vec()
+            type Bytes = [u8; size_of::<$t>()];
+            fn le_bytes(self) -> Self::Bytes {
+                self.to_le_bytes()
             }
             fn from_le_slice(bytes: &[u8]) -> Option<Self> {
                 bytes.try_into().ok().map(<$t>::from_le_bytes)
@@ -100,7 +103,9 @@ pub struct Entry {
     pdo: Option<PdoDirection>,
     /// Allowed values for SDO downloads of integer entries; `None` = the whole type.
     range: Option<RangeInclusive<i64>>,
-    /// The value, little-endian; its length is the data type's (or the string's).
+    /// The value, little-endian. Its length is the data type's (or the string's) and
+    /// never changes after construction: every write copies into it in place
+    /// ([`Entry::store`]), so writing a value never allocates.
     value: Vec<u8>,
 }
 
@@ -112,7 +117,7 @@ impl Entry {
             access,
             pdo: None,
             range: None,
-            value: value.to_le_vec(),
+            value: value.le_bytes().as_ref().to_vec(),
         }
     }
 
@@ -157,6 +162,14 @@ impl Entry {
     /// The value's length in bits (what a PDO mapping entry states).
     pub fn bit_len(&self) -> usize {
         self.value.len() * 8
+    }
+
+    /// Overwrites the value with `bytes` in place; ignored unless they are exactly its
+    /// length. No access or range check.
+    fn store(&mut self, bytes: &[u8]) {
+        if bytes.len() == self.value.len() {
+            self.value.copy_from_slice(bytes);
+        }
     }
 
     /// Checks an SDO download of `data` into this entry: access, length and range.
@@ -285,7 +298,7 @@ impl Object {
                 .get_mut(usize::from(sub_index))
                 .ok_or(SdoAbort::NO_SUBINDEX)?;
             entry.check_download(data)?;
-            entry.value = data.to_vec();
+            entry.store(data);
             return Ok(());
         }
         let (count, first, body) = match (self.layout, sub_index, data) {
@@ -318,11 +331,11 @@ impl Object {
         let mut offset = 0;
         for entry in &mut self.entries[1..=usize::from(count)] {
             let end = offset + entry.value.len();
-            entry.value.copy_from_slice(&body[offset..end]);
+            entry.store(&body[offset..end]);
             offset = end;
         }
         if first == 0 {
-            self.entries[0].value = vec![count];
+            self.entries[0].store(&[count]);
         }
         Ok(())
     }
@@ -355,7 +368,8 @@ impl ObjectDictionary {
         self.object(index)?.entry(sub_index)
     }
 
-    /// The value of `index:sub_index` as `T`; `None` if absent or of another type.
+    /// The value of `index:sub_index` as `T` (decoded without allocating); `None` if
+    /// absent or of another type.
     pub fn get<T: Scalar>(&self, index: u16, sub_index: u8) -> Option<T> {
         let entry = self.entry(index, sub_index)?;
         if entry.data_type != T::DATA_TYPE {
@@ -364,21 +378,21 @@ impl ObjectDictionary {
         T::from_le_slice(&entry.value)
     }
 
-    /// The device's own write of `index:sub_index` (no access or range check); ignored if
-    /// the entry is absent or of another type.
+    /// The device's own write of `index:sub_index` (no access or range check), in place
+    /// without allocating; ignored if the entry is absent or of another type.
     pub fn set<T: Scalar>(&mut self, index: u16, sub_index: u8, value: T) {
         let entry = self.entry_mut(index, sub_index);
         if let Some(entry) = entry.filter(|e| e.data_type == T::DATA_TYPE) {
-            entry.value = value.to_le_vec();
+            entry.store(value.le_bytes().as_ref());
         }
     }
 
     /// Copies `bytes` into `index:sub_index` as received by process data (no access or
-    /// range check); ignored if the entry is absent or `bytes` is not its length.
+    /// range check), in place without allocating; ignored if the entry is absent or
+    /// `bytes` is not its length.
     pub fn set_bytes(&mut self, index: u16, sub_index: u8, bytes: &[u8]) {
-        let entry = self.entry_mut(index, sub_index);
-        if let Some(entry) = entry.filter(|e| e.value.len() == bytes.len()) {
-            entry.value.copy_from_slice(bytes);
+        if let Some(entry) = self.entry_mut(index, sub_index) {
+            entry.store(bytes);
         }
     }
 
@@ -567,8 +581,11 @@ mod tests {
     #[test]
     fn device_writes_bypass_access_but_not_types() {
         let mut od = dictionary();
+        let storage = od.entry(RECORD, 1).unwrap().bytes().as_ptr();
         od.set(RECORD, 1, 5u32);
         assert_eq!(od.get::<u32>(RECORD, 1), Some(5));
+        let entry = od.entry(RECORD, 1).unwrap();
+        assert_eq!(entry.bytes().as_ptr(), storage, "written in place");
         od.set(RECORD, 1, 5u16);
         od.set_bytes(RECORD, 1, &[1, 2]);
         od.set(0x3000, 0, 1u8);
