@@ -508,3 +508,36 @@ fn bad_interfaces_are_named_in_the_error() {
         other => panic!("expected an invalid config, got {:?}", other.err()),
     }
 }
+
+#[test]
+fn a_reply_later_than_the_cyclic_loop_waits_is_survived_and_the_motion_completes() {
+    let _turn = turn();
+    // The cyclic loop gives a frame up after 9 / 2 = 4 cycles, before the 5 ms late reply
+    // of cycle 300 arrives (ethercrab refuses it: it matches no frame in flight), and
+    // declares the link lost only after 9 silent cycles; the late reply keeps the link
+    // silent for about 6. Real-time priority (when permitted) keeps the other load of
+    // the machine from adding silent cycles.
+    let config = ExecutorConfig {
+        link_loss_cycles: 9,
+        lost_frame_budget: 100,
+        realtime_priority: 50,
+        ..config()
+    };
+    let (report, _) = run(&sim6("late=300:5"), &config);
+    assert_eq!(
+        report.stop_reason,
+        StopReason::Completed,
+        "{}",
+        report.detail
+    );
+    assert!(
+        (1..=u64::from(config.lost_frame_budget)).contains(&report.lost_frames),
+        "{} lost frames",
+        report.lost_frames
+    );
+    assert_disabled(&report);
+    eprintln!(
+        "late reply: {} lost frames, {} cycles",
+        report.lost_frames, report.cycles
+    );
+}

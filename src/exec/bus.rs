@@ -7,9 +7,9 @@
 //!
 //! ethercrab's per-PDU timeout is [`Duration::MAX`], i.e. none: ethercrab never gives up
 //! on a frame by itself, so a reply that comes late on a loaded machine is still
-//! received normally instead of arriving for a released frame, which would end the
-//! raw-socket TX/RX task. (It also keeps the cyclic path free of the async-io timer that
-//! every PDU would otherwise register, and with it of the allocations of its reactor.)
+//! received normally instead of arriving for a released frame (which the links would
+//! count and ignore). It also keeps the cyclic path free of the async-io timer that
+//! every PDU would otherwise register, and with it of the allocations of its reactor.
 //! Instead every bring-up step runs under [`BRING_UP_STEP`] (state changes under the
 //! configured state timeout), and the cyclic thread abandons a frame itself after half
 //! the link-loss window. The other ethercrab timeouts: mailbox echo 1 s and response

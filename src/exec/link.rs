@@ -1,9 +1,8 @@
 //! The link between ethercrab's frame queue and the wire: a network interface opened as a
-//! raw socket (ethercrab's TX/RX task, with this thread also running async-io's reactor
-//! for the socket), or the in-process emulator (`sim:N...`). Either runs on its own
-//! scoped thread of the bus thread, at the cyclic thread's real-time priority (frames
-//! must not wait for a lower-priority thread), and ends when the MainDevice is
-//! released.
+//! raw socket (`raw_link`), or the in-process emulator (`sim:N...`). Either runs on its
+//! own scoped thread of the bus thread, at the cyclic thread's real-time priority
+//! (frames must not wait for a lower-priority thread), survives replies that come too
+//! late, and ends when the MainDevice is released.
 
 use std::thread::Scope;
 
@@ -11,6 +10,7 @@ use ethercrab::{PduRx, PduTx};
 
 use super::cyclic::fifo_priority;
 use super::emulator::{EmulatedBus, SimSpec, in_process};
+use super::raw_link::RawLink;
 use crate::error::{Error, Result};
 
 /// Where the frames go.
@@ -61,16 +61,10 @@ impl LinkSpec {
         };
         match self {
             LinkSpec::Raw(name) => {
-                let task = ethercrab::std::tx_rx_task(name, tx, rx).map_err(|e| {
-                    Error::EtherCat(format!(
-                        "{name}: cannot open a raw socket: {e} (it needs CAP_NET_RAW)"
-                    ))
-                })?;
+                let link = RawLink::open(name)?;
                 spawn_named(scope, move || {
                     prioritise();
-                    // Ends when the MainDevice is released, or on a receive error (the
-                    // cyclic loop then sees no frames: link lost).
-                    let _ = async_io::block_on(task);
+                    link.run(tx, rx);
                 })
             }
             LinkSpec::Sim(_, spec) => {

@@ -11,7 +11,11 @@
 //! frame that finds every ESC in OP (cycle 0) on, whatever the states afterwards. The
 //! faults apply to these cycles: from `link_loss_at` on no frame passes at all; with
 //! `drop_every` = K, the frames of cycles `drop_from`, `drop_from + K`, ... pass the ring
-//! (the devices see them) but are lost on the way back.
+//! (the devices see them) but are lost on the way back; `late_reply` = (C, delay) holds
+//! the returning frame of cycle C back for the delay: [`EmulatedBus::process`] sleeps
+//! that long before it returns, so nothing else passes meanwhile (frames do not overtake
+//! on a ring) and whoever carries the frames stalls, as the link thread of a loaded
+//! master does.
 
 use super::application::{AlState, Application};
 use super::dc::{FrameTiming, now_ns};
@@ -98,7 +102,8 @@ impl EmulatedBus {
 
     /// Sends one Ethernet frame around the ring, processing it in place. Returns whether
     /// it comes back to the master; a frame that is not a well-formed EtherCAT frame is
-    /// lost, as is one that meets a bus fault.
+    /// lost, as is one that meets a bus fault. Returns only when the frame is back: after
+    /// the delay of a late reply (the calling thread sleeps), at once otherwise.
     pub fn process(&mut self, frame: &mut [u8]) -> bool {
         let Some(range) = frame::datagrams(frame) else {
             return false;
@@ -141,6 +146,12 @@ impl EmulatedBus {
             } = self.faults;
             drop_every > 0 && cycle >= drop_from && (cycle - drop_from) % drop_every == 0
         });
+        if !dropped
+            && let (Some(cycle), Some((late, delay))) = (cycle, self.faults.late_reply)
+            && cycle == late
+        {
+            std::thread::sleep(delay);
+        }
         !dropped
     }
 }

@@ -2,7 +2,12 @@
 //! `sim:N` is N healthy drives; options follow after `?`, separated by `&`
 //! (the syntax is documented on [`SimSpec::parse`]).
 
+use std::time::Duration;
+
 use crate::Error;
+
+/// Longest delay of a late reply, ms (a longer silence is what `linkloss` models).
+pub const MAX_LATE_MS: u64 = 1000;
 
 /// Faults of the bus itself (the emulated cable and ESCs).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -15,6 +20,12 @@ pub struct BusFaults {
     pub drop_from: u64,
     /// From this process-data cycle on, no frame comes back at all (cable pulled).
     pub link_loss_at: Option<u64>,
+    /// `(C, delay)`: the reply of process-data cycle C comes back `delay` late (at most
+    /// [`MAX_LATE_MS`]). The ring holds it back, and every frame behind it (frames do
+    /// not overtake on a ring): [`EmulatedBus::process`](super::EmulatedBus::process)
+    /// returns `delay` later, so the thread carrying frames stalls as the link thread
+    /// of a loaded master would.
+    pub late_reply: Option<(u64, Duration)>,
     /// The ESCs have no distributed clocks: the DC feature bits (register 0x0008) are
     /// clear and the DC registers 0x0900..=0x09FF do not exist (accesses leave the
     /// working counter unchanged).
@@ -66,6 +77,7 @@ impl SimSpec {
     /// | `fault=D@C` or `fault=D@C:CODE` | drive D faults at its cycle C (counted from Operation enabled) with error code CODE (decimal or `0x` hex, UNSIGNED16; default 0x7500) |
     /// | `drop=K` or `drop=K@C` | from cycle C (default 0) on, the returning frame of cycles C, C+K, C+2K, ... is lost; K >= 1 |
     /// | `linkloss=C` | from cycle C on, no frame comes back at all |
+    /// | `late=C:MS` | the reply of cycle C (and every frame behind it) comes back MS milliseconds late, MS = 1..=1000 |
     /// | `stuck=D` | drive D never leaves Switch-on disabled |
     /// | `offset=D:RAD` | drive D starts RAD radians (finite) away from 0 |
     /// | `fixedmap=D` | drive D refuses PDO remapping |
@@ -151,6 +163,16 @@ impl SimSpec {
                 self.bus.drop_from = from;
             }
             "linkloss" => self.bus.link_loss_at = Some(parse_u64(value)?),
+            "late" => {
+                let (cycle, ms) = split(value, ':', "`C:MS`")?;
+                let cycle = parse_u64(cycle)?;
+                let ms = ms
+                    .parse()
+                    .ok()
+                    .filter(|ms| (1..=MAX_LATE_MS).contains(ms))
+                    .ok_or_else(|| format!("`{ms}` is not a delay of 1..={MAX_LATE_MS} ms"))?;
+                self.bus.late_reply = Some((cycle, Duration::from_millis(ms)));
+            }
             "stuck" => self.servo(value)?.stuck_switch_on_disabled = true,
             "fixedmap" => self.servo(value)?.fixed_mapping = true,
             "notorque" => self.servo(value)?.no_torque_actual = true,
@@ -228,7 +250,7 @@ mod tests {
     fn every_option() {
         let spec = SimSpec::parse(
             "sim:6?fault=2@500:0x5530&drop=5@100&linkloss=800&stuck=3&offset=1:0.2\
-             &fixedmap=0&notorque=4&noerrorcode=5&nodc&fault=1@7",
+             &fixedmap=0&notorque=4&noerrorcode=5&nodc&fault=1@7&late=300:5",
         )
         .unwrap();
         assert_eq!(
@@ -237,6 +259,7 @@ mod tests {
                 drop_every: 5,
                 drop_from: 100,
                 link_loss_at: Some(800),
+                late_reply: Some((300, Duration::from_millis(5))),
                 no_dc: true,
             }
         );
@@ -282,6 +305,16 @@ mod tests {
             ("sim:6?drop=5@", "option `drop=5@`: `` is not a cycle"),
             ("sim:6?linkloss=-3", "option `linkloss=-3`"),
             ("sim:6?linkloss", "`linkloss` needs a value"),
+            ("sim:6?late=300", "option `late=300`: expected `C:MS`"),
+            ("sim:6?late=x:5", "option `late=x:5`: `x` is not a cycle"),
+            ("sim:6?late=300:0", "`0` is not a delay of 1..=1000 ms"),
+            (
+                "sim:6?late=300:1001",
+                "`1001` is not a delay of 1..=1000 ms",
+            ),
+            ("sim:6?late=300:-5", "`-5` is not a delay"),
+            ("sim:6?late=300:", "`` is not a delay"),
+            ("sim:6?late", "`late` needs a value"),
             ("sim:6?stuck=", "option `stuck=`: drive ``"),
             ("sim:6?offset=1", "option `offset=1`: expected `D:RAD`"),
             ("sim:6?offset=1:nan", "`nan` is not a finite number"),

@@ -36,8 +36,11 @@ impl Wake for Unpark {
 /// Carries frames between ethercrab and `bus` until ethercrab asks the TX/RX loop to
 /// exit (`MainDevice::release_all`); returns the handles, released for reuse.
 ///
-/// Frames the master receives after it gave up waiting for them (a timeout) are
-/// ignored, as a NIC's late frames would be.
+/// A late reply ([`BusFaults::late_reply`](super::BusFaults::late_reply)) stalls this
+/// thread for its delay, and the frames queued meanwhile wait behind it, as they would
+/// behind a descheduled link thread. Frames the master receives after it gave up
+/// waiting for them (ethercrab refuses them: they match no frame in flight) are
+/// ignored, as a NIC's late frames would be: the link goes on.
 pub fn run<'sto>(
     bus: &mut EmulatedBus,
     mut tx: PduTx<'sto>,
@@ -64,7 +67,7 @@ pub fn run<'sto>(
                 continue;
             };
             if bus.process(&mut buffer[..len]) {
-                // A late frame (already timed out) is not an error of the link.
+                // A reply to a frame given up on is refused: not an error of the link.
                 let _ = rx.receive_frame(&buffer[..len]);
             }
         }
