@@ -174,10 +174,16 @@ typedef struct TpjExecutorConfig {
   double stop_ramp_time;
   // SCHED_FIFO priority of the cyclic thread, 1..99, or 0 (default) for none.
   int32_t realtime_priority;
-  // CPU the cyclic thread is pinned to, or -1 (default) for none.
+  // CPU the cyclic thread is pinned to (0 to 1023), or -1 (default) for none.
   int32_t cpu;
   // Nonzero: `mlockall` before the first cycle (default 0).
   int32_t lock_memory;
+  // Lateness of a cycle's start beyond its deadline that counts as an overrun, ns
+  // (default 500000).
+  uint64_t overrun_threshold_ns;
+  // Time over which the difference between the actual position and the trajectory's
+  // start (at most `start_tolerance`) is blended out of the commands, s (default 0.1).
+  double start_blend_time;
 } TpjExecutorConfig;
 
 // What `tpj_execute` hands back. The caller sets `struct_size` (with
@@ -221,7 +227,8 @@ typedef struct TpjExecReport {
   // In: record buffers, each NULL or `record_capacity * dof` doubles. Time since the
   // first streamed sample (s; `record_capacity` doubles only), commanded and actual
   // position (rad), velocity (rad/s) and torque (N*m); actual velocity or torque is
-  // NaN where the drive does not map it.
+  // NaN where the drive does not map it, commanded torque in the last cycles, while
+  // the drives are disabled.
   double *time;
   double *commanded_position;
   double *commanded_velocity;

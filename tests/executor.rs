@@ -105,7 +105,7 @@ fn run_trajectory(
     config: &ExecutorConfig,
 ) -> (ExecReport, Vec<tpj::exec::DriveInfo>) {
     let executor = open(interface, config);
-    let report = executor.execute(t, true).unwrap();
+    let report = executor.execute(t, executor.cycles_to_record(t)).unwrap();
     let drives = executor.drives().to_vec();
     executor.close();
     (report, drives)
@@ -241,7 +241,9 @@ fn a_lost_link_is_reported_and_the_bus_stays_usable_for_errors() {
         ..config()
     };
     let executor = open(&sim6("linkloss=300"), &config);
-    let report = executor.execute(trajectory(), true).unwrap();
+    let report = executor
+        .execute(trajectory(), executor.cycles_to_record(trajectory()))
+        .unwrap();
     assert_eq!(
         report.stop_reason,
         StopReason::LinkLost,
@@ -250,7 +252,7 @@ fn a_lost_link_is_reported_and_the_bus_stays_usable_for_errors() {
     );
     assert!(report.detail.contains("20 cycles"), "{}", report.detail);
     // Nothing can be commanded any more: the next execution is refused before motion.
-    match executor.execute(trajectory(), false) {
+    match executor.execute(trajectory(), 0) {
         Err(Error::EtherCat(m)) => assert!(m.contains("link"), "{m}"),
         other => panic!("expected a link error, got {other:?}"),
     }
@@ -282,7 +284,7 @@ fn stop_from_another_thread_ramps_down_along_the_path() {
     let t = long_trajectory();
     let executor = open(&sim6_for(t, ""), &config);
     let report = std::thread::scope(|s| {
-        let run = s.spawn(|| executor.execute(t, true));
+        let run = s.spawn(|| executor.execute(t, executor.cycles_to_record(t)));
         std::thread::sleep(Duration::from_secs_f64(t.duration() / 3.0));
         executor.stop();
         run.join().unwrap().unwrap()
@@ -418,7 +420,7 @@ fn a_drive_without_torque_actual_executes_and_reports_it_unavailable() {
 fn a_drive_count_that_differs_from_the_dof_is_an_ethercat_error() {
     let _turn = turn();
     let executor = open("sim:5", &config());
-    match executor.execute(trajectory(), false) {
+    match executor.execute(trajectory(), 0) {
         Err(Error::EtherCat(m)) => assert!(
             m.contains("5 CiA-402 drives") && m.contains("6 joints"),
             "{m}"
@@ -433,9 +435,9 @@ fn a_second_execute_while_one_runs_is_busy() {
     let t = long_trajectory();
     let executor = open(&sim6_for(t, ""), &config());
     std::thread::scope(|s| {
-        let first = s.spawn(|| executor.execute(t, false));
+        let first = s.spawn(|| executor.execute(t, 0));
         std::thread::sleep(Duration::from_secs_f64(t.duration() / 3.0));
-        match executor.execute(t, false) {
+        match executor.execute(t, 0) {
             Err(Error::Busy(_)) => {}
             other => panic!("expected Busy, got {other:?}"),
         }

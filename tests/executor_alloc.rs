@@ -157,7 +157,7 @@ fn steady_state_cycles_do_not_allocate_in_any_thread() {
         let run = std::thread::Builder::new()
             .name("tpj-execute".to_string())
             .spawn_scoped(s, || {
-                let report = executor.execute(&trajectory, true);
+                let report = executor.execute(&trajectory, executor.cycles_to_record(&trajectory));
                 (report, Instant::now())
             })
             .unwrap();

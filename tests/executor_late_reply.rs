@@ -71,7 +71,7 @@ fn a_late_reply_over_veth_is_survived_and_the_motion_completes() {
         ..ExecutorConfig::default()
     };
     let executor = veth.open(&config);
-    let report = executor.execute(&trajectory, false).unwrap();
+    let report = executor.execute(&trajectory, 0).unwrap();
     executor.close();
     assert_eq!(
         report.stop_reason,

@@ -124,7 +124,9 @@ fn the_shipped_path_executes_over_veth_and_the_frames_decode_as_ethercat() {
     };
     let executor = veth.open(&config);
     assert_eq!(executor.drives().len(), 6);
-    let report = executor.execute(&trajectory, true).unwrap();
+    let report = executor
+        .execute(&trajectory, executor.cycles_to_record(&trajectory))
+        .unwrap();
     executor.close();
     assert_eq!(
         report.stop_reason,

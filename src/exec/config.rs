@@ -79,7 +79,8 @@ pub struct ExecutorConfig {
     /// SCHED_FIFO priority of the cyclic thread, 1..=99, or 0 for the default scheduler;
     /// default 0. Degrades with a warning when the process may not use it.
     pub realtime_priority: i32,
-    /// CPU the cyclic thread is pinned to, or -1 for none; default -1.
+    /// CPU the cyclic thread is pinned to (below `CPU_SETSIZE`, 1024), or -1 for none;
+    /// default -1. Degrades with a warning when the process may not use it.
     pub cpu: i32,
     /// `mlockall(MCL_CURRENT | MCL_FUTURE)` before the first cycle; default false.
     pub lock_memory: bool,
@@ -221,10 +222,15 @@ impl ExecutorConfig {
                 ),
             ));
         }
-        if self.cpu < -1 {
+        // A CPU at or beyond CPU_SETSIZE cannot be in an affinity mask on any machine.
+        if self.cpu < -1 || self.cpu >= libc::CPU_SETSIZE {
             return Err(Error::invalid(
                 "cpu",
-                format!("is {}; it must be -1 (none) or a CPU number", self.cpu),
+                format!(
+                    "is {}; it must be -1 (none) or a CPU number below {}",
+                    self.cpu,
+                    libc::CPU_SETSIZE
+                ),
             ));
         }
         for (i, j) in self.joints.iter().enumerate() {
@@ -333,5 +339,9 @@ mod tests {
         c.cycle_period_ns = 10;
         let e = c.validate(None).unwrap_err().to_string();
         assert!(e.contains("cycle_period_ns"), "{e}");
+        c.cycle_period_ns = 1_000_000;
+        c.cpu = 1024;
+        let e = c.validate(None).unwrap_err().to_string();
+        assert!(e.contains("`cpu`") && e.contains("below 1024"), "{e}");
     }
 }

@@ -263,14 +263,14 @@ pub struct Execution {
 
 impl Execution {
     /// Prepares the execution of `trajectory` on `drives` (bus order) with `config`,
-    /// recording every cycle when `record`. Errors: a trajectory with no joints or more
+    /// recording the first `record_cycles` cycles (0: none). Errors: a trajectory with no joints or more
     /// than tpj supports, a joint map of the wrong length, or (with the default map) a
     /// bus with a different number of CiA-402 drives than the trajectory has joints.
     pub fn new(
         trajectory: &Trajectory,
         config: &ExecutorConfig,
         drives: &[DriveInfo],
-        record: bool,
+        record_cycles: usize,
     ) -> Result<Execution> {
         let dof = trajectory.dof();
         if dof == 0 || dof > MAX_DOF {
@@ -321,20 +321,11 @@ impl Execution {
             lost_frame_budget: u64::from(config.lost_frame_budget),
             overrun_budget: u64::from(config.overrun_budget),
         };
-        let recording = if record {
-            // Streaming and settling, a stop ramp, two bounded transitions, margin.
-            let cycles = config
-                .cycles(trajectory.duration() + config.settle_time)
-                .saturating_add(config.cycles(config.stop_ramp_time))
-                .saturating_add(limits.timeout_cycles.saturating_mul(2))
-                .saturating_add(16);
-            let recording = usize::try_from(cycles)
-                .ok()
-                .and_then(|cycles| Recording::with_capacity(dof, cycles));
-            Some(recording.ok_or_else(|| {
+        let recording = if record_cycles > 0 {
+            Some(Recording::with_capacity(dof, record_cycles).ok_or_else(|| {
                 Error::invalid(
-                    "record",
-                    format!("{cycles} cycles of {dof} joints do not fit in memory"),
+                    "record_cycles",
+                    format!("{record_cycles} cycles of {dof} joints do not fit in memory"),
                 )
             })?)
         } else {
@@ -346,7 +337,8 @@ impl Execution {
             .collect();
         Ok(Execution {
             trajectory: trajectory.clone(),
-            needs_torque: record || caps.iter().any(|c| c.joint.is_some() && c.torque_offset),
+            needs_torque: record_cycles > 0
+                || caps.iter().any(|c| c.joint.is_some() && c.torque_offset),
             names: drives
                 .iter()
                 .enumerate()
@@ -1036,7 +1028,7 @@ mod tests {
     ) -> (ExecReport, u64) {
         let t = trajectory();
         let infos: Vec<DriveInfo> = (0..6).map(info).collect();
-        let mut e = Execution::new(t, config, &infos, true).unwrap();
+        let mut e = Execution::new(t, config, &infos, 1 << 16).unwrap();
         let mut feedback: Vec<DriveFeedback> = drives
             .iter_mut()
             .map(|d| d.exchange(&DriveCommand::default(), 0))

@@ -168,25 +168,40 @@ impl Executor {
         }
     }
 
+    /// Cycles an execution of `trajectory` runs when it completes or stops while frames
+    /// flow: streaming and the settle time, a stop ramp, two state transitions of at
+    /// most the state timeout, and a margin. A stop under heavy frame loss can take
+    /// longer (the ramp advances only with commands sent): record more to keep all of it.
+    pub fn cycles_to_record(&self, trajectory: &Trajectory) -> usize {
+        let c = &self.config;
+        let cycles = c
+            .cycles(trajectory.duration() + c.settle_time)
+            .saturating_add(c.cycles(c.stop_ramp_time))
+            .saturating_add(c.cycles(c.state_timeout).saturating_mul(2))
+            .saturating_add(16);
+        usize::try_from(cycles).unwrap_or(usize::MAX)
+    }
+
     /// The CiA-402 drives on the bus, in bus order (drive i of the joint map).
     pub fn drives(&self) -> &[DriveInfo] {
         &self.drives
     }
 
     /// Streams `trajectory` (see `execution` for the phases and stops) and returns its
-    /// report; blocks until the drives are disabled again. `record` keeps every cycle's
-    /// commanded and actual values. Err only before anything moves: a bad trajectory or
+    /// report; blocks until the drives are disabled again. The first `record_cycles`
+    /// cycles' commanded and actual values are recorded (0: none; buffers allocated
+    /// before the first cycle; [`Executor::cycles_to_record`] covers a whole run). Err only before anything moves: a bad trajectory or
     /// joint map (`InvalidArgument`), a drive count that does not match the trajectory or
     /// a bus that is down (`EtherCat`), another `execute` running (`Busy`). Every started
     /// execution, including a refused start, is `Ok` with its `stop_reason`.
-    pub fn execute(&self, trajectory: &Trajectory, record: bool) -> Result<ExecReport> {
+    pub fn execute(&self, trajectory: &Trajectory, record_cycles: usize) -> Result<ExecReport> {
         if self.control.busy.swap(true, Ordering::AcqRel) {
             return Err(Error::Busy(
                 "another execute is running on this executor".to_string(),
             ));
         }
         let _busy = BusyGuard(&self.control.busy);
-        let execution = Execution::new(trajectory, &self.config, &self.drives, record)?;
+        let execution = Execution::new(trajectory, &self.config, &self.drives, record_cycles)?;
         let gone = || Error::EtherCat("the bus thread has ended".to_string());
         let requests = self.requests.as_ref().ok_or_else(gone)?;
         let (reply_tx, reply_rx) = mpsc::sync_channel(1);

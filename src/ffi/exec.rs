@@ -106,10 +106,16 @@ pub struct TpjExecutorConfig {
     pub stop_ramp_time: f64,
     /// SCHED_FIFO priority of the cyclic thread, 1..99, or 0 (default) for none.
     pub realtime_priority: i32,
-    /// CPU the cyclic thread is pinned to, or -1 (default) for none.
+    /// CPU the cyclic thread is pinned to (0 to 1023), or -1 (default) for none.
     pub cpu: i32,
     /// Nonzero: `mlockall` before the first cycle (default 0).
     pub lock_memory: i32,
+    /// Lateness of a cycle's start beyond its deadline that counts as an overrun, ns
+    /// (default 500000).
+    pub overrun_threshold_ns: u64,
+    /// Time over which the difference between the actual position and the trajectory's
+    /// start (at most `start_tolerance`) is blended out of the commands, s (default 0.1).
+    pub start_blend_time: f64,
 }
 
 impl TpjExecutorConfig {
@@ -132,6 +138,8 @@ impl TpjExecutorConfig {
             realtime_priority: d.realtime_priority,
             cpu: d.cpu,
             lock_memory: i32::from(d.lock_memory),
+            overrun_threshold_ns: d.overrun_threshold_ns,
+            start_blend_time: d.start_blend_time,
         }
     }
 
@@ -180,7 +188,8 @@ impl TpjExecutorConfig {
             realtime_priority: self.realtime_priority,
             cpu: self.cpu,
             lock_memory: self.lock_memory != 0,
-            ..ExecutorConfig::default()
+            overrun_threshold_ns: self.overrun_threshold_ns,
+            start_blend_time: self.start_blend_time,
         })
     }
 }
@@ -228,7 +237,8 @@ pub struct TpjExecReport {
     /// In: record buffers, each NULL or `record_capacity * dof` doubles. Time since the
     /// first streamed sample (s; `record_capacity` doubles only), commanded and actual
     /// position (rad), velocity (rad/s) and torque (N*m); actual velocity or torque is
-    /// NaN where the drive does not map it.
+    /// NaN where the drive does not map it, commanded torque in the last cycles, while
+    /// the drives are disabled.
     pub time: *mut f64,
     pub commanded_position: *mut f64,
     pub commanded_velocity: *mut f64,
@@ -324,19 +334,20 @@ impl TpjExecReport {
         self.recorded_cycles = cycles;
     }
 
-    fn wants_recording(&self) -> bool {
-        self.record_capacity > 0
-            && [
-                self.time,
-                self.commanded_position,
-                self.commanded_velocity,
-                self.commanded_torque,
-                self.actual_position,
-                self.actual_velocity,
-                self.actual_torque,
-            ]
-            .iter()
-            .any(|p| !p.is_null())
+    /// `record_capacity` when any record buffer is given, else 0.
+    fn cycles_to_record(&self) -> usize {
+        let any = [
+            self.time,
+            self.commanded_position,
+            self.commanded_velocity,
+            self.commanded_torque,
+            self.actual_position,
+            self.actual_velocity,
+            self.actual_torque,
+        ]
+        .iter()
+        .any(|p| !p.is_null());
+        if any { self.record_capacity } else { 0 }
     }
 }
 
@@ -421,6 +432,13 @@ pub unsafe extern "C" fn tpj_executor_open(
                     *config
                 };
                 let config = c_config.to_config()?;
+                // Name the fields as the caller sees them (`config->cpu`, ...).
+                config.validate(None).map_err(|e| match e {
+                    Error::InvalidArgument { name, reason } if !name.starts_with("config->") => {
+                        Error::invalid(format!("config->{name}"), reason)
+                    }
+                    e => e,
+                })?;
                 Ok(TpjExecutor {
                     executor: Executor::open(interface, &config)?,
                 })
@@ -473,7 +491,14 @@ pub unsafe extern "C" fn tpj_execute(
         let trajectory = &trajectory.trajectory;
         let result = executor
             .executor
-            .execute(trajectory, report.wants_recording())?;
+            .execute(trajectory, report.cycles_to_record())
+            .map_err(|e| match e {
+                // The record's size is the caller's `record_capacity`.
+                Error::InvalidArgument { name, reason } if name == "record_cycles" => {
+                    Error::invalid("report->record_capacity", reason)
+                }
+                e => e,
+            })?;
         // SAFETY: the buffers' sizes are the caller's contract.
         unsafe { report.fill(&result, trajectory.dof()) };
         let status = TpjStatus::from(result.stop_reason);

@@ -83,7 +83,11 @@ pub(crate) fn execute(args: &ExecuteArgs) -> Result<(), Error> {
     }
     let interface = at_start(&args.interface, &trajectory);
     let executor = Executor::open(&interface, &config)?;
-    let report = executor.execute(&trajectory, args.record.is_some())?;
+    let record_cycles = match args.record {
+        Some(_) => executor.cycles_to_record(&trajectory),
+        None => 0,
+    };
+    let report = executor.execute(&trajectory, record_cycles)?;
     if let (Some(file), Some(recording)) = (&args.record, &report.recording) {
         write_record(file, recording)?;
     }
