@@ -41,6 +41,12 @@ pub(crate) struct ExecuteArgs {
     /// Lock all memory (mlockall) before the first cycle.
     #[arg(long)]
     lock_memory: bool,
+    /// Missed deadlines tolerated before the motion is stopped.
+    #[arg(long, default_value_t = 10)]
+    overrun_budget: u32,
+    /// Lost frames tolerated before the motion is stopped.
+    #[arg(long, default_value_t = 10)]
+    lost_frame_budget: u32,
     /// Do not use distributed clocks even where the drives support them.
     #[arg(long)]
     no_dc: bool,
@@ -67,6 +73,8 @@ pub(crate) fn execute(args: &ExecuteArgs) -> Result<(), Error> {
         settle_time: args.settle,
         start_tolerance: args.start_tolerance,
         distributed_clocks: !args.no_dc,
+        overrun_budget: args.overrun_budget,
+        lost_frame_budget: args.lost_frame_budget,
         realtime_priority: args.rt_priority.unwrap_or(0),
         cpu: args.cpu.unwrap_or(-1),
         lock_memory: args.lock_memory,
