@@ -6,14 +6,15 @@
 //! timing; budgets for overruns and lost frames are generous except in the tests about
 //! them, and nothing asserts wall-clock times.
 
-use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
+use std::sync::{Mutex, MutexGuard, OnceLock};
 use std::time::Duration;
 
 use tpj::exec::cia402::State;
 use tpj::exec::{ExecReport, Executor, ExecutorConfig, StopReason};
-use tpj::{Error, Path, PlanOptions, Robot, Trajectory};
+use tpj::{Error, PlanOptions, Trajectory};
 
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+#[path = "support/industrial6.rs"]
+mod industrial6;
 
 /// One executor at a time.
 fn turn() -> MutexGuard<'static, ()> {
@@ -23,24 +24,11 @@ fn turn() -> MutexGuard<'static, ()> {
 
 /// The industrial 6-axis robot on the shipped `path`, torque-limited on a coarse grid.
 fn plan(path: &str) -> Trajectory {
-    {
-        let robot = Arc::new(
-            Robot::from_urdf_file(
-                std::path::Path::new(&format!("{ROOT}/robots/industrial6.urdf")),
-                None,
-                None,
-            )
-            .unwrap(),
-        );
-        let csv = format!("{ROOT}/robots/paths/{path}");
-        let w = tpj::io::read_waypoints_csv(std::path::Path::new(&csv)).unwrap();
-        let path = Arc::new(Path::from_waypoints(&w.values, w.n, w.dof).unwrap());
-        let options = PlanOptions {
-            grid_points: 200,
-            ..PlanOptions::default()
-        };
-        tpj::plan(&robot, &path, &options).unwrap()
-    }
+    let options = PlanOptions {
+        grid_points: 200,
+        ..PlanOptions::default()
+    };
+    industrial6::plan(path, &options)
 }
 
 /// The short path (about 0.4 s), planned once.
@@ -78,16 +66,11 @@ fn sim6(extra: &str) -> String {
     sim6_for(trajectory(), extra)
 }
 
-/// A `sim:6` bus whose drives start at `t`'s start position, with `extra` options.
+/// A `sim:6` bus whose drives start at `t`'s start position, with `extra` options
+/// (`&`-separated, or empty).
 fn sim6_for(t: &Trajectory, extra: &str) -> String {
-    let mut q = [0.0; 6];
-    t.sample(0.0, Some(&mut q), None, None, None);
-    let mut name = "sim:6?".to_string();
-    for (d, q) in q.iter().enumerate() {
-        name.push_str(&format!("offset={d}:{q}&"));
-    }
-    name.push_str(extra);
-    name.trim_end_matches('&').to_string()
+    let extra: Vec<&str> = extra.split('&').filter(|o| !o.is_empty()).collect();
+    industrial6::sim_at_start(6, t, &extra)
 }
 
 fn open(interface: &str, config: &ExecutorConfig) -> Executor {

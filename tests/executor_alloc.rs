@@ -29,12 +29,14 @@
 //! allocations per cycle here: six drives, six writes each.)
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicI32, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
+use tpj::PlanOptions;
 use tpj::exec::{Executor, ExecutorConfig, StopReason};
-use tpj::{Path, PlanOptions, Robot};
+
+#[path = "support/industrial6.rs"]
+mod industrial6;
 
 struct Counting;
 
@@ -114,8 +116,6 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
 
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
 /// Sleeps until `instant` (at once if it has passed).
 fn sleep_until(instant: Instant) {
     std::thread::sleep(instant.saturating_duration_since(Instant::now()));
@@ -123,24 +123,12 @@ fn sleep_until(instant: Instant) {
 
 #[test]
 fn steady_state_cycles_do_not_allocate_in_any_thread() {
-    let urdf = format!("{ROOT}/robots/industrial6.urdf");
-    let robot = Arc::new(Robot::from_urdf_file(std::path::Path::new(&urdf), None, None).unwrap());
-    let csv = format!("{ROOT}/robots/paths/industrial6_pick.csv");
-    let w = tpj::io::read_waypoints_csv(std::path::Path::new(&csv)).unwrap();
-    let path = Arc::new(Path::from_waypoints(&w.values, w.n, w.dof).unwrap());
     let options = PlanOptions {
         grid_points: 200,
         ..PlanOptions::default()
     };
-    let trajectory = tpj::plan(&robot, &path, &options).unwrap();
-    let mut q = [0.0; 6];
-    trajectory.sample(0.0, Some(&mut q), None, None, None);
-    let offsets: Vec<String> = q
-        .iter()
-        .enumerate()
-        .map(|(d, q)| format!("offset={d}:{q}"))
-        .collect();
-    let interface = format!("sim:6?{}", offsets.join("&"));
+    let trajectory = industrial6::plan("industrial6_pick.csv", &options);
+    let interface = industrial6::sim_at_start(6, &trajectory, &[]);
     let config = ExecutorConfig {
         settle_time: 0.2,
         overrun_budget: u32::MAX,

@@ -7,36 +7,13 @@
 //! Needs root (network namespaces, raw sockets) and iproute2; without them the test says
 //! so and passes without running.
 
+#[path = "support/industrial6.rs"]
+mod industrial6;
 #[path = "support/veth.rs"]
 mod veth;
 
-use std::path::Path as FsPath;
-use std::sync::Arc;
-
+use tpj::PlanOptions;
 use tpj::exec::{ExecutorConfig, StopReason};
-use tpj::{Path, PlanOptions, Robot, Trajectory};
-
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-/// The industrial 6-axis robot on the shipped short path (about 0.4 s), torque-limited.
-fn plan_short() -> Trajectory {
-    let robot = Arc::new(
-        Robot::from_urdf_file(
-            FsPath::new(&format!("{ROOT}/robots/industrial6.urdf")),
-            None,
-            None,
-        )
-        .unwrap(),
-    );
-    let csv = format!("{ROOT}/robots/paths/industrial6_short.csv");
-    let w = tpj::io::read_waypoints_csv(FsPath::new(&csv)).unwrap();
-    let path = Arc::new(Path::from_waypoints(&w.values, w.n, w.dof).unwrap());
-    let options = PlanOptions {
-        grid_points: 200,
-        ..PlanOptions::default()
-    };
-    tpj::plan(&robot, &path, &options).unwrap()
-}
 
 #[test]
 fn a_late_reply_over_veth_is_survived_and_the_motion_completes() {
@@ -47,16 +24,14 @@ fn a_late_reply_over_veth_is_survived_and_the_motion_completes() {
             return;
         }
     };
-    let trajectory = plan_short();
-    let mut q0 = [0.0; 6];
-    trajectory.sample(0.0, Some(&mut q0), None, None, None);
+    // The short path (about 0.4 s), torque-limited on a coarse grid.
+    let options = PlanOptions {
+        grid_points: 200,
+        ..PlanOptions::default()
+    };
+    let trajectory = industrial6::plan("industrial6_short.csv", &options);
     // The emulated drives power up where the trajectory starts.
-    let offsets: Vec<String> = q0
-        .iter()
-        .enumerate()
-        .map(|(d, q)| format!("offset={d}:{q}"))
-        .collect();
-    veth.emulate(&format!("sim:6?{}&late=300:5", offsets.join("&")));
+    veth.emulate(&industrial6::sim_at_start(6, &trajectory, &["late=300:5"]));
 
     // The cyclic loop gives a frame up after 9 / 2 = 4 cycles, before the 5 ms late
     // reply arrives, and declares the link lost only after 9 silent cycles.

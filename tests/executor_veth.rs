@@ -8,39 +8,17 @@
 //! so and passes without running. tshark is installed by the test command; without it
 //! the capture part is skipped with a message.
 
+#[path = "support/industrial6.rs"]
+mod industrial6;
 #[path = "support/veth.rs"]
 mod veth;
 
 use std::path::Path as FsPath;
 use std::process::{Child, Command, Stdio};
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use tpj::exec::{ExecutorConfig, StopReason};
-use tpj::{Method, Path, PlanOptions, Robot, Trajectory};
-
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-/// The jerk-limited plan of the shipped Fig. 6-like path of the 6-axis arm.
-fn plan_fig6() -> Trajectory {
-    let robot = Robot::from_urdf_file(
-        FsPath::new(&format!("{ROOT}/robots/industrial6.urdf")),
-        None,
-        None,
-    )
-    .unwrap();
-    let w = tpj::io::read_waypoints_csv(FsPath::new(&format!(
-        "{ROOT}/robots/paths/industrial6_fig6.csv"
-    )))
-    .unwrap();
-    let path = Path::from_waypoints(&w.values, w.n, w.dof).unwrap();
-    let options = PlanOptions {
-        method: Method::Jerk,
-        jerk_max: Some(vec![250.0; 6]),
-        ..PlanOptions::default()
-    };
-    tpj::plan(&Arc::new(robot), &Arc::new(path), &options).unwrap()
-}
+use tpj::{Method, PlanOptions};
 
 /// tshark capturing one interface into a file; stopped (and the file flushed) on drop.
 struct Capture(Child);
@@ -100,16 +78,14 @@ fn the_shipped_path_executes_over_veth_and_the_frames_decode_as_ethercat() {
             return;
         }
     };
-    let trajectory = plan_fig6();
-    let mut q0 = [0.0; 6];
-    trajectory.sample(0.0, Some(&mut q0), None, None, None);
+    let jerk_limited = PlanOptions {
+        method: Method::Jerk,
+        jerk_max: Some(vec![250.0; 6]),
+        ..PlanOptions::default()
+    };
+    let trajectory = industrial6::plan("industrial6_fig6.csv", &jerk_limited);
     // The emulated drives power up where the trajectory starts.
-    let offsets: Vec<String> = q0
-        .iter()
-        .enumerate()
-        .map(|(d, q)| format!("offset={d}:{q}"))
-        .collect();
-    veth.emulate(&format!("sim:6?{}", offsets.join("&")));
+    veth.emulate(&industrial6::sim_at_start(6, &trajectory, &[]));
     let capture_dir = std::env::temp_dir().join(format!("tpj-veth-{}", std::process::id()));
     std::fs::create_dir_all(&capture_dir).unwrap();
     let capture_file = capture_dir.join("executor.pcapng");

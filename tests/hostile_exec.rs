@@ -17,7 +17,7 @@
 
 use std::ffi::{CStr, CString};
 use std::ptr;
-use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
+use std::sync::{Mutex, MutexGuard, OnceLock};
 
 use proptest::collection::vec;
 use proptest::prelude::*;
@@ -32,13 +32,13 @@ use tpj::ffi::exec::{
     tpj_executor_stop, tpj_joint_drive_default,
 };
 use tpj::ffi::trajectory::TpjTrajectory;
-use tpj::{Path, PlanOptions, Robot, Trajectory};
+use tpj::{PlanOptions, Trajectory};
 
 #[path = "support/boundary_contract.rs"]
 mod boundary_contract;
 use boundary_contract::{check_handle, ffi, garbage, last_error, succeeded};
-
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+#[path = "support/industrial6.rs"]
+mod industrial6;
 
 /// Drive count of the shipped 6-axis robot, and of the bus its trajectory runs on.
 const DOF: usize = 6;
@@ -156,16 +156,11 @@ fn report_init() -> TpjExecReport {
 fn trajectory() -> &'static Trajectory {
     static TRAJECTORY: OnceLock<Trajectory> = OnceLock::new();
     TRAJECTORY.get_or_init(|| {
-        let urdf = format!("{ROOT}/robots/industrial6.urdf");
-        let robot = Robot::from_urdf_file(std::path::Path::new(&urdf), None, None).unwrap();
-        let csv = format!("{ROOT}/robots/paths/industrial6_short.csv");
-        let w = tpj::io::read_waypoints_csv(std::path::Path::new(&csv)).unwrap();
-        let path = Path::from_waypoints(&w.values, w.n, w.dof).unwrap();
         let options = PlanOptions {
             grid_points: 200,
             ..PlanOptions::default()
         };
-        tpj::plan(&Arc::new(robot), &Arc::new(path), &options).unwrap()
+        industrial6::plan("industrial6_short.csv", &options)
     })
 }
 
@@ -176,13 +171,8 @@ fn c_trajectory() -> TpjTrajectory {
 
 /// `sim:N?offset=...` with the first six drives at the trajectory's start, then `extra`.
 fn sim_at_start(drives: usize, extra: &[String]) -> String {
-    let mut q = [0.0; DOF];
-    trajectory().sample(0.0, Some(&mut q), None, None, None);
-    let mut options: Vec<String> = (0..drives.min(DOF))
-        .map(|d| format!("offset={d}:{}", q[d]))
-        .collect();
-    options.extend(extra.iter().cloned());
-    format!("sim:{drives}?{}", options.join("&"))
+    let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
+    industrial6::sim_at_start(drives, trajectory(), &extra)
 }
 
 /// Settings for executions that are not about timing: a loaded machine's scheduling
