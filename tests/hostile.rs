@@ -24,7 +24,7 @@ use std::time::Duration;
 
 use proptest::collection::vec;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngSeed};
+use proptest::test_runner::Config;
 
 use tpj::ffi::TpjStatus;
 use tpj::ffi::path::{
@@ -71,6 +71,8 @@ const DEADLINE: f64 = 120.0;
 
 #[path = "support/boundary_contract.rs"]
 mod boundary_contract;
+#[path = "support/proptest_config.rs"]
+mod proptest_config;
 use boundary_contract::{check_handle, ffi, garbage, last_error, succeeded};
 
 /// Owns a robot handle.
@@ -125,26 +127,9 @@ fn within_deadline<R: Send + 'static>(
     }
 }
 
-/// The proptest configuration of a property: `cases` cases from a fixed seed unless
-/// `PROPTEST_CASES` / `PROPTEST_RNG_SEED` say otherwise, no regression files (minimal
-/// failures are kept as plain tests below).
+/// The proptest configuration of this file's properties (see `proptest_config`).
 fn config(cases: u32) -> Config {
-    let from_env = Config::default();
-    Config {
-        cases: if std::env::var_os("PROPTEST_CASES").is_some() {
-            from_env.cases
-        } else {
-            cases
-        },
-        rng_seed: if std::env::var_os("PROPTEST_RNG_SEED").is_some() {
-            from_env.rng_seed
-        } else {
-            RngSeed::Fixed(20_261_212)
-        },
-        failure_persistence: None,
-        max_shrink_iters: 256,
-        ..from_env
-    }
+    proptest_config::config(cases, 20_261_212, 256)
 }
 
 // ---------------------------------------------------------------------------------------

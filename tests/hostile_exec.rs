@@ -21,7 +21,7 @@ use std::sync::{Mutex, MutexGuard, OnceLock};
 
 use proptest::collection::vec;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngSeed};
+use proptest::test_runner::Config;
 
 use tpj::exec::cia402::State;
 use tpj::exec::{Executor, ExecutorConfig, JointDrive, StopReason};
@@ -36,6 +36,8 @@ use tpj::{PlanOptions, Trajectory};
 
 #[path = "support/boundary_contract.rs"]
 mod boundary_contract;
+#[path = "support/proptest_config.rs"]
+mod proptest_config;
 use boundary_contract::{check_handle, ffi, garbage, last_error, succeeded};
 #[path = "support/industrial6.rs"]
 mod industrial6;
@@ -43,25 +45,9 @@ mod industrial6;
 /// Drive count of the shipped 6-axis robot, and of the bus its trajectory runs on.
 const DOF: usize = 6;
 
-/// The proptest configuration of a property: `cases` cases from a fixed seed unless
-/// `PROPTEST_CASES` / `PROPTEST_RNG_SEED` say otherwise, no regression files.
+/// The proptest configuration of this file's properties (see `proptest_config`).
 fn config(cases: u32) -> Config {
-    let from_env = Config::default();
-    Config {
-        cases: if std::env::var_os("PROPTEST_CASES").is_some() {
-            from_env.cases
-        } else {
-            cases
-        },
-        rng_seed: if std::env::var_os("PROPTEST_RNG_SEED").is_some() {
-            from_env.rng_seed
-        } else {
-            RngSeed::Fixed(20_261_213)
-        },
-        failure_persistence: None,
-        max_shrink_iters: 64,
-        ..from_env
-    }
+    proptest_config::config(cases, 20_261_213, 64)
 }
 
 /// One bus at a time.
