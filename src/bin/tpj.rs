@@ -58,7 +58,8 @@ enum Command {
     /// Plan, stream the plan to CiA-402 drives in CSP mode over EtherCAT (--interface: a
     /// network interface, or sim:N for N emulated drives in-process) and print the
     /// executor's report: cycles, period and jitter, tpj's CPU time per cycle, lost
-    /// frames, following error, why it stopped. Exits 1 unless the motion completed.
+    /// frames, following error, why it stopped. Ctrl-C stops the motion (a ramp down along
+    /// the path, drives disabled). Exits 1 unless the motion completed.
     Execute(Box<execute::ExecuteArgs>),
     /// Serve emulated CiA-402 drives on a network interface until SIGINT or SIGTERM, for
     /// a dry run of `tpj execute` on the other end of a cable or veth pair.

@@ -76,6 +76,23 @@ impl PacketSocket {
         if bound < 0 {
             return Err(io::Error::last_os_error());
         }
+        // Our own frames need not come back to us on the way out (each would cost a
+        // receive and a parse per frame); kernels before 4.20 lack the option and
+        // deliver them, which both users of the socket filter anyway.
+        let one: libc::c_int = 1;
+        // SAFETY: `one` is a c_int of the size passed.
+        let ignored = unsafe {
+            libc::setsockopt(
+                fd.as_raw_fd(),
+                libc::SOL_PACKET,
+                libc::PACKET_IGNORE_OUTGOING,
+                (&raw const one).cast(),
+                std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+            )
+        };
+        if ignored < 0 && io::Error::last_os_error().raw_os_error() != Some(libc::ENOPROTOOPT) {
+            return Err(io::Error::last_os_error());
+        }
         Ok(PacketSocket { fd })
     }
 

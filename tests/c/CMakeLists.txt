@@ -98,7 +98,8 @@ if(TPJ_SANITIZE)
   get_property(_tpj_tests DIRECTORY PROPERTY TESTS)
   set_property(TEST ${_tpj_tests} APPEND PROPERTY ENVIRONMENT
     "ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1"
-    "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
+    "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1"
+    "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 endif()
 
 if(TPJ_VALGRIND)

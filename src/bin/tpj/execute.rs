@@ -56,7 +56,8 @@ pub(crate) struct ExecuteArgs {
 }
 
 /// Plans with the plan options, executes on `--interface` and prints the report; a run
-/// that did not complete is an error naming why (after the report is printed).
+/// that did not complete is an error naming why (after the report is printed). SIGINT
+/// or SIGTERM during the motion stops it with the executor's controlled stop.
 pub(crate) fn execute(args: &ExecuteArgs) -> Result<(), Error> {
     let plan_args = &args.plan;
     if plan_args.out.is_some() {
@@ -95,7 +96,25 @@ pub(crate) fn execute(args: &ExecuteArgs) -> Result<(), Error> {
         Some(_) => executor.cycles_to_record(&trajectory),
         None => 0,
     };
-    let report = executor.execute(&trajectory, record_cycles)?;
+    // Ctrl-C (or SIGTERM) stops the motion the controlled way: a ramp down along the
+    // path, the drives disabled, then the report.
+    install_stop_handler();
+    let finished = AtomicBool::new(false);
+    let report = std::thread::scope(|scope| {
+        scope.spawn(|| {
+            while !finished.load(Ordering::Acquire) {
+                if STOP.load(Ordering::Acquire) {
+                    eprintln!("tpj execute: stopping (ramp down along the path)");
+                    executor.stop();
+                    return;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(10));
+            }
+        });
+        let report = executor.execute(&trajectory, record_cycles);
+        finished.store(true, Ordering::Release);
+        report
+    })?;
     if let (Some(file), Some(recording)) = (&args.record, &report.recording) {
         write_record(file, recording)?;
     }
@@ -240,23 +259,28 @@ pub(crate) struct EmulateArgs {
     drives: String,
 }
 
-/// Set by SIGINT/SIGTERM: `tpj emulate` stops serving and exits cleanly.
+/// Set by SIGINT/SIGTERM: `tpj execute` stops the motion, `tpj emulate` stops serving.
 static STOP: AtomicBool = AtomicBool::new(false);
 
 extern "C" fn request_stop(_: libc::c_int) {
     STOP.store(true, Ordering::SeqCst);
 }
 
-/// Serves emulated drives on `--interface` until SIGINT or SIGTERM.
-pub(crate) fn emulate(args: &EmulateArgs) -> Result<(), Error> {
-    let spec = SimSpec::parse(&args.drives)?;
-    let mut bus = EmulatedBus::from_spec(&spec);
+/// Routes SIGINT and SIGTERM to [`STOP`].
+fn install_stop_handler() {
     let handler: extern "C" fn(libc::c_int) = request_stop;
     // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
     unsafe {
         libc::signal(libc::SIGINT, handler as libc::sighandler_t);
         libc::signal(libc::SIGTERM, handler as libc::sighandler_t);
     }
+}
+
+/// Serves emulated drives on `--interface` until SIGINT or SIGTERM.
+pub(crate) fn emulate(args: &EmulateArgs) -> Result<(), Error> {
+    let spec = SimSpec::parse(&args.drives)?;
+    let mut bus = EmulatedBus::from_spec(&spec);
+    install_stop_handler();
     eprintln!(
         "tpj emulate: {} emulated drives on {}",
         spec.drives, args.interface
