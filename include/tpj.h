@@ -378,13 +378,16 @@ enum TpjStatus tpj_executor_open(const char *interface,
                                  const struct TpjExecutorConfig *config,
                                  struct TpjExecutor **executor);
 
-// Streams `trajectory` to the drives: enables them (CiA-402), checks that every joint
-// is within the start tolerance of the trajectory's start, sends one sample per cycle,
-// holds the end for the settle time, disables them, and fills `*report`. Blocks until
-// then. Returns `TPJ_OK` when the trajectory completed, otherwise the reason it stopped
-// (`TPJ_ERR_SAFETY`, `TPJ_ERR_STOPPED`, `TPJ_ERR_DRIVE_FAULT`, `TPJ_ERR_LINK_LOST`,
-// `TPJ_ERR_LOST_FRAMES`, `TPJ_ERR_FOLLOWING_ERROR`, `TPJ_ERR_OVERRUN`,
-// `TPJ_ERR_DRIVE_STATE`; the drives are disabled in every case), `TPJ_ERR_BUSY` while
+// Streams `trajectory` to the drives: checks that every joint is within the start
+// tolerance of the trajectory's start, enables the drives (CiA-402), sends one sample
+// per cycle, holds the end for the settle time, disables them, and fills `*report`.
+// Blocks until then. Returns `TPJ_OK` when the trajectory completed, otherwise the
+// reason it stopped (`TPJ_ERR_SAFETY`, `TPJ_ERR_STOPPED`, `TPJ_ERR_DRIVE_FAULT`,
+// `TPJ_ERR_LINK_LOST`, `TPJ_ERR_LOST_FRAMES`, `TPJ_ERR_FOLLOWING_ERROR`,
+// `TPJ_ERR_OVERRUN`, `TPJ_ERR_DRIVE_STATE`; the drives are commanded to disabled in
+// every case; after `TPJ_ERR_LINK_LOST` nothing reaches them any more and their own
+// watchdogs stop them, and a drive that does not finish stopping within the state
+// timeout is named in the message), `TPJ_ERR_BUSY` while
 // another thread executes on the same executor, or an argument error. `report` is
 // filled whenever the execution started.
 //

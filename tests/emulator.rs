@@ -147,7 +147,8 @@ fn discover_and_exchange(n: usize) {
         let group = group.into_safe_op(&md).await.expect("SAFE-OP");
         for round in 0..3u16 {
             let response = group.tx_rx(&md).await.expect("tx_rx in SAFE-OP");
-            assert_eq!(usize::from(response.working_counter), 3 * n);
+            // The outputs SyncManager is off in SAFE-OP: each device counts its read only.
+            assert_eq!(usize::from(response.working_counter), n);
             for sd in group.iter(&md) {
                 assert_eq!(sd.outputs_raw().len(), 4);
                 let inputs = sd.inputs_raw();

@@ -327,6 +327,44 @@ fn stop_from_another_thread_ramps_down_along_the_path() {
 }
 
 #[test]
+fn a_drive_dropping_to_safe_op_is_a_drive_state_stop_naming_it() {
+    let _turn = turn();
+    // From cycle 300 on drive 3's ESC is in SAFE-OP: its outputs no longer count in the
+    // working counter, so no frame is fresh again; its AL state still comes back.
+    let config = ExecutorConfig {
+        state_timeout: 0.3,
+        ..config()
+    };
+    let t = long_trajectory();
+    let (report, _) = run_trajectory(t, &sim6_for(t, "safeop=3@300"), &config);
+    assert_eq!(
+        report.stop_reason,
+        StopReason::DriveState,
+        "{}",
+        report.detail
+    );
+    assert!(
+        report.detail.contains("drive 3") && report.detail.contains("left EtherCAT OP"),
+        "{}",
+        report.detail
+    );
+    assert_eq!(report.first_fault, None, "{}", report.detail);
+    let streamed = (t.duration() / config.period()) as u64;
+    assert!(
+        report.cycles < streamed,
+        "stopped early: {} of {streamed}",
+        report.cycles
+    );
+    // The feedback of every drive is stale from the drop on (no fresh frame), so the
+    // quick stop ends at the state timeout; the drives still in OP got the quick stop.
+    assert!(
+        report.lost_frames <= 2 * config.cycles(config.state_timeout) + 10,
+        "{} frames lost",
+        report.lost_frames
+    );
+}
+
+#[test]
 fn a_drive_stuck_in_switch_on_disabled_is_a_drive_state_stop() {
     let _turn = turn();
     let config = ExecutorConfig {

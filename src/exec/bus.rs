@@ -25,20 +25,66 @@ use ethercrab::{
 };
 
 use super::config::ExecutorConfig;
-use super::executor::DriveInfo;
+use super::executor::{self, DriveInfo};
 use super::objects;
 use super::pdo_layout::{self, DriveLayout, MappedEntry};
 use crate::error::{Error, Result};
 
 /// Most SubDevices on one bus.
 pub const MAX_SUBDEVICES: usize = 64;
-/// Largest process image of the whole bus, bytes (inputs and outputs).
+/// Capacity of ethercrab's process-image buffer, bytes (inputs and outputs). The image
+/// actually used must also fit one frame: see [`check_fits_one_frame`].
 pub const MAX_PDI: usize = 4096;
 /// Frames in flight at once (ethercrab needs a power of two).
 const MAX_FRAMES: usize = 16;
-/// Storage of one frame: an EtherCAT payload of 1100 bytes (a larger image is exchanged
-/// in several frames).
-const FRAME_DATA: usize = PduStorage::element_size(1100);
+/// Largest data of one PDU in a frame, bytes: ethercrab's frame element holds one PDU
+/// of this much (plus its header and working counter) after the Ethernet and EtherCAT
+/// headers.
+const PDU_DATA: usize = 1100;
+/// Storage of one frame, sized for one PDU of [`PDU_DATA`] bytes.
+const FRAME_DATA: usize = PduStorage::element_size(PDU_DATA);
+/// Bytes a PDU takes in a frame besides its data: header (10) and working counter (2)
+/// (ethercrab's `CreatedFrame::PDU_OVERHEAD_BYTES`, not public).
+const PDU_OVERHEAD: usize = 12;
+/// The PDU space of one frame: what `FRAME_DATA` holds after the Ethernet (14 bytes)
+/// and EtherCAT (2 bytes) headers.
+const FRAME_PDU_SPACE: usize = PDU_DATA + PDU_OVERHEAD;
+/// Data of the AL status read ethercrab adds per SubDevice to every exchange.
+const AL_STATUS_DATA: usize = 2;
+/// Data of the FRMW of the DC system time ethercrab adds to every exchange with DC.
+const DC_TIME_DATA: usize = 8;
+
+/// Checks that one exchange fits one frame: the LRW of the whole image (`pdi_len`
+/// bytes), an AL status read per SubDevice and, with DC, the system time read. The
+/// cyclic thread polls an exchange once per cycle and ethercrab sends one frame per
+/// poll, so an exchange of several frames would take several cycles.
+pub fn check_fits_one_frame(pdi_len: usize, subdevices: usize, dc: bool) -> Result<()> {
+    let lrw = if pdi_len > 0 {
+        pdi_len + PDU_OVERHEAD
+    } else {
+        0
+    };
+    let states = subdevices * (AL_STATUS_DATA + PDU_OVERHEAD);
+    let time = if dc { DC_TIME_DATA + PDU_OVERHEAD } else { 0 };
+    let needed = lrw + states + time;
+    if needed > FRAME_PDU_SPACE {
+        return Err(Error::EtherCat(format!(
+            "the process image does not fit one frame: {pdi_len} bytes of image (+{PDU_OVERHEAD} \
+             LRW header), {subdevices} AL status reads of {} bytes{} need {needed} bytes, \
+             one frame holds {FRAME_PDU_SPACE}",
+            AL_STATUS_DATA + PDU_OVERHEAD,
+            if dc {
+                format!(
+                    " and the DC time read of {} bytes",
+                    DC_TIME_DATA + PDU_OVERHEAD
+                )
+            } else {
+                String::new()
+            }
+        )));
+    }
+    Ok(())
+}
 
 /// The frame storage ethercrab's MainDevice and TX/RX handles share.
 pub type Storage = PduStorage<MAX_FRAMES, FRAME_DATA>;
@@ -61,27 +107,91 @@ pub enum OpGroup {
     Synced(SubDeviceGroup<MAX_SUBDEVICES, MAX_PDI, DefaultLock, Op, HasDc>),
 }
 
+/// The SubDevices (bus positions) not in OP in one exchange, with their AL states,
+/// drives or not. `Copy` and allocation-free (a bit per SubDevice).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NotOp {
+    /// Bit i: SubDevice i is not in OP.
+    mask: u64,
+    /// AL state of each SubDevice; meaningful where `mask` has its bit.
+    states: [SubDeviceState; MAX_SUBDEVICES],
+}
+
+const _: () = assert!(MAX_SUBDEVICES <= u64::BITS as usize);
+
+impl Default for NotOp {
+    /// Every SubDevice in OP.
+    fn default() -> NotOp {
+        NotOp {
+            mask: 0,
+            states: [SubDeviceState::Op; MAX_SUBDEVICES],
+        }
+    }
+}
+
+impl NotOp {
+    /// From the AL states of the SubDevices in bus order.
+    pub fn from_states(states: &[SubDeviceState]) -> NotOp {
+        let mut not_op = NotOp::default();
+        for (i, &s) in states.iter().enumerate().take(MAX_SUBDEVICES) {
+            not_op.states[i] = s;
+            if s != SubDeviceState::Op {
+                not_op.mask |= 1 << i;
+            }
+        }
+        not_op
+    }
+
+    /// Some SubDevice is not in OP.
+    pub fn any(&self) -> bool {
+        self.mask != 0
+    }
+
+    /// SubDevice `subdevice`'s AL state when it is not in OP.
+    pub fn state(&self, subdevice: usize) -> Option<SubDeviceState> {
+        (subdevice < MAX_SUBDEVICES && self.mask & (1 << subdevice) != 0)
+            .then(|| self.states[subdevice])
+    }
+
+    /// Every SubDevice not in OP, with its state, in bus order.
+    pub fn iter(&self) -> impl Iterator<Item = (usize, SubDeviceState)> + '_ {
+        (0..MAX_SUBDEVICES).filter_map(|i| self.state(i).map(|s| (i, s)))
+    }
+
+    /// The first SubDevice not in OP, with its state.
+    pub fn first(&self) -> Option<(usize, SubDeviceState)> {
+        self.iter().next()
+    }
+
+    /// Names every SubDevice not in OP with its state, e.g. `SubDevice 2 (EK1100) in
+    /// SAFE-OP, ...`; `names` are the SubDevice names in bus order ([`Bus::subdevices`]).
+    pub fn describe(&self, names: &[String]) -> String {
+        let all: Vec<String> = self
+            .iter()
+            .map(|(i, s)| match names.get(i) {
+                Some(name) => format!("SubDevice {i} ({name}) is in {s}"),
+                None => format!("SubDevice {i} is in {s}"),
+            })
+            .collect();
+        all.join(", ")
+    }
+}
+
 /// What one process-data exchange returned.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Exchanged {
     /// Working counter of the LRW.
     pub working_counter: u16,
-    /// The first SubDevice (bus position) not in OP, and its AL state.
-    pub not_op: Option<(usize, SubDeviceState)>,
+    /// Every SubDevice not in OP, from the AL status reads of the frame.
+    pub not_op: NotOp,
     /// With DC: time since the last SYNC0 when the frame passed the reference clock, ns.
     pub sync0_phase_ns: Option<u64>,
 }
 
-fn not_op(states: &[SubDeviceState]) -> Option<(usize, SubDeviceState)> {
-    states
-        .iter()
-        .position(|s| *s != SubDeviceState::Op)
-        .map(|i| (i, states[i]))
-}
-
 impl OpGroup {
-    /// One process-data exchange: the whole image in one frame (for images up to the
-    /// frame size) with each SubDevice's AL status, plus the DC time with DC.
+    /// One process-data exchange: the whole image in one frame (bring-up checks that it
+    /// fits, [`check_fits_one_frame`]) with each SubDevice's AL status, plus the DC time
+    /// with DC.
     pub async fn exchange(
         &self,
         maindevice: &MainDevice<'_>,
@@ -91,7 +201,7 @@ impl OpGroup {
                 let r = g.tx_rx(maindevice).await?;
                 Ok(Exchanged {
                     working_counter: r.working_counter,
-                    not_op: not_op(&r.subdevice_states),
+                    not_op: NotOp::from_states(&r.subdevice_states),
                     sync0_phase_ns: None,
                 })
             }
@@ -99,34 +209,45 @@ impl OpGroup {
                 let r = g.tx_rx_dc(maindevice).await?;
                 Ok(Exchanged {
                     working_counter: r.working_counter,
-                    not_op: not_op(&r.subdevice_states),
+                    not_op: NotOp::from_states(&r.subdevice_states),
                     sync0_phase_ns: Some(r.extra.cycle_start_offset.as_nanos() as u64),
                 })
             }
         }
     }
 
-    /// Runs `f` on SubDevice `index`'s inputs and outputs; `None` when there is no such
-    /// SubDevice. Must not be called while an exchange is in flight (it holds the image).
-    pub fn with_io<R>(
+    /// Runs `f` on SubDevice `index`'s inputs; `None` when there is no such SubDevice.
+    /// ethercrab locks the image per SubDevice (it has no group-wide accessor). Must not
+    /// be called while an exchange is in flight (the exchange holds the image).
+    pub fn with_inputs<R>(
         &self,
         maindevice: &MainDevice<'_>,
         index: usize,
-        f: impl FnOnce(&[u8], &mut [u8]) -> R,
+        f: impl FnOnce(&[u8]) -> R,
     ) -> Option<R> {
-        macro_rules! io {
-            ($g:expr) => {{
-                let sd = $g.subdevice(maindevice, index).ok()?;
-                let mut io = sd.io_raw_mut();
-                let inputs: *const [u8] = io.inputs();
-                // SAFETY: inputs and outputs are disjoint ranges of the image the write
-                // guard `io` holds; the shared view of the inputs lives no longer than it.
-                Some(f(unsafe { &*inputs }, io.outputs()))
-            }};
-        }
         match self {
-            OpGroup::Free(g) => io!(g),
-            OpGroup::Synced(g) => io!(g),
+            OpGroup::Free(g) => Some(f(&g.subdevice(maindevice, index).ok()?.inputs_raw())),
+            OpGroup::Synced(g) => Some(f(&g.subdevice(maindevice, index).ok()?.inputs_raw())),
+        }
+    }
+
+    /// Runs `f` on SubDevice `index`'s outputs; `None` when there is no such SubDevice.
+    /// Same conditions as [`OpGroup::with_inputs`].
+    pub fn with_outputs<R>(
+        &self,
+        maindevice: &MainDevice<'_>,
+        index: usize,
+        f: impl FnOnce(&mut [u8]) -> R,
+    ) -> Option<R> {
+        match self {
+            OpGroup::Free(g) => Some(f(&mut g
+                .subdevice(maindevice, index)
+                .ok()?
+                .outputs_raw_mut())),
+            OpGroup::Synced(g) => Some(f(&mut g
+                .subdevice(maindevice, index)
+                .ok()?
+                .outputs_raw_mut())),
         }
     }
 
@@ -162,6 +283,8 @@ pub struct Drive {
 pub struct Bus {
     pub group: OpGroup,
     pub drives: Vec<Drive>,
+    /// Name of every SubDevice, drive or not, in bus order.
+    pub subdevices: Vec<String>,
     /// Working counter of a healthy LRW: 1 per SubDevice with inputs, 2 per SubDevice
     /// with outputs.
     pub expected_working_counter: u16,
@@ -343,27 +466,52 @@ where
     (outputs, inputs)
 }
 
+/// How far a [`remap`] changed the drive before it failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Changed {
+    /// Not at all (the first write was refused).
+    Nothing,
+    /// The assignment was cleared; the mapping object is intact.
+    Assignment,
+    /// The mapping object was cleared too (and maybe partly written).
+    Mapping,
+}
+
 /// Writes one PDO mapping object and assigns it alone to its sync manager, with the
 /// standard sequence: clear the assignment, clear the mapping, write the entries, set
-/// the entry count, assign the PDO, set the assignment count.
+/// the entry count, assign the PDO, set the assignment count. On failure, how far it got.
 async fn remap<S>(
     sd: &SubDeviceRef<'_, S>,
     name: &str,
     assignment: u16,
     pdo: u16,
     entries: &[MappedEntry],
-) -> Result<()>
+) -> std::result::Result<(), Changed>
 where
     S: std::ops::Deref<Target = SubDevice>,
 {
-    sdo_write(sd, name, assignment, 0, 0u8).await?;
-    sdo_write(sd, name, pdo, 0, 0u8).await?;
+    let refused = |changed| move |_: Error| changed;
+    sdo_write(sd, name, assignment, 0, 0u8)
+        .await
+        .map_err(refused(Changed::Nothing))?;
+    sdo_write(sd, name, pdo, 0, 0u8)
+        .await
+        .map_err(refused(Changed::Assignment))?;
+    let refused = refused(Changed::Mapping);
     for (i, e) in entries.iter().enumerate() {
-        sdo_write(sd, name, pdo, i as u8 + 1, e.raw()).await?;
+        sdo_write(sd, name, pdo, i as u8 + 1, e.raw())
+            .await
+            .map_err(refused)?;
     }
-    sdo_write(sd, name, pdo, 0, entries.len() as u8).await?;
-    sdo_write(sd, name, assignment, 1, pdo).await?;
-    sdo_write(sd, name, assignment, 0, 1u8).await
+    sdo_write(sd, name, pdo, 0, entries.len() as u8)
+        .await
+        .map_err(refused)?;
+    sdo_write(sd, name, assignment, 1, pdo)
+        .await
+        .map_err(refused)?;
+    sdo_write(sd, name, assignment, 0, 1u8)
+        .await
+        .map_err(refused)
 }
 
 /// The PDOs assigned in `assignment` now (to restore them after a refused remap).
@@ -379,16 +527,76 @@ where
     Ok(pdos)
 }
 
-/// Puts `pdos` back as the assignment of `assignment` (best effort).
-async fn restore_assignment<S>(sd: &SubDeviceRef<'_, S>, name: &str, assignment: u16, pdos: &[u16])
+/// The raw entries of mapping object `pdo` now (to restore them after a refused remap).
+async fn mapping_entries<S>(sd: &SubDeviceRef<'_, S>, name: &str, pdo: u16) -> Result<Vec<u32>>
 where
     S: std::ops::Deref<Target = SubDevice>,
 {
-    let _ = sdo_write(sd, name, assignment, 0, 0u8).await;
-    for (i, &pdo) in pdos.iter().enumerate() {
-        let _ = sdo_write(sd, name, assignment, i as u8 + 1, pdo).await;
+    let count: u8 = sdo_read(sd, name, pdo, 0).await?;
+    let mut entries = Vec::with_capacity(usize::from(count));
+    for i in 1..=count {
+        entries.push(sdo_read(sd, name, pdo, i).await?);
     }
-    let _ = sdo_write(sd, name, assignment, 0, pdos.len() as u8).await;
+    Ok(entries)
+}
+
+/// Writes `values` back as the list object `index` (subindex 0 cleared, the values,
+/// then the count): a PDO assignment or mapping. Errors name drive and object.
+async fn restore_list<S, T>(
+    sd: &SubDeviceRef<'_, S>,
+    name: &str,
+    index: u16,
+    values: &[T],
+) -> Result<()>
+where
+    S: std::ops::Deref<Target = SubDevice>,
+    T: ethercrab::EtherCrabWireWrite + Copy,
+{
+    let restoring =
+        |e: Error| Error::EtherCat(format!("restoring {index:#06x} after a refused remap: {e}"));
+    sdo_write(sd, name, index, 0, 0u8)
+        .await
+        .map_err(restoring)?;
+    for (i, &v) in values.iter().enumerate() {
+        sdo_write(sd, name, index, i as u8 + 1, v)
+            .await
+            .map_err(restoring)?;
+    }
+    sdo_write(sd, name, index, 0, values.len() as u8)
+        .await
+        .map_err(restoring)
+}
+
+/// Remaps `pdo` and its `assignment` to `entries`; true when the drive took it. A drive
+/// that refuses gets back the mapping and the assignment it had (read first; a drive
+/// whose objects cannot be read is left alone); a failed restore is an error.
+async fn try_remap<S>(
+    sd: &SubDeviceRef<'_, S>,
+    name: &str,
+    assignment: u16,
+    pdo: u16,
+    entries: &[MappedEntry],
+) -> Result<bool>
+where
+    S: std::ops::Deref<Target = SubDevice>,
+{
+    let (Ok(assigned), Ok(mapped)) = (
+        assigned_pdos(sd, name, assignment).await,
+        mapping_entries(sd, name, pdo).await,
+    ) else {
+        return Ok(false);
+    };
+    let changed = match remap(sd, name, assignment, pdo, entries).await {
+        Ok(()) => return Ok(true),
+        Err(changed) => changed,
+    };
+    if changed == Changed::Mapping {
+        restore_list(sd, name, pdo, &mapped).await?;
+    }
+    if changed != Changed::Nothing {
+        restore_list(sd, name, assignment, &assigned).await?;
+    }
+    Ok(false)
 }
 
 /// Configures one drive in PRE-OP and returns what it ended up with.
@@ -401,11 +609,7 @@ async fn configure_drive<S>(
 where
     S: std::ops::DerefMut<Target = SubDevice>,
 {
-    let name = format!(
-        "drive {index} ({} at {:#06x})",
-        sd.name(),
-        sd.configured_address()
-    );
+    let name = executor::drive_label(index, sd.name(), sd.configured_address());
     sdo_write(sd, &name, objects::MODES_OF_OPERATION, 0, objects::MODE_CSP).await?;
 
     // Remap; a drive that refuses keeps (or gets back) its own mapping.
@@ -419,13 +623,7 @@ where
         ),
         (objects::SM3_PDO_ASSIGNMENT, objects::TXPDO_MAPPING, &inputs),
     ] {
-        let before = assigned_pdos(sd, &name, assignment)
-            .await
-            .unwrap_or_default();
-        if remap(sd, &name, assignment, pdo, entries).await.is_err() {
-            remapped = false;
-            restore_assignment(sd, &name, assignment, &before).await;
-        }
+        remapped &= try_remap(sd, &name, assignment, pdo, entries).await?;
     }
 
     let (value, exponent) = interpolation_period(config.cycle_period_ns);
@@ -490,27 +688,30 @@ async fn into_op<DC>(
     .await
 }
 
-/// Checks every drive's layout against the image ethercrab configured, and sums the
-/// expected working counter.
+/// Checks every drive's layout against the image ethercrab configured and that one
+/// exchange fits one frame, and sums the expected working counter.
 fn check_images<DC>(
     group: &SubDeviceGroup<MAX_SUBDEVICES, MAX_PDI, DefaultLock, PreOpPdi, DC>,
     maindevice: &MainDevice<'_>,
     drives: &[Drive],
+    dc: bool,
 ) -> Result<u16> {
     let mut working_counter = 0u16;
+    let mut pdi_len = 0;
     for (i, sd) in group.iter(maindevice).enumerate() {
         let io = sd.io_raw();
         let (inputs, outputs) = (io.inputs().len(), io.outputs().len());
+        pdi_len += inputs + outputs;
         working_counter += u16::from(inputs > 0) + 2 * u16::from(outputs > 0);
         if let Some((k, d)) = drives
             .iter()
             .enumerate()
             .find(|(_, d)| d.info.subdevice == i)
         {
-            let name = format!("drive {k} ({} at {:#06x})", d.info.name, d.info.address);
-            d.layout.check_image(&name, outputs, inputs)?;
+            d.layout.check_image(&d.info.label(k), outputs, inputs)?;
         }
     }
+    check_fits_one_frame(pdi_len, group.len(), dc)?;
     Ok(working_counter)
 }
 
@@ -568,10 +769,15 @@ pub async fn bring_up(
         group.into_pre_op_pdi(maindevice),
     )
     .await?;
-    let expected_working_counter = check_images(&group, maindevice, &drives)?;
+    let dc = drives.iter().any(|d| d.info.distributed_clocks);
+    let expected_working_counter = check_images(&group, maindevice, &drives, dc)?;
+    let subdevices = group
+        .iter(maindevice)
+        .map(|sd| sd.name().to_string())
+        .collect();
 
     let period = Duration::from_nanos(config.cycle_period_ns);
-    let group = if drives.iter().any(|d| d.info.distributed_clocks) {
+    let group = if dc {
         let dc = DcConfiguration {
             start_delay: SYNC0_START_DELAY,
             sync0_period: period,
@@ -590,6 +796,7 @@ pub async fn bring_up(
     Ok(Bus {
         group,
         drives,
+        subdevices,
         expected_working_counter,
     })
 }
@@ -597,6 +804,44 @@ pub async fn bring_up(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_exchange_must_fit_one_frame() {
+        // 1112 bytes of PDUs: the LRW (data + 12) and 14 per SubDevice (+ 20 with DC).
+        assert!(check_fits_one_frame(0, 64, true).is_ok());
+        assert!(check_fits_one_frame(1100, 0, false).is_ok());
+        assert!(check_fits_one_frame(1100 - 14, 1, false).is_ok());
+        assert!(check_fits_one_frame(1100 - 14 + 1, 1, false).is_err());
+        assert!(check_fits_one_frame(1100 - 14 - 20, 1, true).is_ok());
+        let Err(Error::EtherCat(e)) = check_fits_one_frame(1100 - 14 - 19, 1, true) else {
+            panic!("fits");
+        };
+        assert!(e.contains("1067 bytes of image"), "{e}");
+        assert!(e.contains("need 1113 bytes, one frame holds 1112"), "{e}");
+        // Six drives of 26 bytes each fit easily.
+        assert!(check_fits_one_frame(6 * 26, 6, true).is_ok());
+    }
+
+    #[test]
+    fn not_op_names_every_subdevice_out_of_op() {
+        use SubDeviceState::{Op, PreOp, SafeOp};
+        let all_op = NotOp::from_states(&[Op, Op]);
+        assert!(!all_op.any());
+        assert_eq!(all_op.first(), None);
+        assert_eq!(all_op, NotOp::default());
+        let some = NotOp::from_states(&[Op, SafeOp, Op, PreOp]);
+        assert!(some.any());
+        assert_eq!(some.first(), Some((1, SafeOp)));
+        assert_eq!(some.state(0), None);
+        assert_eq!(some.state(3), Some(PreOp));
+        assert_eq!(some.state(MAX_SUBDEVICES), None);
+        assert_eq!(some.iter().collect::<Vec<_>>(), [(1, SafeOp), (3, PreOp)]);
+        let names = ["a".to_string(), "coupler".to_string()];
+        assert_eq!(
+            some.describe(&names),
+            format!("SubDevice 1 (coupler) is in {SafeOp}, SubDevice 3 is in {PreOp}")
+        );
+    }
 
     #[test]
     fn interpolation_period_is_exact_when_it_can_be() {

@@ -14,6 +14,9 @@ pub enum State {
     QuickStopActive,
     FaultReactionActive,
     Fault,
+    /// A statusword bit pattern that IEC 61800-7-201 Table 30 leaves undefined: the
+    /// drive's state is not known (it may be enabled).
+    Unknown,
 }
 
 /// Statusword bits.
@@ -119,8 +122,8 @@ impl State {
             (_, 0x0023) => State::SwitchedOn,
             (_, 0x0027) => State::OperationEnabled,
             (_, 0x0007) => State::QuickStopActive,
-            // Bit patterns the table leaves undefined read as the safest state.
-            _ => State::NotReadyToSwitchOn,
+            // Bit patterns the table leaves undefined.
+            _ => State::Unknown,
         }
     }
 
@@ -136,13 +139,15 @@ impl State {
             State::QuickStopActive => 0x0007,
             State::FaultReactionActive => 0x000F,
             State::Fault => 0x0008,
+            // Ready to switch on without Quick stop: no state of the table.
+            State::Unknown => 0x0001,
         }
     }
 
     /// The command that moves a drive in this state one step toward Operation enabled
     /// (`fault_reset` allows leaving Fault), or `None` when it is there or cannot get
     /// there by a command (Not ready to switch on, Fault reaction active, Fault without
-    /// reset).
+    /// reset, Unknown).
     pub fn command_toward_enabled(self, fault_reset: bool) -> Option<Command> {
         match self {
             State::SwitchOnDisabled => Some(Command::Shutdown),
@@ -153,7 +158,8 @@ impl State {
             State::OperationEnabled
             | State::NotReadyToSwitchOn
             | State::FaultReactionActive
-            | State::Fault => None,
+            | State::Fault
+            | State::Unknown => None,
         }
     }
 
@@ -185,7 +191,7 @@ impl State {
 mod tests {
     use super::*;
 
-    const ALL: [State; 8] = [
+    const ALL: [State; 9] = [
         State::NotReadyToSwitchOn,
         State::SwitchOnDisabled,
         State::ReadyToSwitchOn,
@@ -194,6 +200,7 @@ mod tests {
         State::QuickStopActive,
         State::FaultReactionActive,
         State::Fault,
+        State::Unknown,
     ];
 
     #[test]
@@ -204,6 +211,25 @@ mod tests {
                 State::from_statusword(state.statusword_bits() | extra),
                 state
             );
+        }
+    }
+
+    #[test]
+    fn undefined_statuswords_are_unknown() {
+        // Patterns outside Table 30, e.g. Ready to switch on or Switched on without the
+        // Quick stop bit, or Switched on without Ready to switch on.
+        for word in [0x0001, 0x0002, 0x0006, 0x0003, 0x0041, 0x004F] {
+            assert_eq!(State::from_statusword(word), State::Unknown, "{word:#06x}");
+        }
+        for command in [
+            Command::Shutdown,
+            Command::SwitchOn,
+            Command::EnableOperation,
+            Command::DisableVoltage,
+            Command::QuickStop,
+            Command::FaultReset,
+        ] {
+            assert_eq!(State::Unknown.after(command), None);
         }
     }
 
@@ -234,7 +260,7 @@ mod tests {
             }
             let reachable = !matches!(
                 start,
-                State::NotReadyToSwitchOn | State::FaultReactionActive
+                State::NotReadyToSwitchOn | State::FaultReactionActive | State::Unknown
             );
             assert_eq!(
                 state == State::OperationEnabled,

@@ -2,7 +2,9 @@
 //! toward Operation enabled (Switch-on disabled → Ready to switch on → Switched on →
 //! Operation enabled, with an optional fault reset), and back down (disable operation,
 //! then disable voltage, or a quick stop). Each transition must complete within the state
-//! timeout, counted in cycles from the last state change.
+//! timeout, counted in cycles from the last state change. A drive whose statusword is
+//! [`State::Unknown`] is never taken as enabled nor as stopped: it is commanded as if it
+//! might be enabled until it shows a known state or times out.
 
 use super::cia402::{Command, State, controlword, statusword};
 
@@ -62,6 +64,12 @@ impl DriveControl {
         self.since_cycle = cycle;
     }
 
+    /// The state of the last step (`None` before the first since [`DriveControl::restart`])
+    /// and the cycles from the step that saw it change (or from the restart) to `cycle`.
+    pub fn dwell(&self, cycle: u64) -> (Option<State>, u64) {
+        (self.state, cycle.saturating_sub(self.since_cycle))
+    }
+
     /// One cycle toward `goal` given the drive's `statusword`; returns the controlword to
     /// send and the progress. `timeout_cycles` bounds each state's dwell; `fault_reset`
     /// allows leaving Fault on the way to Operation enabled.
@@ -117,6 +125,7 @@ impl DriveControl {
             State::SwitchOnDisabled | State::NotReadyToSwitchOn | State::Fault => {
                 (Command::DisableVoltage.controlword(), Progress::Reached)
             }
+            // Unknown and the others: disable voltage until a known state shows.
             _ => (Command::DisableVoltage.controlword(), Progress::Moving),
         }
     }
@@ -128,9 +137,12 @@ impl DriveControl {
             State::QuickStopActive if word & statusword::TARGET_REACHED != 0 => {
                 (Command::DisableVoltage.controlword(), Progress::Moving)
             }
-            State::OperationEnabled | State::QuickStopActive | State::FaultReactionActive => {
-                (Command::QuickStop.controlword(), Progress::Moving)
-            }
+            // Unknown may be Operation enabled: a quick stop stops it there and disables
+            // it anywhere else.
+            State::OperationEnabled
+            | State::QuickStopActive
+            | State::FaultReactionActive
+            | State::Unknown => (Command::QuickStop.controlword(), Progress::Moving),
             State::SwitchOnDisabled | State::NotReadyToSwitchOn | State::Fault => {
                 (Command::DisableVoltage.controlword(), Progress::Reached)
             }
@@ -196,6 +208,33 @@ mod tests {
             c.step(Goal::Enabled, sw, 11, 10, true).1,
             Progress::TimedOut(State::SwitchOnDisabled)
         );
+    }
+
+    #[test]
+    fn dwell_counts_from_the_last_state_change() {
+        let mut c = DriveControl::new();
+        c.restart(5);
+        assert_eq!(c.dwell(9), (None, 4));
+        let sw = State::SwitchOnDisabled.statusword_bits();
+        c.step(Goal::Enabled, sw, 10, 10, false);
+        c.step(Goal::Enabled, sw, 12, 10, false);
+        assert_eq!(c.dwell(20), (Some(State::SwitchOnDisabled), 10));
+    }
+
+    #[test]
+    fn an_unknown_statusword_is_never_reached_and_times_out() {
+        let sw = State::Unknown.statusword_bits();
+        for goal in [Goal::Enabled, Goal::Disabled, Goal::QuickStopped] {
+            let mut c = DriveControl::new();
+            for cycle in 0..=10 {
+                assert_eq!(c.step(goal, sw, cycle, 10, true).1, Progress::Moving);
+            }
+            assert_eq!(
+                c.step(goal, sw, 11, 10, true).1,
+                Progress::TimedOut(State::Unknown),
+                "{goal:?}"
+            );
+        }
     }
 
     #[test]

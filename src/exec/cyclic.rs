@@ -20,16 +20,18 @@
 
 use std::future::Future;
 use std::pin::pin;
-use std::sync::atomic::Ordering;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
 use std::task::{Context, Poll, Waker};
+use std::time::Duration;
 
 use ethercrab::MainDevice;
 
-use super::bus::{Bus, Exchanged};
+use super::bus::{self, Bus, Exchanged, NotOp};
 use super::config::ExecutorConfig;
 use super::execution::{CycleStatus, DriveCommand, DriveFeedback, Execution};
-use super::executor::{Control, DriveInfo};
+use super::executor::DriveInfo;
 use super::pdo_layout::DriveLayout;
 use super::report::ExecReport;
 use super::timing::TimingStats;
@@ -38,6 +40,11 @@ use crate::error::{Error, Result};
 /// An execution handed to the cyclic thread, and where its report goes.
 pub struct Request {
     pub execution: Box<Execution>,
+    /// Set by `Executor::stop` while this execution runs.
+    pub stop: Arc<AtomicBool>,
+    /// Tests: the loop panics while running this request.
+    #[cfg(test)]
+    pub panic: bool,
     pub reply: SyncSender<Result<ExecReport>>,
 }
 
@@ -152,10 +159,12 @@ fn decode(layout: &DriveLayout, inputs: &[u8]) -> DriveFeedback {
     }
 }
 
+fn encode_controlword(layout: &DriveLayout, controlword: u16, outputs: &mut [u8]) {
+    layout.controlword.write(outputs, u32::from(controlword));
+}
+
 fn encode(layout: &DriveLayout, command: &DriveCommand, outputs: &mut [u8]) {
-    layout
-        .controlword
-        .write(outputs, u32::from(command.controlword));
+    encode_controlword(layout, command.controlword, outputs);
     layout.target_position.write(outputs, command.target as u32);
     if let Some(f) = layout.velocity_offset {
         f.write(outputs, command.velocity_offset as u32);
@@ -172,22 +181,55 @@ fn dc_correction(phase_ns: u64, period_ns: u64) -> i64 {
     (-error / 64).clamp(-period / 1000, period / 1000)
 }
 
+/// Deadlines missed when a cycle starts `lateness_ns` after its deadline: every whole
+/// period skipped, plus the remaining lateness when it exceeds `threshold_ns`. Also
+/// returns the periods skipped.
+fn overruns(lateness_ns: u64, period_ns: u64, threshold_ns: u64) -> (u32, u64) {
+    let skipped = lateness_ns / period_ns;
+    let late = u64::from(lateness_ns % period_ns > threshold_ns);
+    let overruns = skipped.saturating_add(late).min(u64::from(u32::MAX)) as u32;
+    (overruns, skipped)
+}
+
 /// Polls `fut` once with a no-op waker (the loop looks again next cycle).
 fn poll_once<F: Future>(fut: std::pin::Pin<&mut F>) -> Poll<F::Output> {
     fut.poll(&mut Context::from_waker(Waker::noop()))
 }
 
+/// Frames of disable-voltage commands sent after the loop panicked.
+const DISABLE_FRAMES: u32 = 10;
+
+/// Best effort after the loop panicked: sends [`DISABLE_FRAMES`] frames, one per period,
+/// whose controlwords disable voltage (the rest of the outputs stays as last written),
+/// each given at most ten periods to come back.
+pub fn disable_all(maindevice: &MainDevice<'_>, bus: &Bus, config: &ExecutorConfig) {
+    let period = Duration::from_nanos(config.cycle_period_ns);
+    for _ in 0..DISABLE_FRAMES {
+        let start = monotonic_ns();
+        for drive in &bus.drives {
+            bus.group
+                .with_outputs(maindevice, drive.info.subdevice, |o| {
+                    encode_controlword(&drive.layout, 0, o)
+                });
+        }
+        let frame = bus::deadline(period.saturating_mul(10), bus.group.exchange(maindevice));
+        let _ = futures_lite::future::block_on(frame);
+        sleep_until(start.saturating_add(config.cycle_period_ns));
+    }
+}
+
 /// Runs the cyclic loop on `bus` until `requests` is closed (or OP is not reached at
 /// start-up: then `ready` gets the error). `ready` gets the drives once every SubDevice
 /// is in OP. Returns when the loop ends, with whether frames still came back (the
-/// caller takes the bus down only then).
+/// caller takes the bus down only then). The running request lives in `job`, outside
+/// the loop, so that the caller can still answer it when the loop panics.
 pub fn run(
     maindevice: &MainDevice<'_>,
     bus: &Bus,
     config: &ExecutorConfig,
-    control: &Control,
     requests: &Receiver<Request>,
     ready: SyncSender<Result<Vec<DriveInfo>>>,
+    job: &mut Option<Request>,
 ) -> bool {
     let period = config.cycle_period_ns;
     let n = bus.drives.len();
@@ -195,7 +237,6 @@ pub fn run(
     let mut feedback = vec![DriveFeedback::default(); n];
     let mut commands = vec![DriveCommand::default(); n];
     let mut stats = TimingStats::new(period);
-    let mut job: Option<Request> = None;
     let mut ready = Some(ready);
     let mut op_cycles_left = config.cycles(config.state_timeout);
 
@@ -212,14 +253,10 @@ pub fn run(
         sleep_until(deadline);
         let now = monotonic_ns();
         let lateness = now.saturating_sub(deadline);
-        let mut overruns = u32::from(lateness > config.overrun_threshold_ns);
-        if lateness >= period {
-            // Missed whole periods: skip their deadlines, staying on the absolute grid
-            // (the trajectory does not skip: it advances per command sent).
-            let skipped = lateness / period;
-            deadline += skipped * period;
-            overruns = overruns.max(skipped.min(u64::from(u32::MAX)) as u32);
-        }
+        // Missed whole periods: skip their deadlines, staying on the absolute grid (the
+        // trajectory does not skip: it advances per command sent).
+        let (overruns, skipped) = overruns(lateness, period, config.overrun_threshold_ns);
+        deadline += skipped * period;
         if job.is_some()
             && let Some(previous) = last_start
         {
@@ -256,7 +293,7 @@ pub fn run(
                     x.not_op,
                 )
             }
-            Some(Err(_)) | None => (false, false, None),
+            Some(Err(_)) | None => (false, false, NotOp::default()),
         };
         silent_cycles = if returned {
             0
@@ -267,9 +304,12 @@ pub fn run(
         let work_start = thread_cpu_ns();
         if fresh {
             for (d, drive) in bus.drives.iter().enumerate() {
-                if let Some(fb) = bus.group.with_io(maindevice, drive.info.subdevice, |i, _| {
-                    decode(&drive.layout, i)
-                }) {
+                if let Some(fb) = bus
+                    .group
+                    .with_inputs(maindevice, drive.info.subdevice, |i| {
+                        decode(&drive.layout, i)
+                    })
+                {
                     feedback[d] = fb;
                 }
             }
@@ -277,14 +317,16 @@ pub fn run(
 
         if let Some(opener) = ready.take() {
             // Start-up: wait for every SubDevice to reach OP.
-            if returned && not_op.is_none() {
+            if returned && !not_op.any() {
                 let drives = bus.drives.iter().map(|d| d.info.clone()).collect();
                 // The opener may have given up already; nothing to do then.
                 let _ = opener.send(Ok(drives));
             } else if op_cycles_left == 0 {
-                let state = not_op.map_or("no answer".to_string(), |(sd, s)| {
-                    format!("SubDevice {sd} is in {s}")
-                });
+                let state = if returned {
+                    not_op.describe(&bus.subdevices)
+                } else {
+                    "no answer".to_string()
+                };
                 let _ = opener.send(Err(Error::EtherCat(format!(
                     "the bus did not reach OP within {} s: {state}",
                     config.state_timeout
@@ -303,7 +345,7 @@ pub fn run(
                 }
                 Ok(request) => {
                     stats.reset();
-                    job = Some(request);
+                    *job = Some(request);
                 }
                 Err(TryRecvError::Empty) => {}
                 Err(TryRecvError::Disconnected) => {
@@ -314,14 +356,16 @@ pub fn run(
 
         let finished = match job.as_mut() {
             Some(request) => {
+                #[cfg(test)]
+                assert!(!request.panic, "injected by a test");
                 let status = CycleStatus {
                     cycle,
                     fresh,
                     can_send: inflight.is_none(),
                     silent_cycles,
                     overruns,
-                    not_op,
-                    stop_requested: control.stop.load(Ordering::Relaxed),
+                    not_op: not_op.first(),
+                    stop_requested: request.stop.load(Ordering::Acquire),
                 };
                 request.execution.step(&status, &feedback, &mut commands)
             }
@@ -335,9 +379,10 @@ pub fn run(
 
         if inflight.is_none() {
             for (d, drive) in bus.drives.iter().enumerate() {
-                bus.group.with_io(maindevice, drive.info.subdevice, |_, o| {
-                    encode(&drive.layout, &commands[d], o);
-                });
+                bus.group
+                    .with_outputs(maindevice, drive.info.subdevice, |o| {
+                        encode(&drive.layout, &commands[d], o)
+                    });
             }
         }
         if job.is_some() {
@@ -366,6 +411,20 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn overruns_count_skipped_periods_and_the_remaining_lateness() {
+        let (p, threshold) = (1_000_000, 100_000);
+        assert_eq!(overruns(0, p, threshold), (0, 0));
+        assert_eq!(overruns(threshold, p, threshold), (0, 0));
+        assert_eq!(overruns(threshold + 1, p, threshold), (1, 0));
+        // One period skipped, and still late beyond the threshold after it: two.
+        assert_eq!(overruns(p + threshold + 1, p, threshold), (2, 1));
+        // One period skipped, then on time: one.
+        assert_eq!(overruns(p + threshold, p, threshold), (1, 1));
+        assert_eq!(overruns(3 * p + p / 2, p, threshold), (4, 3));
+        assert_eq!(overruns(u64::MAX, 1, 0), (u32::MAX, u64::MAX));
+    }
 
     #[test]
     fn dc_correction_pulls_toward_half_a_period_and_is_bounded() {

@@ -8,15 +8,21 @@
 //!
 //! - **Check**: on the first cycle with fresh feedback, every joint must be within the
 //!   start tolerance of the trajectory's start, or the execution ends with
-//!   `StartMismatch` without enabling anything.
+//!   `StartMismatch` without enabling anything. Without fresh feedback for more than
+//!   the state timeout (counted in cycles) it ends with `LostFrames`.
 //! - **Enable**: the controlword sequence toward Operation enabled (fault reset when
-//!   allowed), targets = actual positions so nothing moves; each state must be left
-//!   within the state timeout (`DriveState`), a Fault that cannot be reset is a
-//!   `DriveFault`.
+//!   allowed). A drive's target is its actual position until it shows Operation
+//!   enabled, then the actual position it showed first there, held; so nothing moves.
+//!   Each state must be left within the state timeout, counted in cycles whether or not
+//!   their feedback is fresh (`DriveState` naming the drive and the state it stayed
+//!   in; `LostFrames` when no fresh feedback came at all); a Fault that cannot be reset
+//!   is a `DriveFault`. Once every drive is enabled, the start check runs again on the
+//!   latest actual positions and on the held targets (`StartMismatch`, nothing
+//!   streamed, the drives disabled).
 //! - **Stream**: sample t = n · period for the n-th command sent (a cycle in which no
-//!   frame can go out holds t, so no command ever jumps ahead), plus the blended start
-//!   difference, then hold the end for the settle time; afterwards `Completed` →
-//!   Disable.
+//!   frame can go out holds t, so no command ever jumps ahead), plus the blended
+//!   difference between the held targets and the start, then hold the end for the
+//!   settle time; afterwards `Completed` → Disable.
 //! - **Ramp** (after `StopRequested`, `LostFrames`, `Overrun`, `FollowingError` while
 //!   streaming): the jerk-limited time scaling of [`StopRamp`] over the stop ramp time
 //!   (in commands sent, like the stream), staying on the path, then Disable. During the
@@ -24,9 +30,14 @@
 //! - **QuickStop** (after `DriveFault`, `DriveState` or a drive leaving OP: coordinated
 //!   motion is lost): every other drive decelerates on its own (controlword quick stop);
 //!   one that then stays in Quick stop active is given disable voltage once it has stood
-//!   still for [`STANDSTILL_CYCLES`].
+//!   still for [`STANDSTILL_CYCLES`]. A drive leaving OP (`DriveState`, naming it and
+//!   its AL state) is seen in every frame that comes back, fresh or not: a SubDevice
+//!   out of OP stops counting its outputs in the working counter, so its frames are
+//!   never fresh. Before streaming it ends Check at once and Enable in Disable.
 //! - **Disable**: disable operation, then disable voltage, until every drive shows
 //!   Switch-on disabled (or Fault).
+//! - In every phase that does not stream, each drive's target is the last one sent
+//!   to it (the held one while enabling, the last streamed one afterwards).
 //! - `LinkLost`: nothing can be commanded any more; the execution ends at once (the
 //!   drives' own SM watchdogs take them out of operation) and the cyclic thread keeps
 //!   sending disable-voltage frames. It replaces a `LostFrames` stop that was its start.
@@ -141,6 +152,10 @@ enum Cause {
     },
     LinkLost,
     LostFrames,
+    /// No fresh feedback for more than the state timeout before streaming.
+    NoFeedback {
+        enabling: bool,
+    },
     FollowingError {
         joint: usize,
         error: f64,
@@ -162,7 +177,7 @@ impl Cause {
             Cause::DriveFault(_) => StopReason::DriveFault,
             Cause::DriveState { .. } | Cause::NotOp { .. } => StopReason::DriveState,
             Cause::LinkLost => StopReason::LinkLost,
-            Cause::LostFrames => StopReason::LostFrames,
+            Cause::LostFrames | Cause::NoFeedback { .. } => StopReason::LostFrames,
             Cause::FollowingError { .. } => StopReason::FollowingError,
             Cause::Overrun => StopReason::Overrun,
             Cause::StartMismatch { .. } => StopReason::StartMismatch,
@@ -237,8 +252,16 @@ pub struct Execution {
     /// streaming, and how many frames were sent.
     history: [[f64; MAX_DOF]; FEEDBACK_LAG + 1],
     sent: u64,
-    /// Actual minus start position per joint when streaming began.
+    /// The trajectory's start position.
+    start: [f64; MAX_DOF],
+    /// Held target minus start position per joint when streaming began.
     start_offset: [f64; MAX_DOF],
+    /// Per drive: the last target sent, counts, and whether it is the one latched on
+    /// reaching Operation enabled while enabling.
+    held: Vec<i32>,
+    latched: Vec<bool>,
+    /// The first cycle of the execution.
+    first_cycle: Option<u64>,
     /// The last commanded joint position, velocity, acceleration and torque.
     q: [f64; MAX_DOF],
     qd: [f64; MAX_DOF],
@@ -331,6 +354,8 @@ impl Execution {
         } else {
             None
         };
+        let mut start = [0.0; MAX_DOF];
+        trajectory.sample(0.0, Some(&mut start[..dof]), None, None, None);
         let standstill_counts = joints
             .iter()
             .map(|j| (STANDSTILL_RAD * j.counts_per_unit).max(1.0))
@@ -351,7 +376,11 @@ impl Execution {
             phase: Phase::Check,
             history: [[0.0; MAX_DOF]; FEEDBACK_LAG + 1],
             sent: 0,
+            start,
             start_offset: [0.0; MAX_DOF],
+            held: vec![0; drives.len()],
+            latched: vec![false; drives.len()],
+            first_cycle: None,
             q: [0.0; MAX_DOF],
             qd: [0.0; MAX_DOF],
             qdd: [0.0; MAX_DOF],
@@ -384,10 +413,15 @@ impl Execution {
     }
 
     /// Decides how to stop for `cause`. The first cause is the one reported, except
-    /// that a lost link replaces lost frames (they were its beginning).
+    /// that a lost link replaces lost frames or missing feedback (they were its
+    /// beginning).
     fn stop(&mut self, cause: Cause, cycle: u64) {
         if self.cause.is_none()
-            || (cause == Cause::LinkLost && self.cause == Some(Cause::LostFrames))
+            || (cause == Cause::LinkLost
+                && matches!(
+                    self.cause,
+                    Some(Cause::LostFrames | Cause::NoFeedback { .. })
+                ))
         {
             self.cause = Some(cause);
         }
@@ -449,25 +483,73 @@ impl Execution {
         if st.stop_requested {
             self.stop(Cause::StopRequested, st.cycle);
         }
-        if !st.fresh || matches!(self.phase, Phase::Check | Phase::Done) {
+        if self.phase == Phase::Done {
+            return;
+        }
+        // Any frame that came back tells the AL states, fresh or not (a SubDevice out of
+        // OP no longer counts its outputs: its frames are never fresh).
+        if let Some((sub, state)) = st.not_op
+            && let Some(d) = self
+                .drives
+                .iter()
+                .position(|c| c.joint.is_some() && c.subdevice == sub)
+        {
+            self.stop(Cause::NotOp { drive: d, state }, st.cycle);
+        }
+        if !st.fresh {
+            self.watch_stale(st.cycle, feedback);
+            return;
+        }
+        if self.phase == Phase::Check {
             return;
         }
         let enabling = self.phase == Phase::Enable;
         for (d, fb) in feedback.iter().enumerate() {
-            let caps = self.drives[d];
-            if caps.joint.is_none() {
+            if self.drives[d].joint.is_none() {
                 continue;
-            }
-            if let Some((sub, state)) = st.not_op
-                && sub == caps.subdevice
-            {
-                self.stop(Cause::NotOp { drive: d, state }, st.cycle);
             }
             // While enabling, a Fault is the fault reset's business (DriveControl).
             if !enabling && fb.statusword & statusword::FAULT != 0 {
                 let fault = self.record_fault(d, fb);
                 self.stop(Cause::DriveFault(fault), st.cycle);
             }
+        }
+    }
+
+    /// The state timeout of Check and Enable in a cycle without fresh feedback (fresh
+    /// cycles are timed by `check_start` and `enable`): a drive that stayed in one state
+    /// for longer is a `DriveState` stop (`DriveFault` in Fault), no fresh feedback at
+    /// all since the phase began is `NoFeedback`.
+    fn watch_stale(&mut self, cycle: u64, feedback: &[DriveFeedback]) {
+        let timeout = self.limits.timeout_cycles;
+        match self.phase {
+            Phase::Check => {
+                let since = self.first_cycle.unwrap_or(cycle);
+                if cycle.saturating_sub(since) > timeout {
+                    self.stop(Cause::NoFeedback { enabling: false }, cycle);
+                }
+            }
+            Phase::Enable => {
+                for (d, fb) in feedback.iter().enumerate() {
+                    if self.drives[d].joint.is_none() {
+                        continue;
+                    }
+                    let cause = match self.controls[d].dwell(cycle) {
+                        (_, dwell) if dwell <= timeout => continue,
+                        (Some(State::OperationEnabled), _) => continue,
+                        (None, _) => Cause::NoFeedback { enabling: true },
+                        (Some(State::Fault), _) => Cause::DriveFault(self.record_fault(d, fb)),
+                        (Some(state), _) => Cause::DriveState {
+                            drive: d,
+                            state,
+                            enabling: true,
+                        },
+                    };
+                    self.stop(cause, cycle);
+                    return;
+                }
+            }
+            _ => {}
         }
     }
 
@@ -480,6 +562,7 @@ impl Execution {
         feedback: &[DriveFeedback],
         commands: &mut [DriveCommand],
     ) -> bool {
+        self.first_cycle.get_or_insert(st.cycle);
         self.watch(st, feedback);
         for (d, caps) in self.drives.iter().enumerate() {
             if caps.joint.is_none() {
@@ -524,13 +607,11 @@ impl Execution {
         for (j, a) in actual[..n].iter_mut().enumerate() {
             *a = self.actual_position(j, feedback);
         }
-        let mut start = [0.0; MAX_DOF];
-        self.trajectory
-            .sample(0.0, Some(&mut start[..n]), None, None, None);
-        for (c, fb) in commands.iter_mut().zip(feedback) {
+        for ((c, fb), held) in commands.iter_mut().zip(feedback).zip(&mut self.held) {
             *c = DriveCommand::idle(fb);
+            *held = c.target;
         }
-        match first_mismatch(&actual[..n], &start[..n], self.limits.start_tolerance) {
+        match first_mismatch(&actual[..n], &self.start[..n], self.limits.start_tolerance) {
             Some((joint, actual, expected)) => self.stop(
                 Cause::StartMismatch {
                     joint,
@@ -562,9 +643,18 @@ impl Execution {
                 self.limits.timeout_cycles,
                 self.limits.fault_reset,
             );
+            // The target follows the actual position until the drive shows Operation
+            // enabled, then holds the position it showed first there.
+            let reached = progress == Progress::Reached;
+            if !(reached && self.latched[d]) {
+                self.held[d] = feedback[d].position;
+            }
+            self.latched[d] = reached;
             commands[d] = DriveCommand {
                 controlword: word,
-                ..DriveCommand::idle(&feedback[d])
+                target: self.held[d],
+                velocity_offset: 0,
+                torque_offset: 0,
             };
             match progress {
                 Progress::Reached => {}
@@ -589,12 +679,35 @@ impl Execution {
             }
         }
         if all {
+            // The start check again: the arm may have moved while it was enabled.
             let n = self.dof();
-            let mut start = [0.0; MAX_DOF];
-            self.trajectory
-                .sample(0.0, Some(&mut start[..n]), None, None, None);
-            for (j, s) in start[..n].iter().enumerate() {
-                self.start_offset[j] = self.actual_position(j, feedback) - s;
+            let mut actual = [0.0; MAX_DOF];
+            let mut held = [0.0; MAX_DOF];
+            for j in 0..n {
+                let jd = &self.joints[j];
+                actual[j] = self.actual_position(j, feedback);
+                held[j] = jd.counts_to_position(self.held[jd.drive]);
+            }
+            let (start, tolerance) = (&self.start[..n], self.limits.start_tolerance);
+            if let Some((joint, actual, expected)) = first_mismatch(&actual[..n], start, tolerance)
+                .or_else(|| first_mismatch(&held[..n], start, tolerance))
+            {
+                let cause = Cause::StartMismatch {
+                    joint,
+                    actual,
+                    expected,
+                };
+                self.stop(cause, cycle);
+                return;
+            }
+            for ((offset, held), start) in self
+                .start_offset
+                .iter_mut()
+                .zip(&held)
+                .zip(&self.start)
+                .take(n)
+            {
+                *offset = held - start;
             }
             self.phase = Phase::Stream;
             self.stream(st, feedback, commands);
@@ -628,13 +741,14 @@ impl Execution {
     }
 
     /// Writes the current q, qd, tau as enabled-drive commands.
-    fn write_motion(&self, commands: &mut [DriveCommand]) {
+    fn write_motion(&mut self, commands: &mut [DriveCommand]) {
         for (d, caps) in self.drives.iter().enumerate() {
             let Some(j) = caps.joint else { continue };
             let jd = &self.joints[j];
+            self.held[d] = jd.position_to_counts(self.q[j]);
             commands[d] = DriveCommand {
                 controlword: Command::EnableOperation.controlword(),
-                target: jd.position_to_counts(self.q[j]),
+                target: self.held[d],
                 velocity_offset: if caps.velocity_offset {
                     jd.velocity_to_counts(self.qd[j])
                 } else {
@@ -752,8 +866,8 @@ impl Execution {
         self.check_motion(st, feedback);
     }
 
-    /// Quick stop or disable: every mapped drive steps toward `goal`, holding its last
-    /// target; ends the execution when all are there or one timed out. A drive that
+    /// Quick stop or disable: every mapped drive steps toward `goal`, holding the last
+    /// target sent to it; ends the execution when all are there or one timed out. A drive that
     /// stays in Quick stop active (quick stop option codes 5 to 8) is disabled once it
     /// has stood still for [`STANDSTILL_CYCLES`].
     fn wind_down(
@@ -789,7 +903,7 @@ impl Execution {
             );
             commands[d] = DriveCommand {
                 controlword: word,
-                target: self.joints[j].position_to_counts(self.q[j]),
+                target: self.held[d],
                 velocity_offset: 0,
                 torque_offset: 0,
             };
@@ -907,6 +1021,16 @@ impl Execution {
                 "{} frames lost or with a wrong working counter, more than the budget of {}",
                 self.lost_frames, l.lost_frame_budget
             ),
+            Cause::NoFeedback { enabling } => format!(
+                "no fresh feedback (frames lost or with a wrong working counter) for more \
+                 than {:.3} s while {}; nothing was streamed",
+                l.timeout_cycles as f64 * l.period,
+                if enabling {
+                    "enabling the drives"
+                } else {
+                    "checking the start position"
+                }
+            ),
             Cause::FollowingError {
                 joint,
                 error,
@@ -922,7 +1046,7 @@ impl Execution {
                 expected,
             } => format!(
                 "joint {joint} is at {actual:.6} but the trajectory starts at {expected:.6} \
-                 (tolerance {:.6}); nothing was moved",
+                 (tolerance {:.6}); nothing was streamed",
                 l.start_tolerance
             ),
         }
@@ -987,6 +1111,8 @@ mod tests {
         fault_at: Option<u64>,
         /// The motor does not move (a blocked axis).
         blocked: bool,
+        /// `(C, N)`: at cycle C the motor is pushed N counts.
+        pushed_at: Option<(u64, i32)>,
     }
 
     impl FakeDrive {
@@ -1002,6 +1128,10 @@ mod tests {
                     0
                 }),
             };
+            // A drive enabled when the frame arrives takes its target in that cycle.
+            if self.state == State::OperationEnabled && !self.blocked {
+                self.position = c.target;
+            }
             let command = cia402::Command::decode(c.controlword);
             let edge = c.controlword & controlword::FAULT_RESET != 0
                 && self.previous & controlword::FAULT_RESET == 0;
@@ -1009,11 +1139,13 @@ mod tests {
                 self.state = self.state.after(command).unwrap_or(self.state);
             }
             self.previous = c.controlword;
-            if self.state == State::OperationEnabled && !self.blocked {
-                self.position = c.target;
-            }
             if self.fault_at == Some(cycle) {
                 self.state = State::Fault;
+            }
+            if let Some((at, counts)) = self.pushed_at
+                && at == cycle
+            {
+                self.position += counts;
             }
             fb
         }
@@ -1023,9 +1155,19 @@ mod tests {
     /// `status` may alter each cycle's status. Returns the report and the cycles run.
     fn run(
         config: &ExecutorConfig,
+        drives: Vec<FakeDrive>,
+        status: impl FnMut(&mut CycleStatus),
+    ) -> (ExecReport, u64) {
+        let (report, cycle, _) = run_drives(config, drives, status);
+        (report, cycle)
+    }
+
+    /// [`run`], also returning the drives as they ended.
+    fn run_drives(
+        config: &ExecutorConfig,
         mut drives: Vec<FakeDrive>,
         mut status: impl FnMut(&mut CycleStatus),
-    ) -> (ExecReport, u64) {
+    ) -> (ExecReport, u64, Vec<FakeDrive>) {
         let t = trajectory();
         let infos: Vec<DriveInfo> = (0..6).map(info).collect();
         let mut e = Execution::new(t, config, &infos, 1 << 16).unwrap();
@@ -1048,7 +1190,7 @@ mod tests {
             // A cycle without fresh feedback exchanged no frame: nothing goes out.
             st.can_send = st.fresh;
             if e.step(&st, &feedback, &mut commands) {
-                return (e.finish(TimingSummary::default(), &feedback), cycle);
+                return (e.finish(TimingSummary::default(), &feedback), cycle, drives);
             }
             if st.fresh {
                 for (d, drive) in drives.iter_mut().enumerate() {
@@ -1069,6 +1211,7 @@ mod tests {
                 previous: 0,
                 fault_at: None,
                 blocked: false,
+                pushed_at: None,
             })
             .collect()
     }
@@ -1220,5 +1363,94 @@ mod tests {
         assert_eq!(r.stop_reason, StopReason::StartMismatch, "{}", r.detail);
         assert!(r.detail.contains("joint 1"), "{}", r.detail);
         assert_eq!((r.cycles, cycle), (0, 1));
+    }
+
+    #[test]
+    fn a_drive_leaving_op_is_seen_in_frames_that_are_not_fresh() {
+        // A SubDevice in SAFE-OP no longer counts its outputs: no frame is fresh again.
+        let (r, cycle) = run(&config(), drives_at_start(), |st| {
+            if st.cycle >= 100 {
+                st.fresh = false;
+                st.not_op = Some((4, SubDeviceState::SafeOp));
+            }
+        });
+        assert_eq!(r.stop_reason, StopReason::DriveState, "{}", r.detail);
+        assert!(
+            r.detail.contains("drive 4") && r.detail.contains("OP"),
+            "{}",
+            r.detail
+        );
+        // The quick stop of the others, bounded by the state timeout (1 s).
+        assert!(cycle < 100 + 1000 + 10, "ended at cycle {cycle}");
+    }
+
+    #[test]
+    fn enabling_without_fresh_feedback_ends_within_the_state_timeout() {
+        let config = ExecutorConfig {
+            lost_frame_budget: u32::MAX,
+            ..config()
+        };
+        // Fresh feedback on the first cycle only: Check passes, Enable sees nothing.
+        let (r, cycle) = run(&config, drives_at_start(), |st| st.fresh = st.cycle == 1);
+        assert_eq!(r.stop_reason, StopReason::LostFrames, "{}", r.detail);
+        assert!(r.detail.contains("while enabling"), "{}", r.detail);
+        assert_eq!(r.cycles, 0);
+        // Enable's timeout, then Disable's (stale feedback never shows it done).
+        assert!(cycle <= 2 + 2 * 1002, "ended at cycle {cycle}");
+        // Fresh once while enabling: the drive is known to stay in Switch-on disabled.
+        let (r, _) = run(&config, drives_at_start(), |st| st.fresh = st.cycle <= 2);
+        assert_eq!(r.stop_reason, StopReason::DriveState, "{}", r.detail);
+        assert!(
+            r.detail.contains("drive 0") && r.detail.contains("SwitchOnDisabled"),
+            "{}",
+            r.detail
+        );
+        // Nothing fresh at all: Check ends by itself.
+        let (r, cycle) = run(&config, drives_at_start(), |st| st.fresh = false);
+        assert_eq!(r.stop_reason, StopReason::LostFrames, "{}", r.detail);
+        assert!(r.detail.contains("checking the start"), "{}", r.detail);
+        assert_eq!(cycle, 1002);
+    }
+
+    #[test]
+    fn a_drive_stuck_in_one_state_times_out_while_enabling_without_fresh_feedback() {
+        let config = ExecutorConfig {
+            lost_frame_budget: u32::MAX,
+            fault_reset: false,
+            ..config()
+        };
+        let mut drives = drives_at_start();
+        // Drive 3 shows Fault from cycle 3 on, then no frame is fresh any more.
+        drives[3].fault_at = Some(3);
+        let (r, _) = run(&config, drives, |st| st.fresh = st.cycle <= 6);
+        assert_eq!(r.stop_reason, StopReason::DriveFault, "{}", r.detail);
+        assert!(r.detail.contains("drive 3"), "{}", r.detail);
+    }
+
+    #[test]
+    fn a_stop_while_enabling_holds_every_drive_where_it_is() {
+        let mut drives = drives_at_start();
+        // Drive 5 needs a fault reset, so the others are enabled first and wait for it.
+        drives[5].state = State::Fault;
+        let before: Vec<i32> = drives.iter().map(|d| d.position).collect();
+        // Joint zero is elsewhere (a stop must not command it).
+        assert!(before.iter().any(|&p| p != 0), "{before:?}");
+        let (r, _, drives) = run_drives(&config(), drives, |st| st.stop_requested = st.cycle >= 9);
+        assert_eq!(r.stop_reason, StopReason::StopRequested, "{}", r.detail);
+        assert_eq!(r.cycles, 0);
+        assert!(all_disabled(&r));
+        let after: Vec<i32> = drives.iter().map(|d| d.position).collect();
+        assert_eq!(after, before);
+    }
+
+    #[test]
+    fn motion_while_enabling_is_checked_again_before_streaming() {
+        let mut drives = drives_at_start();
+        drives[1].pushed_at = Some((3, 100_000));
+        let (r, _) = run(&config(), drives, |_| {});
+        assert_eq!(r.stop_reason, StopReason::StartMismatch, "{}", r.detail);
+        assert!(r.detail.contains("joint 1"), "{}", r.detail);
+        assert_eq!(r.cycles, 0);
+        assert!(all_disabled(&r));
     }
 }

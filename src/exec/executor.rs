@@ -7,8 +7,9 @@
 //! thread) — lives and ends inside that thread's scope, so the storage is freed only
 //! after all of them are gone; the borrow checker enforces it, no leak, no `'static`.
 
+use std::panic::{self, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, mpsc};
+use std::sync::{Arc, Mutex, OnceLock, PoisonError, mpsc};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -20,6 +21,7 @@ use super::link::LinkSpec;
 use super::report::ExecReport;
 use crate::Trajectory;
 use crate::error::{Error, Result};
+use ethercrab::MainDevice;
 
 /// A CiA-402 drive the executor found on the bus, as configured.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -46,6 +48,19 @@ pub struct DriveInfo {
     pub error_code: bool,
     /// Synchronised by DC SYNC0 at the cycle period.
     pub distributed_clocks: bool,
+}
+
+impl DriveInfo {
+    /// How errors and reports name drive `k` (its index among the drives, bus order):
+    /// `drive k (name at 0xaddr)`.
+    pub fn label(&self, k: usize) -> String {
+        drive_label(k, &self.name, self.address)
+    }
+}
+
+/// [`DriveInfo::label`] before the `DriveInfo` exists (bring-up).
+pub(super) fn drive_label(k: usize, name: &str, address: u16) -> String {
+    format!("drive {k} ({name} at {address:#06x})")
 }
 
 impl std::fmt::Display for DriveInfo {
@@ -87,22 +102,53 @@ impl std::fmt::Display for DriveInfo {
     }
 }
 
-/// Flags shared between the executor's callers and the bus thread.
+/// State shared between the executor's callers and the bus thread.
 #[derive(Debug, Default)]
-pub struct Control {
-    /// Set by `stop`, read every cycle by the running execution.
-    pub stop: AtomicBool,
-    /// An `execute` is in progress.
-    busy: AtomicBool,
+struct Control {
+    /// The stop flag of the `execute` in progress (`None`: none is). Installed before the
+    /// execution is built and removed when `execute` returns, so a `stop` belongs to
+    /// exactly one execution: the one running when it takes this lock.
+    current: Mutex<Option<Arc<AtomicBool>>>,
+    /// Why the bus thread failed (a panic in the cyclic loop); set once, before the
+    /// thread lets go of its requests, so every later `execute` fails with it.
+    failure: OnceLock<String>,
+    /// Tests: the cyclic loop panics in the next execution.
+    #[cfg(test)]
+    panic_in_cycle: AtomicBool,
 }
 
-/// Clears the busy flag when an `execute` ends, however it ends.
-struct BusyGuard<'a>(&'a AtomicBool);
+impl Control {
+    fn current(&self) -> std::sync::MutexGuard<'_, Option<Arc<AtomicBool>>> {
+        // Nothing panics while holding the lock; a poisoned one is still consistent.
+        self.current.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// The error of an `execute` that finds the bus thread gone.
+    fn gone(&self) -> Error {
+        Error::EtherCat(match self.failure.get() {
+            Some(failure) => failure.clone(),
+            None => "the bus thread has ended".to_string(),
+        })
+    }
+}
+
+/// Ends the `execute` in progress when dropped, however it ends: removes its stop flag.
+struct BusyGuard<'a>(&'a Control);
 
 impl Drop for BusyGuard<'_> {
     fn drop(&mut self) {
-        self.0.store(false, Ordering::Release);
+        *self.0.current() = None;
     }
+}
+
+/// The message of a panic payload.
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    let message = payload
+        .downcast_ref::<&str>()
+        .copied()
+        .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+        .unwrap_or("(no message)");
+    format!("internal error in the cyclic thread: {message}")
 }
 
 /// Stack of the bus thread: ethercrab's bring-up futures hold whole groups by value.
@@ -190,36 +236,55 @@ impl Executor {
     /// Streams `trajectory` (see `execution` for the phases and stops) and returns its
     /// report; blocks until the drives are disabled again. The first `record_cycles`
     /// cycles' commanded and actual values are recorded (0: none; buffers allocated
-    /// before the first cycle; [`Executor::cycles_to_record`] covers a whole run). Err only before anything moves: a bad trajectory or
-    /// joint map (`InvalidArgument`), a drive count that does not match the trajectory or
-    /// a bus that is down (`EtherCat`), another `execute` running (`Busy`). Every started
-    /// execution, including a refused start, is `Ok` with its `stop_reason`.
+    /// before the first cycle; [`Executor::cycles_to_record`] covers a whole run).
+    ///
+    /// Err before anything moves: a bad trajectory or joint map (`InvalidArgument`), a
+    /// drive count that does not match the trajectory or a bus that is down (`EtherCat`),
+    /// another `execute` running (`Busy`). Every started execution, including a refused
+    /// start, is `Ok` with its `stop_reason` — except when the cyclic thread itself fails
+    /// (a panic, i.e. a bug in tpj): then this execution, possibly in motion, gets
+    /// `EtherCat("internal error in the cyclic thread: ...")` once the bus thread has sent
+    /// disable-voltage commands (best effort) and taken the bus toward INIT, and every
+    /// later `execute` fails with the same error at once.
     pub fn execute(&self, trajectory: &Trajectory, record_cycles: usize) -> Result<ExecReport> {
-        if self.control.busy.swap(true, Ordering::AcqRel) {
-            return Err(Error::Busy(
-                "another execute is running on this executor".to_string(),
-            ));
+        let stop = Arc::new(AtomicBool::new(false));
+        {
+            let mut current = self.control.current();
+            if current.is_some() {
+                return Err(Error::Busy(
+                    "another execute is running on this executor".to_string(),
+                ));
+            }
+            *current = Some(Arc::clone(&stop));
         }
-        let _busy = BusyGuard(&self.control.busy);
+        let _busy = BusyGuard(&self.control);
+        if self.control.failure.get().is_some() {
+            return Err(self.control.gone());
+        }
         let execution = Execution::new(trajectory, &self.config, &self.drives, record_cycles)?;
-        let gone = || Error::EtherCat("the bus thread has ended".to_string());
-        let requests = self.requests.as_ref().ok_or_else(gone)?;
+        let requests = self.requests.as_ref().ok_or_else(|| self.control.gone())?;
         let (reply_tx, reply_rx) = mpsc::sync_channel(1);
-        self.control.stop.store(false, Ordering::Release);
         requests
             .send(Request {
                 execution: Box::new(execution),
+                stop,
+                #[cfg(test)]
+                panic: self.control.panic_in_cycle.load(Ordering::Relaxed),
                 reply: reply_tx,
             })
-            .map_err(|_| gone())?;
-        reply_rx.recv().map_err(|_| gone())?
+            .map_err(|_| self.control.gone())?;
+        // The bus thread replies, or drops the request (and with it `reply_tx`) when it
+        // ends or unwinds: this never waits for a thread that is gone.
+        reply_rx.recv().map_err(|_| self.control.gone())?
     }
 
-    /// Asks a running `execute` to stop (controlled stop, `StopRequested`). Any thread;
-    /// a no-op when nothing is executing.
+    /// Asks the running `execute` to stop (controlled stop, `StopRequested`). Any thread.
+    /// The stop belongs to the execution in progress when it is called (including one
+    /// still being prepared, which then stops at its first cycle); a no-op when nothing
+    /// is executing — it is not remembered for a later `execute`.
     pub fn stop(&self) {
-        if self.control.busy.load(Ordering::Acquire) {
-            self.control.stop.store(true, Ordering::Release);
+        if let Some(stop) = self.control.current().as_ref() {
+            stop.store(true, Ordering::Release);
         }
     }
 
@@ -245,6 +310,9 @@ impl Drop for Executor {
 }
 
 /// The bus thread: bring-up, cyclic loop, shutdown (see the module documentation).
+/// A panic anywhere in the scope is caught so the links are always released (they end
+/// only then, and the scope waits for them); see [`Executor::execute`] for what a panic
+/// of the cyclic loop does to a running execution.
 fn bus_thread(
     link: LinkSpec,
     config: ExecutorConfig,
@@ -265,44 +333,168 @@ fn bus_thread(
                 let _ = ready.send(Err(e));
                 Ok(())
             }
-            Ok(()) => {
-                let up = futures_lite::future::block_on(bus::bring_up(
-                    &maindevice,
-                    link.name(),
-                    &config,
-                ));
-                match up {
-                    Err(e) => {
-                        let _ = ready.send(Err(e));
-                        Ok(())
-                    }
-                    Ok(up) => {
-                        for w in cyclic::apply_realtime(&config) {
-                            eprintln!("tpj: cyclic thread: {w}; continuing without it");
-                        }
-                        if cyclic::run(&maindevice, &up, &config, &control, &requests, ready) {
-                            let down =
-                                bus::deadline(SHUTDOWN_TIMEOUT, up.group.into_init(&maindevice));
-                            futures_lite::future::block_on(down).unwrap_or_else(|| {
-                                Err(Error::EtherCat(format!(
-                                    "taking the bus to INIT: no answer within {} s",
-                                    SHUTDOWN_TIMEOUT.as_secs()
-                                )))
-                            })
-                        } else {
-                            Err(Error::EtherCat(format!(
-                                "{}: the link is down; the bus was not taken to INIT",
-                                link.name()
-                            )))
-                        }
-                    }
-                }
-            }
+            Ok(()) => panic::catch_unwind(AssertUnwindSafe(|| {
+                run_bus(&maindevice, &link, &config, &control, &requests, ready)
+            }))
+            .unwrap_or_else(|payload| {
+                // A panic outside the cyclic loop (bring-up, shutdown): the opener or the
+                // callers see the thread end.
+                let failure = panic_message(&*payload);
+                let _ = control.failure.set(failure.clone());
+                Err(Error::EtherCat(failure))
+            }),
         };
-        // SAFETY: the group is gone (into_init consumed it) and the returned PduLoop is
-        // dropped at once, never used with any group; release_all also tells the link
-        // thread to end, which the scope then joins.
+        // SAFETY: `run_bus` has returned or unwound, so the group is gone: consumed by
+        // `into_init` (or dropped with its future when that timed out), or dropped with
+        // the bus when the link is down, bring-up failed or anything panicked. A frame
+        // may still be in flight in those cases: the storage outlives the links, and a
+        // late reply is an error the link ignores. The returned PduLoop is dropped at
+        // once, never used with any group. release_all also tells the link threads to
+        // end, which the scope then joins.
         let _released = unsafe { maindevice.release_all() };
         result
     })
+}
+
+/// Bring-up, the cyclic loop and the shutdown, inside the links' scope.
+fn run_bus(
+    maindevice: &MainDevice<'_>,
+    link: &LinkSpec,
+    config: &ExecutorConfig,
+    control: &Control,
+    requests: &mpsc::Receiver<Request>,
+    ready: mpsc::SyncSender<Result<Vec<DriveInfo>>>,
+) -> Result<()> {
+    let up = futures_lite::future::block_on(bus::bring_up(maindevice, link.name(), config));
+    let up = match up {
+        Err(e) => {
+            let _ = ready.send(Err(e));
+            return Ok(());
+        }
+        Ok(up) => up,
+    };
+    for w in cyclic::apply_realtime(config) {
+        eprintln!("tpj: cyclic thread: {w}; continuing without it");
+    }
+    // Outside the loop, so a panicking loop leaves the running request here to answer.
+    let mut job = None;
+    let ran = panic::catch_unwind(AssertUnwindSafe(|| {
+        cyclic::run(maindevice, &up, config, requests, ready, &mut job)
+    }));
+    let failure = match ran {
+        Ok(false) => {
+            return Err(Error::EtherCat(format!(
+                "{}: the link is down; the bus was not taken to INIT",
+                link.name()
+            )));
+        }
+        Ok(true) => None,
+        Err(payload) => {
+            let failure = panic_message(&*payload);
+            // Before answering or letting go of `requests`: later callers see it.
+            let _ = control.failure.set(failure.clone());
+            eprintln!("tpj: {failure}; disabling the drives and taking the bus to INIT");
+            cyclic::disable_all(maindevice, &up, config);
+            if let Some(request) = job.take() {
+                let _ = request.reply.send(Err(Error::EtherCat(failure.clone())));
+            }
+            Some(failure)
+        }
+    };
+    let down = bus::deadline(SHUTDOWN_TIMEOUT, up.group.into_init(maindevice));
+    let down = futures_lite::future::block_on(down).unwrap_or_else(|| {
+        Err(Error::EtherCat(format!(
+            "taking the bus to INIT: no answer within {} s",
+            SHUTDOWN_TIMEOUT.as_secs()
+        )))
+    });
+    match failure {
+        Some(failure) => Err(Error::EtherCat(failure)),
+        None => down,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::exec::StopReason;
+    use crate::{Path, PlanOptions, Robot};
+
+    /// The shipped 6-axis robot on its short path (about 0.4 s).
+    fn trajectory() -> Trajectory {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let robot = Arc::new(
+            Robot::from_urdf_file(&root.join("robots/industrial6.urdf"), None, None).unwrap(),
+        );
+        let w = crate::io::read_waypoints_csv(&root.join("robots/paths/industrial6_short.csv"))
+            .unwrap();
+        let path = Arc::new(Path::from_waypoints(&w.values, w.n, w.dof).unwrap());
+        let options = PlanOptions {
+            grid_points: 100,
+            ..PlanOptions::default()
+        };
+        crate::plan(&robot, &path, &options).unwrap()
+    }
+
+    /// A `sim:6` bus whose drives start where `t` starts.
+    fn sim_at_start(t: &Trajectory) -> String {
+        let mut q = vec![0.0; t.dof()];
+        t.sample(0.0, Some(&mut q), None, None, None);
+        let offsets: Vec<String> = q
+            .iter()
+            .enumerate()
+            .map(|(d, q)| format!("offset={d}:{q}"))
+            .collect();
+        format!("sim:6?{}", offsets.join("&"))
+    }
+
+    /// Tolerant of a loaded test machine.
+    fn config() -> ExecutorConfig {
+        ExecutorConfig {
+            settle_time: 0.05,
+            overrun_budget: u32::MAX,
+            lost_frame_budget: 1000,
+            link_loss_cycles: 200,
+            ..ExecutorConfig::default()
+        }
+    }
+
+    #[test]
+    fn executor_is_send_and_sync() {
+        fn check<T: Send + Sync>() {}
+        check::<Executor>();
+    }
+
+    #[test]
+    fn a_stop_with_nothing_running_is_not_remembered() {
+        let t = trajectory();
+        let executor = Executor::open(&sim_at_start(&t), &config()).unwrap();
+        executor.stop();
+        let report = executor.execute(&t, 0).unwrap();
+        assert_eq!(report.stop_reason, StopReason::Completed, "{report:?}");
+    }
+
+    #[test]
+    fn a_panic_in_the_cyclic_loop_fails_the_execution_and_closes() {
+        let t = trajectory();
+        let executor = Executor::open(&sim_at_start(&t), &config()).unwrap();
+        executor
+            .control
+            .panic_in_cycle
+            .store(true, Ordering::Relaxed);
+        let internal = |r: Result<ExecReport>| match r {
+            Err(Error::EtherCat(m)) => {
+                assert!(
+                    m.contains("internal error in the cyclic thread: injected by a test"),
+                    "{m}"
+                );
+            }
+            other => panic!("{other:?}"),
+        };
+        internal(executor.execute(&t, 0));
+        // Later executions fail at once, and closing ends every thread (no hang).
+        internal(executor.execute(&t, 0));
+        executor.stop();
+        executor.close();
+    }
 }

@@ -5,9 +5,11 @@
 //!
 //! q_cmd(t) = q(t) + δ · (1 - w(t / T_b)),  w(u) = 10u³ - 15u⁴ + 6u⁵ (u clamped to [0, 1])
 //!
-//! so the first command equals the actual position (nothing jumps) and the correction's
-//! velocity, acceleration and jerk are bounded by |δ| times 1.875 / T_b, 5.78 / T_b² and
-//! 60 / T_b³.
+//! where δ is the target each drive held while it was enabled (its actual position on
+//! reaching Operation enabled) minus the start, checked against the tolerance again
+//! together with the actual positions just before streaming; so the first command
+//! equals the held target (nothing jumps) and the correction's velocity, acceleration
+//! and jerk are bounded by |δ| times 1.875 / T_b, 5.78 / T_b² and 60 / T_b³.
 
 /// The first joint farther than `tolerance` from its start: `(joint, actual, expected)`.
 pub fn first_mismatch(actual: &[f64], start: &[f64], tolerance: f64) -> Option<(usize, f64, f64)> {

@@ -10,6 +10,8 @@ pub const UNKNOWN_REQUESTED_STATE: u16 = 0x0012;
 pub const BOOTSTRAP_NOT_SUPPORTED: u16 = 0x0013;
 /// AL status code 0x0016: invalid mailbox configuration (PRE-OP).
 pub const INVALID_MAILBOX_CONFIGURATION: u16 = 0x0016;
+/// AL status code 0x001B: sync manager watchdog (the process data stopped coming).
+pub const SM_WATCHDOG: u16 = 0x001B;
 
 /// AL control bit 4: the master acknowledges the error indication.
 const ERROR_ACKNOWLEDGE: u16 = 0x0010;

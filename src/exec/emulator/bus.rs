@@ -15,8 +15,10 @@
 //! the returning frame of cycle C back for the delay: [`EmulatedBus::process`] sleeps
 //! that long before it returns, so nothing else passes meanwhile (frames do not overtake
 //! on a ring) and whoever carries the frames stalls, as the link thread of a loaded
-//! master does.
+//! master does; `safe_op_at` = (D, C) drops ESC D to SAFE-OP with an error just before
+//! the frame of cycle C reaches it.
 
+use super::al;
 use super::application::{AlState, Application};
 use super::dc::{FrameTiming, now_ns};
 use super::esc::Esc;
@@ -120,6 +122,13 @@ impl EmulatedBus {
             self.cycles = Some(cycle + 1);
             if self.faults.link_loss_at.is_some_and(|at| cycle >= at) {
                 self.link_lost = true;
+            }
+            for &(position, at) in &self.faults.safe_op_at {
+                if at == cycle
+                    && let Some(esc) = self.escs.get_mut(position)
+                {
+                    esc.fall_to_safe_op(al::SM_WATCHDOG);
+                }
             }
         }
         if self.link_lost {

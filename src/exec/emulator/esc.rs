@@ -15,8 +15,10 @@
 //!   byte makes it full. Not readable.
 //! - mailbox, master reads (SM1): readable only while full; a read reaching its last
 //!   byte empties it. Not writable.
-//! - buffered (process data, SM2/SM3): accessible only in SAFE-OP and OP (before, the
-//!   application keeps them deactivated).
+//! - buffered (process data, SM2/SM3): the inputs (master reads) are accessible only in
+//!   SAFE-OP and OP, the outputs (master writes) only in OP: the application keeps the
+//!   outputs SyncManager deactivated until SAFE-OP → OP and again from OP → SAFE-OP, so
+//!   in SAFE-OP an LRW counts only its read (+1, not +3).
 //!
 //! An access fails as a whole when a rule refuses it or when it touches no existing
 //! byte; a failed access leaves memory and frame data alone.
@@ -382,7 +384,9 @@ impl Esc {
         if !(start..end).any(|a| ecat_write_mask(a as u16, dc).is_some()) {
             return Access::default();
         }
-        let process_data_open = matches!(self.al_state(), AlState::SafeOp | AlState::Op);
+        let state = self.al_state();
+        let inputs_open = matches!(state, AlState::SafeOp | AlState::Op);
+        let outputs_open = state == AlState::Op;
         let mut access = Access {
             read,
             written: write,
@@ -398,9 +402,14 @@ impl Esc {
                     access.read &= full;
                     access.written = false;
                 }
-                (false, _) => {
-                    access.read &= process_data_open;
-                    access.written &= process_data_open;
+                (false, master_writes) => {
+                    let open = if master_writes {
+                        outputs_open
+                    } else {
+                        inputs_open
+                    };
+                    access.read &= open;
+                    access.written &= open;
                 }
             }
         }
@@ -481,6 +490,16 @@ impl Esc {
         if std::mem::take(&mut self.process_data_accessed) {
             self.exchange();
         }
+    }
+
+    /// Drops from OP to SAFE-OP with the error indication and AL status `code`, as the
+    /// application does when its process-data watchdog expires (no effect outside OP).
+    pub fn fall_to_safe_op(&mut self, code: u16) {
+        if self.al_state() != AlState::Op {
+            return;
+        }
+        self.memory[usize::from(AL_STATUS)] = AlState::SafeOp as u8 | AL_ERROR;
+        write_le(&mut self.memory, AL_STATUS_CODE, &code.to_le_bytes());
     }
 
     fn al_control(&mut self) {

@@ -30,6 +30,12 @@ pub struct BusFaults {
     /// clear and the DC registers 0x0900..=0x09FF do not exist (accesses leave the
     /// working counter unchanged).
     pub no_dc: bool,
+    /// `(D, C)`: at process-data cycle C, the ESC at bus position D drops from OP to
+    /// SAFE-OP with the AL status error indication set and AL status code
+    /// 0x001B (sync manager watchdog), as a device
+    /// whose process-data watchdog expired does; its outputs are no longer written (the
+    /// LRW counts only its read). One entry per ESC.
+    pub safe_op_at: Vec<(usize, u64)>,
 }
 
 /// Faults of one emulated servo drive.
@@ -84,6 +90,7 @@ impl SimSpec {
     /// | `notorque=D` | drive D has no 0x6077 torque actual value |
     /// | `noerrorcode=D` | drive D has no 0x603F error code |
     /// | `nodc` | the ESCs have no distributed clocks |
+    /// | `safeop=D@C` | drive D's ESC drops to SAFE-OP with an error (AL status code 0x001B, sync manager watchdog) at cycle C; from then on its outputs are not written and the LRW working counter lacks their 2 |
     ///
     /// Options may repeat (a later one overrides an earlier one of the same kind and
     /// drive). Example: `sim:6?fault=2@500:0x5530&drop=5@100&nodc`.
@@ -163,6 +170,13 @@ impl SimSpec {
                 self.bus.drop_from = from;
             }
             "linkloss" => self.bus.link_loss_at = Some(parse_u64(value)?),
+            "safeop" => {
+                let (drive, cycle) = split(value, '@', "`D@C`")?;
+                let cycle = parse_u64(cycle)?;
+                let drive = self.drive(drive)?;
+                self.bus.safe_op_at.retain(|&(d, _)| d != drive);
+                self.bus.safe_op_at.push((drive, cycle));
+            }
             "late" => {
                 let (cycle, ms) = split(value, ':', "`C:MS`")?;
                 let cycle = parse_u64(cycle)?;
@@ -191,13 +205,18 @@ impl SimSpec {
         Ok(())
     }
 
-    /// The faults of drive `text` (a decimal index below the drive count).
-    fn servo(&mut self, text: &str) -> Result<&mut ServoFaults, String> {
-        let drives = self.drives;
+    /// The drive index `text` (a decimal index below the drive count).
+    fn drive(&self, text: &str) -> Result<usize, String> {
         text.parse::<usize>()
             .ok()
-            .and_then(|d| self.servos.get_mut(d))
-            .ok_or_else(|| format!("drive `{text}` is not 0..{drives}"))
+            .filter(|&d| d < self.drives)
+            .ok_or_else(|| format!("drive `{text}` is not 0..{}", self.drives))
+    }
+
+    /// The faults of drive `text` (a decimal index below the drive count).
+    fn servo(&mut self, text: &str) -> Result<&mut ServoFaults, String> {
+        let drive = self.drive(text)?;
+        Ok(&mut self.servos[drive])
     }
 }
 
@@ -250,7 +269,8 @@ mod tests {
     fn every_option() {
         let spec = SimSpec::parse(
             "sim:6?fault=2@500:0x5530&drop=5@100&linkloss=800&stuck=3&offset=1:0.2\
-             &fixedmap=0&notorque=4&noerrorcode=5&nodc&fault=1@7&late=300:5",
+             &fixedmap=0&notorque=4&noerrorcode=5&nodc&fault=1@7&late=300:5\
+             &safeop=3@9&safeop=4@2&safeop=3@40",
         )
         .unwrap();
         assert_eq!(
@@ -261,6 +281,7 @@ mod tests {
                 link_loss_at: Some(800),
                 late_reply: Some((300, Duration::from_millis(5))),
                 no_dc: true,
+                safe_op_at: vec![(4, 2), (3, 40)],
             }
         );
         assert_eq!(spec.servos[2].fault_at, Some(500));
@@ -320,6 +341,15 @@ mod tests {
             ("sim:6?offset=1:nan", "`nan` is not a finite number"),
             ("sim:6?offset=1:inf", "`inf` is not a finite number"),
             ("sim:6?nodc=1", "`nodc` takes no value"),
+            ("sim:6?safeop=3", "option `safeop=3`: expected `D@C`"),
+            (
+                "sim:6?safeop=6@5",
+                "option `safeop=6@5`: drive `6` is not 0..6",
+            ),
+            ("sim:6?safeop=x@5", "option `safeop=x@5`: drive `x`"),
+            ("sim:6?safeop=3@", "option `safeop=3@`: `` is not a cycle"),
+            ("sim:6?safeop=3@-1", "`-1` is not a cycle"),
+            ("sim:6?safeop", "`safeop` needs a value"),
             ("sim:6?bogus=1", "option `bogus=1`: unknown option `bogus`"),
             (
                 "sim:2?notorque=2",
