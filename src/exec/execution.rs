@@ -1055,31 +1055,14 @@ impl Execution {
 
 #[cfg(test)]
 mod tests {
-    use std::sync::{Arc, OnceLock};
 
     use super::*;
     use crate::exec::cia402::{self, controlword};
-    use crate::{Path, PlanOptions, Robot};
 
     const PERIOD: f64 = 1e-3;
 
-    /// The shipped 6-axis robot on its short path (about 0.4 s), planned once.
     fn trajectory() -> &'static Trajectory {
-        static T: OnceLock<Trajectory> = OnceLock::new();
-        T.get_or_init(|| {
-            let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-            let robot = Arc::new(
-                Robot::from_urdf_file(&root.join("robots/industrial6.urdf"), None, None).unwrap(),
-            );
-            let w = crate::io::read_waypoints_csv(&root.join("robots/paths/industrial6_short.csv"))
-                .unwrap();
-            let path = Arc::new(Path::from_waypoints(&w.values, w.n, w.dof).unwrap());
-            let options = PlanOptions {
-                grid_points: 100,
-                ..PlanOptions::default()
-            };
-            crate::plan(&robot, &path, &options).unwrap()
-        })
+        crate::exec::test_trajectory::short()
     }
 
     fn info(d: usize) -> DriveInfo {

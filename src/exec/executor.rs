@@ -418,22 +418,9 @@ fn run_bus(
 mod tests {
     use super::*;
     use crate::exec::StopReason;
-    use crate::{Path, PlanOptions, Robot};
 
-    /// The shipped 6-axis robot on its short path (about 0.4 s).
-    fn trajectory() -> Trajectory {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let robot = Arc::new(
-            Robot::from_urdf_file(&root.join("robots/industrial6.urdf"), None, None).unwrap(),
-        );
-        let w = crate::io::read_waypoints_csv(&root.join("robots/paths/industrial6_short.csv"))
-            .unwrap();
-        let path = Arc::new(Path::from_waypoints(&w.values, w.n, w.dof).unwrap());
-        let options = PlanOptions {
-            grid_points: 100,
-            ..PlanOptions::default()
-        };
-        crate::plan(&robot, &path, &options).unwrap()
+    fn trajectory() -> &'static Trajectory {
+        crate::exec::test_trajectory::short()
     }
 
     /// A `sim:6` bus whose drives start where `t` starts.
@@ -468,16 +455,16 @@ mod tests {
     #[test]
     fn a_stop_with_nothing_running_is_not_remembered() {
         let t = trajectory();
-        let executor = Executor::open(&sim_at_start(&t), &config()).unwrap();
+        let executor = Executor::open(&sim_at_start(t), &config()).unwrap();
         executor.stop();
-        let report = executor.execute(&t, 0).unwrap();
+        let report = executor.execute(t, 0).unwrap();
         assert_eq!(report.stop_reason, StopReason::Completed, "{report:?}");
     }
 
     #[test]
     fn a_panic_in_the_cyclic_loop_fails_the_execution_and_closes() {
         let t = trajectory();
-        let executor = Executor::open(&sim_at_start(&t), &config()).unwrap();
+        let executor = Executor::open(&sim_at_start(t), &config()).unwrap();
         executor
             .control
             .panic_in_cycle
@@ -491,9 +478,9 @@ mod tests {
             }
             other => panic!("{other:?}"),
         };
-        internal(executor.execute(&t, 0));
+        internal(executor.execute(t, 0));
         // Later executions fail at once, and closing ends every thread (no hang).
-        internal(executor.execute(&t, 0));
+        internal(executor.execute(t, 0));
         executor.stop();
         executor.close();
     }

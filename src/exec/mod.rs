@@ -33,6 +33,8 @@ pub mod report;
 mod start_check;
 mod stop_ramp;
 pub mod stop_reason;
+#[cfg(test)]
+mod test_trajectory;
 mod timing;
 
 pub use config::{ExecutorConfig, JointDrive};
