@@ -95,6 +95,17 @@ fn run_trajectory(
 }
 
 /// Every drive ended disabled: Switch-on disabled or Fault, never enabled.
+/// The execution completed and left every drive disabled.
+fn assert_completed(report: &ExecReport) {
+    assert_eq!(
+        report.stop_reason,
+        StopReason::Completed,
+        "{}",
+        report.detail
+    );
+    assert_disabled(report);
+}
+
 fn assert_disabled(report: &ExecReport) {
     assert_eq!(report.final_statuswords.len(), 6);
     for (d, &sw) in report.final_statuswords.iter().enumerate() {
@@ -112,13 +123,7 @@ fn executes_start_to_end_and_the_drives_follow_with_their_lag() {
     let _turn = turn();
     let config = config();
     let (report, drives) = run(&sim6(""), &config);
-    assert_eq!(
-        report.stop_reason,
-        StopReason::Completed,
-        "{}",
-        report.detail
-    );
-    assert_disabled(&report);
+    assert_completed(&report);
     assert_eq!(drives.len(), 6);
     assert!(
         drives
@@ -392,13 +397,7 @@ fn a_fixed_mapping_still_executes() {
     let _turn = turn();
     let (report, drives) = run(&sim6("fixedmap=0"), &config());
     assert!(!drives[0].remapped && drives[1].remapped);
-    assert_eq!(
-        report.stop_reason,
-        StopReason::Completed,
-        "{}",
-        report.detail
-    );
-    assert_disabled(&report);
+    assert_completed(&report);
 }
 
 #[test]
@@ -411,25 +410,14 @@ fn without_distributed_clocks_the_drives_run_free_and_still_execute() {
         drives[0]
     );
     assert!(drives[0].to_string().contains("free run"), "{}", drives[0]);
-    assert_eq!(
-        report.stop_reason,
-        StopReason::Completed,
-        "{}",
-        report.detail
-    );
-    assert_disabled(&report);
+    assert_completed(&report);
 }
 
 #[test]
 fn a_drive_without_torque_actual_executes_and_reports_it_unavailable() {
     let _turn = turn();
     let (report, drives) = run(&sim6("notorque=4"), &config());
-    assert_eq!(
-        report.stop_reason,
-        StopReason::Completed,
-        "{}",
-        report.detail
-    );
+    assert_completed(&report);
     assert!(!drives[4].torque_actual && drives[3].torque_actual);
     let rec = report.recording.as_ref().unwrap();
     let mid = rec.cycles / 2;
@@ -483,12 +471,7 @@ fn long_run_timing() {
     let t = plan("industrial6_fig6.csv");
     let config = config();
     let (report, _) = run_trajectory(&t, &sim6_for(&t, ""), &config);
-    assert_eq!(
-        report.stop_reason,
-        StopReason::Completed,
-        "{}",
-        report.detail
-    );
+    assert_completed(&report);
     eprintln!(
         "fig6 ({:.2} s): {} cycles, period mean {:.2} us max {:.1} us, jitter p99 {:.1} us \
          max {:.1} us, tpj work mean {:.2} us max {:.2} us, overruns {}, lost frames {}",
@@ -547,12 +530,7 @@ fn a_reply_later_than_the_cyclic_loop_waits_is_survived_and_the_motion_completes
         ..config()
     };
     let (report, _) = run(&sim6("late=300:5"), &config);
-    assert_eq!(
-        report.stop_reason,
-        StopReason::Completed,
-        "{}",
-        report.detail
-    );
+    assert_completed(&report);
     assert!(
         (1..=u64::from(config.lost_frame_budget)).contains(&report.lost_frames),
         "{} lost frames",
