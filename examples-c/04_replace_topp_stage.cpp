@@ -80,7 +80,6 @@ std::vector<JointTrajectoryPoint> time_parameterize(const TpjRobot *robot,
         options.method = TPJ_METHOD_JERK;
         options.jerk_max = limits.jerk->data();
         options.servo_period = std::min(period, options.servo_period);  // verified at least at the output rate
-        options.integration_step = options.servo_period / 4.0;
     } else {
         options.method = TPJ_METHOD_TORQUE;
     }

@@ -270,8 +270,8 @@ typedef struct TpjPlanOptions {
   double sdot_end;
   // Servo period at which a jerk-limited plan is verified, s (default 0.001).
   double servo_period;
-  // Step of the jerk-limited integration, s, at most `servo_period` (default
-  // servo_period / 4 = 0.00025).
+  // Step of the jerk-limited integration, s, at most `servo_period`; 0 (the default)
+  // means `servo_period`.
   double integration_step;
 } TpjPlanOptions;
 

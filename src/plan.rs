@@ -17,8 +17,11 @@ pub const DEFAULT_GRID_POINTS: usize = 500;
 /// Servo period at which plans are verified by default, s (1 kHz).
 pub const DEFAULT_SERVO_PERIOD: f64 = 1e-3;
 
-/// Default step of the jerk-limited integration, s: the servo period / 4.
-pub const DEFAULT_INTEGRATION_STEP: f64 = DEFAULT_SERVO_PERIOD / 4.0;
+/// Default step of the jerk-limited integration: 0, which means the servo period (one
+/// constant path jerk per servo cycle). Finer steps were measured not to shorten plans
+/// (56 random paths: median gap to the convex reference +0.28% at 0.25 ms and at 1 ms)
+/// while costing time in proportion.
+pub const DEFAULT_INTEGRATION_STEP: f64 = 0.0;
 
 /// Largest number of grid points a plan accepts (about 1 GB of coefficients on a 7-axis
 /// arm): beyond it the request is an error, not an allocation failure.
@@ -59,7 +62,8 @@ pub struct PlanOptions {
     pub jerk_max: Option<Vec<f64>>,
     /// Servo period at which a jerk-limited plan is verified, s.
     pub servo_period: f64,
-    /// Step of the jerk-limited integration, s (at most the servo period).
+    /// Step of the jerk-limited integration, s (at most the servo period); 0 = the servo
+    /// period.
     pub integration_step: f64,
     /// Path velocity sdot at the start and at the end (0 = rest).
     pub sdot_start: f64,
@@ -142,6 +146,16 @@ impl PlanOptions {
         })
     }
 
+    /// The step of the jerk-limited integration, s: `integration_step`, or the servo
+    /// period where that is 0.
+    pub fn step(&self) -> f64 {
+        if self.integration_step == 0.0 {
+            self.servo_period
+        } else {
+            self.integration_step
+        }
+    }
+
     fn check_scalars(&self) -> Result<()> {
         // Rest to rest needs an interior grid point to move at all.
         let least = if self.sdot_start == 0.0 && self.sdot_end == 0.0 {
@@ -169,14 +183,15 @@ impl PlanOptions {
                 format!("must be in [1e-6, 1] s, got {}", self.servo_period),
             ));
         }
-        if !(self.integration_step.is_finite()
-            && self.integration_step >= 1e-6
-            && self.integration_step <= self.servo_period)
+        if self.integration_step != 0.0
+            && !(self.integration_step.is_finite()
+                && self.integration_step >= 1e-6
+                && self.integration_step <= self.servo_period)
         {
             return Err(Error::invalid(
                 "integration_step",
                 format!(
-                    "must be in [1e-6 s, servo_period = {} s], got {}",
+                    "must be 0 (the servo period) or in [1e-6 s, servo_period = {} s], got {}",
                     self.servo_period, self.integration_step
                 ),
             ));
@@ -263,7 +278,7 @@ pub fn plan_details(
             };
             let jerk_options = JerkOptions {
                 jerk_max,
-                dt: options.integration_step,
+                dt: options.step(),
                 servo_period: options.servo_period,
                 sdot_start: options.sdot_start,
                 sdot_end: options.sdot_end,

@@ -988,9 +988,10 @@ fn assert_plan_was_valid(o: &Options, l: &Limits, path_dof: usize, robot_dof: us
         o.servo_period
     );
     assert!(
-        o.integration_step.is_finite()
-            && o.integration_step >= 1e-6
-            && o.integration_step <= o.servo_period,
+        o.integration_step == 0.0
+            || (o.integration_step.is_finite()
+                && o.integration_step >= 1e-6
+                && o.integration_step <= o.servo_period),
         "integration_step = {} accepted",
         o.integration_step
     );

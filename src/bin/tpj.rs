@@ -173,7 +173,7 @@ struct PlanArgs {
     /// which a jerk-limited plan is verified, s (1e-6 to 1).
     #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
     dt: f64,
-    /// Step of the jerk-limited integration, s (default: dt / 4).
+    /// Step of the jerk-limited integration, s (default: --dt).
     #[arg(long, allow_negative_numbers = true)]
     integration_step: Option<f64>,
     /// plan: write the sampled trajectory here as CSV (t, q, qd, qdd, qddd, tau per
@@ -246,7 +246,7 @@ fn options(args: &PlanArgs, dof: usize) -> Result<PlanOptions, Error> {
         qdd_max: per_joint("qdd-max", &args.qdd_max, dof)?,
         jerk_max: per_joint("jerk-max", &args.jerk_max, dof)?,
         servo_period: args.dt,
-        integration_step: args.integration_step.unwrap_or(args.dt / 4.0),
+        integration_step: args.integration_step.unwrap_or(0.0),
         ..PlanOptions::default()
     })
 }

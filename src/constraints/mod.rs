@@ -49,6 +49,7 @@
 //! ([`crate::Path::from_ppoly`]), so q, q', q'' and hence a, b, c are continuous across a
 //! breakpoint, and a uniform grid keeps N equal to what the caller asked for.
 
+pub mod coefficient_table;
 pub mod jerk;
 pub mod point;
 

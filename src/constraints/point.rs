@@ -1,6 +1,7 @@
-//! The limits at one arbitrary path point, evaluated exactly (path derivatives and RNEA
-//! at that s) rather than interpolated from the grid: what an integrator in time needs
-//! when its steps land between grid points.
+//! The limits at one arbitrary path point: what an integrator in time needs when its
+//! steps land between grid points. The path derivatives are exact at that s; the
+//! torque coefficients come from RNEA there ([`PointData::new`]) or from the
+//! interpolating [`super::coefficient_table::CoefficientTable`].
 
 use super::Limits;
 use super::jerk::{STATE_ROW_EPS, StateViolation, path_jerk_bounds};
@@ -19,38 +20,52 @@ pub struct PointData {
     pub a: [f64; MAX_DOF],
     pub b: [f64; MAX_DOF],
     pub c: [f64; MAX_DOF],
+    /// 1 / q'_j and 1 / a_j, or 0 where |q'_j| (|a_j|) is at most [`STATE_ROW_EPS`] of the
+    /// largest over the joints: a stationary joint, a torque row that sddot does not move.
+    pub inv_dq: [f64; MAX_DOF],
+    pub inv_a: [f64; MAX_DOF],
 }
 
-/// The bound of one linear row `k u + r` in `[lo, hi]` on u, or the state violation.
-fn row_bounds(k: f64, r: f64, lo: f64, hi: f64, eps: f64) -> Result<(f64, f64), f64> {
-    if k.abs() <= eps {
-        return if r > hi {
-            Err(r / hi - 1.0)
-        } else if r < lo {
-            Err(r / lo - 1.0)
-        } else {
-            Ok((f64::NEG_INFINITY, f64::INFINITY))
-        };
-    }
-    let (u0, u1) = ((lo - r) / k, (hi - r) / k);
-    Ok(if k > 0.0 { (u0, u1) } else { (u1, u0) })
+/// 1 / v, or 0 where |v| is at most `eps`.
+fn inverse_or_zero(v: f64, eps: f64) -> f64 {
+    if v.abs() <= eps { 0.0 } else { 1.0 / v }
 }
 
 impl PointData {
-    /// Evaluates `path` and the path dynamics of `robot` at `s` (clamped to the domain).
-    /// Never allocates.
-    pub fn new(robot: &Robot, path: &Path, s: f64) -> PointData {
-        let n = path.dof();
-        let mut p = PointData {
+    /// All values 0 at `s`, for `dof` joints (filled in by the constructors).
+    pub(crate) fn zeroed(s: f64, dof: usize) -> PointData {
+        PointData {
             s,
-            dof: n,
+            dof,
             dq: [0.0; MAX_DOF],
             ddq: [0.0; MAX_DOF],
             dddq: [0.0; MAX_DOF],
             a: [0.0; MAX_DOF],
             b: [0.0; MAX_DOF],
             c: [0.0; MAX_DOF],
-        };
+            inv_dq: [0.0; MAX_DOF],
+            inv_a: [0.0; MAX_DOF],
+        }
+    }
+
+    /// Fills `inv_dq` and `inv_a` from q' and a (the constructors' last step).
+    pub(crate) fn finish(mut self) -> PointData {
+        let n = self.dof;
+        let scale = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let eps_dq = STATE_ROW_EPS * scale(&self.dq[..n]).max(f64::MIN_POSITIVE);
+        let eps_a = STATE_ROW_EPS * scale(&self.a[..n]).max(f64::MIN_POSITIVE);
+        for j in 0..n {
+            self.inv_dq[j] = inverse_or_zero(self.dq[j], eps_dq);
+            self.inv_a[j] = inverse_or_zero(self.a[j], eps_a);
+        }
+        self
+    }
+
+    /// Evaluates `path` and the path dynamics of `robot` at `s` (clamped to the domain).
+    /// Never allocates.
+    pub fn new(robot: &Robot, path: &Path, s: f64) -> PointData {
+        let n = path.dof();
+        let mut p = PointData::zeroed(s, n);
         let mut q = [0.0; MAX_DOF];
         path.eval(
             s,
@@ -67,7 +82,7 @@ impl PointData {
             &mut p.b[..n],
             &mut p.c[..n],
         );
-        p
+        p.finish()
     }
 
     /// The admissible path acceleration [beta, alpha] (Eq. 6-7, plus the joint
@@ -76,64 +91,95 @@ impl PointData {
     /// beta > alpha: x is above the maximum velocity curve here).
     pub fn accel_bounds(&self, limits: &Limits, x: f64) -> Result<(f64, f64), StateViolation> {
         let n = self.dof;
-        let a_scale = self.a[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let dq_scale = self.dq[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let (mut beta, mut alpha) = (f64::NEG_INFINITY, f64::INFINITY);
-        let (mut beta_of, mut alpha_of) = ((0, LimitKind::Torque), (0, LimitKind::Torque));
+        // One pass without bookkeeping (the integrator's hot path); which joint and limit
+        // is found again only when the state violates one.
+        let mut violated = false;
+        for j in 0..n {
+            violated |= self.dq[j] * self.dq[j] * x > limits.qd_max[j] * limits.qd_max[j];
+            for (k, r, lo, hi) in self.accel_rows(limits, j, x) {
+                if k == 0.0 {
+                    violated |= r > hi || r < lo;
+                    continue;
+                }
+                let (u0, u1) = ((lo - r) * k, (hi - r) * k);
+                beta = beta.max(u0.min(u1));
+                alpha = alpha.min(u0.max(u1));
+            }
+        }
+        if violated || beta > alpha {
+            return Err(self.accel_violation(limits, x));
+        }
+        Ok((beta, alpha))
+    }
+
+    /// The torque and acceleration rows of joint `j` at x as (1 / coefficient of sddot,
+    /// or 0 where sddot does not move the row; the rest of the row; its bounds), so that
+    /// each bounds sddot to (lo - r) k .. (hi - r) k.
+    #[inline]
+    fn accel_rows(&self, limits: &Limits, j: usize, x: f64) -> [(f64, f64, f64, f64); 2] {
+        [
+            (
+                self.inv_a[j],
+                self.b[j] * x + self.c[j],
+                limits.tau_min[j],
+                limits.tau_max[j],
+            ),
+            (
+                self.inv_dq[j],
+                self.ddq[j] * x,
+                -limits.qdd_max[j],
+                limits.qdd_max[j],
+            ),
+        ]
+    }
+
+    /// The limit that x violates where [`Self::accel_bounds`] found one: a joint
+    /// velocity, a row that sddot does not move, or, for beta > alpha, the torque row
+    /// that sets alpha (else the row that sets beta), with the excess as a fraction of it.
+    #[cold]
+    fn accel_violation(&self, limits: &Limits, x: f64) -> StateViolation {
         let violation = |joint, kind, excess| StateViolation {
             joint,
             kind,
             excess,
         };
-        for j in 0..n {
+        let kinds = [LimitKind::Torque, LimitKind::Acceleration];
+        let (mut beta, mut alpha) = (f64::NEG_INFINITY, f64::INFINITY);
+        let (mut beta_of, mut alpha_of) = ((0, LimitKind::Torque), (0, LimitKind::Torque));
+        for j in 0..self.dof {
             if self.dq[j] * self.dq[j] * x > limits.qd_max[j] * limits.qd_max[j] {
                 let excess = self.dq[j].abs() * x.sqrt() / limits.qd_max[j] - 1.0;
-                return Err(violation(j, LimitKind::Velocity, excess));
+                return violation(j, LimitKind::Velocity, excess);
             }
-            let rows = [
-                (
-                    self.a[j],
-                    self.b[j] * x + self.c[j],
-                    limits.tau_min[j],
-                    limits.tau_max[j],
-                    1e-12 * a_scale,
-                    LimitKind::Torque,
-                ),
-                (
-                    self.dq[j],
-                    self.ddq[j] * x,
-                    -limits.qdd_max[j],
-                    limits.qdd_max[j],
-                    1e-12 * dq_scale,
-                    LimitKind::Acceleration,
-                ),
-            ];
-            for (k, r, lo, hi, eps, kind) in rows {
-                if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
+            for ((k, r, lo, hi), kind) in self.accel_rows(limits, j, x).into_iter().zip(kinds) {
+                if k == 0.0 {
+                    if r > hi {
+                        return violation(j, kind, r / hi - 1.0);
+                    } else if r < lo {
+                        return violation(j, kind, r / lo - 1.0);
+                    }
                     continue;
                 }
-                let (u0, u1) = row_bounds(k, r, lo, hi, eps).map_err(|e| violation(j, kind, e))?;
-                if u0 > beta {
-                    beta = u0;
+                let (u0, u1) = ((lo - r) * k, (hi - r) * k);
+                if u0.min(u1) > beta {
+                    beta = u0.min(u1);
                     beta_of = (j, kind);
                 }
-                if u1 < alpha {
-                    alpha = u1;
+                if u0.max(u1) < alpha {
+                    alpha = u0.max(u1);
                     alpha_of = (j, kind);
                 }
             }
         }
-        if beta > alpha {
-            let (joint, kind) = if alpha_of.1 == LimitKind::Torque {
-                alpha_of
-            } else {
-                beta_of
-            };
-            let width = (beta - alpha) * self.a[joint].abs();
-            let scale = limits.tau_max[joint].abs().min(limits.tau_min[joint].abs());
-            return Err(violation(joint, kind, width / scale.max(f64::MIN_POSITIVE)));
-        }
-        Ok((beta, alpha))
+        let (joint, kind) = if alpha_of.1 == LimitKind::Torque {
+            alpha_of
+        } else {
+            beta_of
+        };
+        let width = (beta - alpha).max(0.0) * self.a[joint].abs();
+        let scale = limits.tau_max[joint].abs().min(limits.tau_min[joint].abs());
+        violation(joint, kind, width / scale.max(f64::MIN_POSITIVE))
     }
 
     /// The largest squared path velocity that the joint velocity limits allow here
@@ -217,8 +263,6 @@ impl PointData {
     /// stationary joint adds |r_k| <= J_k directly.
     pub fn jerk_accel_bounds(&self, jerk_max: &[f64], sd: f64) -> (f64, f64) {
         let n = self.dof;
-        let scale = self.dq[..n].iter().fold(0.0f64, |m, d| m.max(d.abs()));
-        let eps = STATE_ROW_EPS * scale.max(f64::MIN_POSITIVE);
         let sd3 = sd * sd * sd;
         let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
         let mut bound = |c0: f64, c1: f64| {
@@ -241,13 +285,13 @@ impl PointData {
                 continue;
             }
             let (r0, r1) = (self.dddq[k] * sd3, 3.0 * self.ddq[k] * sd);
-            if self.dq[k].abs() <= eps {
+            let inv = self.inv_dq[k];
+            if inv == 0.0 {
                 bound(r0 - limit, r1);
                 bound(-r0 - limit, -r1);
                 continue;
             }
             moving[k] = true;
-            let inv = 1.0 / self.dq[k];
             let a = ((-limit - r0) * inv, -r1 * inv);
             let b = ((limit - r0) * inv, -r1 * inv);
             (lower[k], upper[k]) = if inv > 0.0 { (a, b) } else { (b, a) };
@@ -325,6 +369,7 @@ impl PointData {
         let n = self.dof;
         path_jerk_bounds(
             &self.dq[..n],
+            &self.inv_dq[..n],
             &self.ddq[..n],
             &self.dddq[..n],
             jerk_max,

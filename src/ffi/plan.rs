@@ -54,8 +54,8 @@ pub struct TpjPlanOptions {
     pub sdot_end: f64,
     /// Servo period at which a jerk-limited plan is verified, s (default 0.001).
     pub servo_period: f64,
-    /// Step of the jerk-limited integration, s, at most `servo_period` (default
-    /// servo_period / 4 = 0.00025).
+    /// Step of the jerk-limited integration, s, at most `servo_period`; 0 (the default)
+    /// means `servo_period`.
     pub integration_step: f64,
 }
 

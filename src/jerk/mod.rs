@@ -8,7 +8,7 @@
 //!    with its narrow humps cut off (three guides, each planned unless it falls behind
 //!    the best one so far, the shortest result kept).
 //! 2. **Bounded-jerk integration** ([`sweep`]): in time, with a constant path jerk on
-//!    every step of `dt` (by default the servo period / 4), each step tracking the target
+//!    every step of `dt` (by default the servo period), each step tracking the target
 //!    as closely as the torque interval [beta, alpha] and the jerk interval [eta, gamma]
 //!    (Eq. 7 and 13) allow, every step end checked against all limits. A *backward* sweep
 //!    runs from the end of the path (rest, zero path acceleration) until it has settled on
@@ -41,6 +41,7 @@ pub mod verify;
 use std::sync::Arc;
 
 use crate::constraints::Limits;
+use crate::constraints::coefficient_table::CoefficientTable;
 use crate::error::{Error, Result};
 use crate::topp::Profile;
 use crate::trajectory::Knot;
@@ -68,7 +69,7 @@ const JERK_CAP_FACTOR: f64 = 1e3;
 /// Deepest dent tried (relative lowering of x).
 const MAX_DEPTH: f64 = 0.6;
 /// Bisection steps on a dent's depth.
-const DEPTH_BISECTIONS: usize = 7;
+const DEPTH_BISECTIONS: usize = 5;
 /// Times a dent is widened (x2) before the stretch is declared infeasible.
 const MAX_WIDENINGS: usize = 8;
 /// Verification rounds before giving up.
@@ -160,8 +161,9 @@ pub fn refine(
     let check = shrink(limits, 0.5 * LIMIT_MARGIN);
     let jerk_of = |m: f64| -> Vec<f64> { options.jerk_max.iter().map(|j| j * (1.0 - m)).collect() };
     let (plan_jerk, check_jerk) = (jerk_of(JERK_MARGIN), jerk_of(0.5 * JERK_MARGIN));
+    let table = CoefficientTable::new(robot, path);
     let problem = Problem {
-        robot,
+        table: &table,
         path,
         plan: &plan,
         plan_jerk: &plan_jerk,
@@ -234,7 +236,7 @@ struct Bound<'a> {
 }
 
 /// How far behind the best guide (relative to its duration) a guide may fall.
-const BEHIND: f64 = 0.05;
+const BEHIND: f64 = 0.02;
 
 impl Bound<'_> {
     /// The best trajectory's time at path position s (linear between its knots).
@@ -520,6 +522,21 @@ fn sweep_with_repair(
         // failure of the backward sweep is repaired like any other.
         let ends_here = direction == Direction::Backward && failure.s <= first_valley(baseline);
         if ends_here {
+            // A backward sweep that stalled on its way to the start (it braked to rest
+            // before s = 0 while tracking the vanishing target there) would leave the
+            // forward sweep a landing profile at rest to run into: it ends at its
+            // fastest sample instead, where the forward sweep lands from below.
+            if failure.cause == Cause::Stall {
+                let fastest = samples
+                    .iter()
+                    .enumerate()
+                    .max_by(|a, b| a.1.v.total_cmp(&b.1.v))
+                    .map_or(0, |(i, _)| i);
+                samples.truncate(fastest + 1);
+                if let Some(z) = samples.last_mut() {
+                    z.j = 0.0;
+                }
+            }
             return Ok((samples, Outcome::Reached));
         }
         let widenings = MAX_WIDENINGS;

@@ -25,10 +25,11 @@
 
 use super::target::Target;
 use crate::constraints::Limits;
+use crate::constraints::coefficient_table::CoefficientTable;
 use crate::constraints::jerk::StateViolation;
 use crate::constraints::point::PointData;
 use crate::trajectory::Knot;
-use crate::{LimitKind, Path, Robot};
+use crate::{LimitKind, Path};
 
 /// Fraction of the braking rate the tracking law plans with.
 const KAPPA: f64 = 0.5;
@@ -78,7 +79,8 @@ const SETTLE_STEPS: usize = 16;
 /// when it leaves the (slightly wider) `check` limits, so that the law's aim at a bound
 /// never fails on rounding.
 pub struct Problem<'a> {
-    pub robot: &'a Robot,
+    /// The path dynamics, interpolated (the result is verified with exact RNEA).
+    pub table: &'a CoefficientTable,
     pub path: &'a Path,
     pub plan: &'a Limits,
     pub plan_jerk: &'a [f64],
@@ -216,6 +218,15 @@ fn advance(z: &Sample, j: f64, dt: f64) -> Sample {
     }
 }
 
+/// Whether the path velocity falls below 0 within a step of jerk `j` and length `h`
+/// from `z` (v + a t + j t^2 / 2 is lowest at its end or at its vertex): the path would
+/// run backwards there.
+fn reverses(z: &Sample, j: f64, h: f64) -> bool {
+    let t_vertex = if j > 0.0 { -z.a / j } else { f64::NAN };
+    let at = |t: f64| z.v + t * (z.a + 0.5 * t * j);
+    at(h) < 0.0 || (t_vertex > 0.0 && t_vertex < h && at(t_vertex) < 0.0)
+}
+
 /// The smallest h in `range` with b h - c h^2 = d (b > 0, d > 0), if any: the length of
 /// the two landing steps that cover the distance d (see `Sweep::try_land`).
 fn bridge_length(c: f64, b: f64, d: f64, range: (f64, f64)) -> Option<f64> {
@@ -274,7 +285,9 @@ impl Sweep<'_> {
     }
 
     fn point(&self, sigma: f64) -> PointData {
-        PointData::new(self.problem.robot, self.problem.path, self.s_of(sigma))
+        self.problem
+            .table
+            .point(self.problem.path, self.s_of(sigma))
     }
 
     /// [`PointData::jerk_accel_bounds`] narrowed by
@@ -509,25 +522,35 @@ impl Sweep<'_> {
             j = j.clamp(lo_j, hi_j);
             (z1, p1, p_next) = self.end_of(z, j, h);
         }
+        // So must the acceleration: the torque interval moves along the step (with s and
+        // x), by more than the margin between plan and check limits on a long step. The
+        // step is re-aimed once at the interval where it ends, as far as the jerk allows.
+        if let Ok((lo1, hi1)) = self.accel_bounds(&p1, pr.plan, z1.v * z1.v)
+            && (z1.a > hi1 || z1.a < lo1)
+            && lo_j <= hi_j
+        {
+            let length = z1.tau - z.tau;
+            j = ((z1.a.clamp(lo1, hi1) - z.a) / length).clamp(lo_j, hi_j);
+            (z1, p1, p_next) = self.end_of(z, j, h);
+        }
         let (c_eta, c_gamma) = self.jerk_bounds(&p1, pr.check_jerk, &z1)?;
         if j < c_eta || j > c_gamma {
             return Err(self.jerk_failure(&p1, &z1, j));
         }
-        if z1.v <= 0.0 && z1.sigma < length {
+        let taken = z1.tau - z.tau;
+        if (z1.v <= 0.0 || reverses(z, j, taken)) && z1.sigma < length {
             return Err(Failure {
                 s: p1.s,
                 cause: Cause::Stall,
             });
         }
+        self.check_torque(&p1, &z1)?;
+        // The torque is not monotone along a step (x and the coefficients curve with s),
+        // and between samples the verification would find what the step ends miss: the
+        // middle of the step is checked too.
+        let mid = advance(z, j, 0.5 * taken);
+        self.check_torque(&self.point(mid.sigma), &mid)?;
         let x1 = z1.v * z1.v;
-        let (lo1, hi1) = self.accel_bounds(&p1, pr.check, x1)?;
-        if z1.a > hi1 || z1.a < lo1 {
-            let forward_a = self.to_forward(z1.a);
-            return Err(Failure {
-                s: p1.s,
-                cause: Cause::Limit(self.torque_violation(&p1, x1, forward_a)),
-            });
-        }
         let ceiling = self.ceiling(z1.sigma, &p1);
         if x1 > ceiling * (1.0 + CEILING_TOLERANCE) + f64::EPSILON * ceiling.max(1.0) {
             return Err(Failure {
@@ -537,6 +560,20 @@ impl Sweep<'_> {
         }
         // Where the step ends on a breakpoint, the next one starts on the next piece.
         Ok((z1, p_next, j))
+    }
+
+    /// Whether state `z` (path data `p`) is within the check limits of torque, velocity and
+    /// acceleration.
+    fn check_torque(&self, p: &PointData, z: &Sample) -> Result<(), Failure> {
+        let x = z.v * z.v;
+        let (lo, hi) = self.accel_bounds(p, self.problem.check, x)?;
+        if z.a > hi || z.a < lo {
+            return Err(Failure {
+                s: p.s,
+                cause: Cause::Limit(self.torque_violation(p, x, self.to_forward(z.a))),
+            });
+        }
+        Ok(())
     }
 
     /// The end of a step of jerk `j` and length `h` from `z`, cut short where it would
@@ -581,12 +618,8 @@ impl Sweep<'_> {
             Direction::Forward => (b - nudge, b),
             Direction::Backward => (b + nudge, b - nudge),
         };
-        let robot = self.problem.robot;
-        (
-            end,
-            PointData::new(robot, path, arriving),
-            PointData::new(robot, path, leaving),
-        )
+        let table = self.problem.table;
+        (end, table.point(path, arriving), table.point(path, leaving))
     }
 
     /// Forward sweeps near the landing profile: a bridge of two constant-jerk steps of
@@ -662,6 +695,8 @@ impl Sweep<'_> {
                 && admissible(&p_end, &end, j2)
                 && torque_ok(&p_mid, &mid)
                 && mid.v > 0.0
+                && !reverses(z, j1, h)
+                && !reverses(&mid, j2, h)
             {
                 return Some(Outcome::Landed {
                     knot: k,

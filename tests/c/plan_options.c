@@ -83,10 +83,9 @@ static void plan_scalars(const TpjRobot *robot, const TpjPath *path) {
         {&opt.servo_period, -1e-3, "`servo_period`"},
         {&opt.servo_period, 9.99e-7, "`servo_period`"},
         {&opt.servo_period, 1.000001, "`servo_period`"},
-        {&opt.integration_step, 0.0, "`integration_step`"},
         {&opt.integration_step, -2.5e-4, "`integration_step`"},
         {&opt.integration_step, 9.99e-7, "`integration_step`"},
-        {&opt.integration_step, 0.0011, "`integration_step`: must be in [1e-6 s, servo_period = 0.001 s]"},
+        {&opt.integration_step, 0.0011, "`integration_step`: must be 0 (the servo period) or in [1e-6 s, servo_period = 0.001 s]"},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
         opt = good;
@@ -103,6 +102,9 @@ static void plan_scalars(const TpjRobot *robot, const TpjPath *path) {
     tpj_trajectory_free(traj);
     opt.servo_period = 1e-6;
     opt.integration_step = 1e-6;
+    CHECK_OK(tpj_plan(robot, path, &opt, &traj));
+    tpj_trajectory_free(traj);
+    opt.integration_step = 0.0; /* the servo period */
     CHECK_OK(tpj_plan(robot, path, &opt, &traj));
     tpj_trajectory_free(traj);
 }
