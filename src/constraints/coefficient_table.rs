@@ -137,15 +137,12 @@ impl CoefficientTable {
             t * (t - 1.0) * (t - 2.0) / 6.0,
         ];
         let stride = 3 * n;
-        let base = (n0 + i0) * stride;
-        for l in 0..3 * n {
-            let v = (0..4).fold(0.0, |acc, m| {
-                acc + w[m] * self.values[base + m * stride + l]
-            });
-            match l / n {
-                0 => p.a[l] = v,
-                1 => p.b[l - n] = v,
-                _ => p.c[l - 2 * n] = v,
+        let at = |m: usize| &self.values[(n0 + i0 + m) * stride..(n0 + i0 + m + 1) * stride];
+        let (v0, v1, v2, v3) = (at(0), at(1), at(2), at(3));
+        for (k, out) in [&mut p.a, &mut p.b, &mut p.c].into_iter().enumerate() {
+            for (j, o) in out[..n].iter_mut().enumerate() {
+                let l = k * n + j;
+                *o = w[0] * v0[l] + w[1] * v1[l] + w[2] * v2[l] + w[3] * v3[l];
             }
         }
         for j in 0..n {

@@ -510,7 +510,7 @@ impl Sweep<'_> {
             .max(lo)
             .min(hi);
         let mut j = ((a_aim - z.a) / h).clamp(eta, gamma);
-        let (mut z1, mut p1, mut p_next) = self.end_of(z, j, h);
+        let (mut z1, mut p1, mut leaving) = self.end_of(z, j, h);
         // The jerk must also be admissible where the step ends.
         let end_bounds = |p1: &PointData, z1: &Sample| {
             self.jerk_bounds(p1, pr.plan_jerk, z1)
@@ -520,7 +520,7 @@ impl Sweep<'_> {
         let (lo_j, hi_j) = (eta.max(eta1), gamma.min(gamma1));
         if (j < eta1 || j > gamma1) && lo_j <= hi_j {
             j = j.clamp(lo_j, hi_j);
-            (z1, p1, p_next) = self.end_of(z, j, h);
+            (z1, p1, leaving) = self.end_of(z, j, h);
         }
         // So must the acceleration: the torque interval moves along the step (with s and
         // x), by more than the margin between plan and check limits on a long step. The
@@ -531,7 +531,7 @@ impl Sweep<'_> {
         {
             let length = z1.tau - z.tau;
             j = ((z1.a.clamp(lo1, hi1) - z.a) / length).clamp(lo_j, hi_j);
-            (z1, p1, p_next) = self.end_of(z, j, h);
+            (z1, p1, leaving) = self.end_of(z, j, h);
         }
         let (c_eta, c_gamma) = self.jerk_bounds(&p1, pr.check_jerk, &z1)?;
         if j < c_eta || j > c_gamma {
@@ -559,6 +559,10 @@ impl Sweep<'_> {
             });
         }
         // Where the step ends on a breakpoint, the next one starts on the next piece.
+        let p_next = match leaving {
+            Some(s) => self.problem.table.point(self.problem.path, s),
+            None => p1,
+        };
         Ok((z1, p_next, j))
     }
 
@@ -578,9 +582,9 @@ impl Sweep<'_> {
 
     /// The end of a step of jerk `j` and length `h` from `z`, cut short where it would
     /// cross a path breakpoint (where a spline's q''' jumps): the state, the path data to
-    /// check it against (on the piece the step ran on) and the path data the next step
-    /// starts from (the next piece, when the step ends on a breakpoint).
-    fn end_of(&self, z: &Sample, j: f64, h: f64) -> (Sample, PointData, PointData) {
+    /// check it against (on the piece the step ran on) and, when the step ends on a
+    /// breakpoint, the s at which the next step's path data are taken (on the next piece).
+    fn end_of(&self, z: &Sample, j: f64, h: f64) -> (Sample, PointData, Option<f64>) {
         let z1 = advance(z, j, h);
         let path = self.problem.path;
         let breaks = path.breaks();
@@ -599,8 +603,7 @@ impl Sweep<'_> {
                 .filter(|&b| b > s1),
         };
         let Some(b) = crossed else {
-            let p1 = self.point(z1.sigma);
-            return (z1, p1, p1);
+            return (z1, self.point(z1.sigma), None);
         };
         let sigma_b = self.sigma_of(b);
         let (mut h_lo, mut h_hi) = (0.0, h);
@@ -618,8 +621,7 @@ impl Sweep<'_> {
             Direction::Forward => (b - nudge, b),
             Direction::Backward => (b + nudge, b - nudge),
         };
-        let table = self.problem.table;
-        (end, table.point(path, arriving), table.point(path, leaving))
+        (end, self.problem.table.point(path, arriving), Some(leaving))
     }
 
     /// Forward sweeps near the landing profile: a bridge of two constant-jerk steps of
