@@ -7,11 +7,12 @@
 //! through the four nearest nodes *of the same piece*: a cubic spline path's q''' jumps at
 //! its breakpoints, so b has a kink there, and a stencil across one would smear it. On a
 //! smooth piece the error falls as h^4; [`NODES_PER_UNIT`] and [`MIN_NODES`] keep it
-//! below 1e-6 of the coefficients' scale on the shipped robots and paths (1e-7 and less
-//! measured by the unit test), a hundredth of the planner's limit margin (1e-4). The path derivatives q', q'', q''' and the sign of the Coulomb friction
-//! F sign(q') are evaluated exactly at every point; only the configuration-dependent
-//! dynamics are interpolated. The planner's margins absorb the remaining error and the
-//! trajectory is verified with exact RNEA afterwards ([`crate::jerk::verify`]).
+//! below 1e-6 of the coefficients' scale on the shipped robots and paths (1.2e-7 at most,
+//! measured by the unit test), a hundredth of the planner's limit margin (1e-4). The path
+//! derivatives q', q'', q''' and the sign of the Coulomb friction F sign(q') are
+//! evaluated exactly at every point; only the configuration-dependent dynamics are
+//! interpolated. The planner's margins absorb the remaining error and the trajectory is
+//! verified with exact RNEA afterwards ([`crate::jerk::verify`]).
 
 use super::point::PointData;
 use crate::robot::{MAX_DOF, sign};
@@ -19,7 +20,7 @@ use crate::{Path, Robot};
 
 /// Nodes per unit of s (the path coordinate of a waypoint path runs about one unit per
 /// waypoint interval) ...
-const NODES_PER_UNIT: f64 = 200.0;
+const NODES_PER_UNIT: f64 = 100.0;
 /// ... and at least this many intervals over the whole path, and 3 per piece (a cubic
 /// stencil).
 const MIN_NODES: usize = 1000;

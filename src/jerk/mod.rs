@@ -64,6 +64,12 @@ const PASS_MARGIN: f64 = 0.25;
 /// the outcome of the dents is sensitive enough to the guide that a third one often
 /// saves several percent there.
 const OPENING_TIMES: [f64; 3] = [0.0, 0.2, 0.3];
+/// The opened guides are planned only when the first one (the baseline itself) comes out
+/// more than this factor slower than the baseline: where the jerk limit costs that much,
+/// the baseline has humps that the jerk-limited profile cannot follow, which is where an
+/// opened guide has won (the shipped pick-and-place paths, 1.4-1.6x). On smooth paths
+/// (56 random ones, 1.01-1.15x) they never won and doubled the planning time.
+const OPENING_PENALTY: f64 = 1.25;
 /// See [`jerk_cap`].
 const JERK_CAP_FACTOR: f64 = 1e3;
 /// Deepest dent tried (relative lowering of x).
@@ -186,6 +192,11 @@ pub fn refine(
         // gives up as soon as it falls behind the best one so far (`Bound::behind`).
         let mut best: Option<(Trajectory, RefineStats)> = None;
         for &opening in &OPENING_TIMES {
+            if let Some((b, _)) = &best
+                && b.duration() <= OPENING_PENALTY * scaled.duration()
+            {
+                break;
+            }
             let mut run = RefineStats {
                 opening,
                 ..stats.clone()
