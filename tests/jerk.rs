@@ -2,8 +2,8 @@
 //! waypoints (quintic spline) and as the natural cubic spline of the same waypoints
 //! (`robots/paths/cubic/*.json`, whose q''' jumps at every waypoint): every 1 kHz sample
 //! within every limit, q, qd, qdd continuous, a huge jerk limit giving back the torque
-//! baseline, lower jerk limits never giving shorter trajectories, and bad jerk limits
-//! rejected by name.
+//! baseline, lower jerk limits never giving shorter trajectories, the integration step
+//! following the servo period by default, and bad jerk limits rejected by name.
 
 use std::path::{Path as FsPath, PathBuf};
 use std::sync::Arc;
@@ -255,6 +255,38 @@ fn low_jerk_limits_still_plan_within_every_limit() {
         );
         last = t.duration();
     }
+}
+
+/// `integration_step` 0 (the default) integrates in steps of the servo period: the same
+/// trajectory as that step given explicitly, and a different one at another servo period
+/// (where the default follows it) or another explicit step.
+#[test]
+fn the_default_integration_step_is_the_servo_period() {
+    let (name, robot, path) = case("industrial6_short (quintic)");
+    let plan = |servo_period: f64, integration_step: f64| {
+        let options = PlanOptions {
+            servo_period,
+            integration_step,
+            ..jerk_options(robot.dof(), JERK)
+        };
+        let t = tpj::plan(&robot, &path, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let knots = t.time_law().knots();
+        (t.duration(), knots.len(), knots[1].t)
+    };
+    assert_eq!(PlanOptions::default().integration_step, 0.0);
+    let by_default = plan(1e-3, 0.0);
+    assert_eq!(by_default, plan(1e-3, 1e-3), "{name}");
+    assert_eq!(
+        by_default.2, 1e-3,
+        "{name}: the first step is one servo period"
+    );
+    let half = plan(5e-4, 0.0);
+    assert_eq!(half, plan(5e-4, 5e-4), "{name}");
+    assert_ne!(
+        half, by_default,
+        "{name}: the step follows the servo period"
+    );
+    assert_ne!(plan(1e-3, 5e-4), by_default, "{name}");
 }
 
 #[test]

@@ -42,13 +42,18 @@ pub fn path_jerk_bounds(
     sd: f64,
     sdd: f64,
 ) -> Result<(f64, f64), StateViolation> {
-    let sd3 = sd * sd * sd;
-    let c2 = 3.0 * sd * sdd;
+    let rows = JerkRows {
+        dq,
+        inv_dq,
+        ddq,
+        dddq,
+        jerk_max,
+        sd,
+        sdd,
+    };
     let (mut eta, mut gamma) = (f64::NEG_INFINITY, f64::INFINITY);
     let mut stationary_past_limit = false;
-    for j in 0..dq.len() {
-        let (limit, inv) = (jerk_max[j], inv_dq[j]);
-        let rest = dddq[j] * sd3 + ddq[j] * c2;
+    for (_, limit, inv, rest) in rows.iter() {
         if inv == 0.0 {
             stationary_past_limit |= rest.abs() > limit;
             continue;
@@ -59,60 +64,71 @@ pub fn path_jerk_bounds(
         gamma = gamma.min(u0.max(u1));
     }
     if stationary_past_limit || eta > gamma {
-        return Err(jerk_violation(dq, inv_dq, ddq, dddq, jerk_max, sd, sdd));
+        return Err(rows.violation());
     }
     Ok((eta, gamma))
 }
 
-/// The joint that [`path_jerk_bounds`] found violated: the first stationary joint past
-/// its limit, or of the two joints whose intervals do not meet the one with the smaller
-/// |q'| (whose bound moved further).
-#[cold]
-fn jerk_violation(
-    dq: &[f64],
-    inv_dq: &[f64],
-    ddq: &[f64],
-    dddq: &[f64],
-    jerk_max: &[f64],
+/// The per-joint rows of Eq. 12 at one state.
+struct JerkRows<'a> {
+    dq: &'a [f64],
+    inv_dq: &'a [f64],
+    ddq: &'a [f64],
+    dddq: &'a [f64],
+    jerk_max: &'a [f64],
     sd: f64,
     sdd: f64,
-) -> StateViolation {
-    let sd3 = sd * sd * sd;
-    let c2 = 3.0 * sd * sdd;
-    let (mut eta, mut gamma) = (f64::NEG_INFINITY, f64::INFINITY);
-    let (mut eta_joint, mut gamma_joint) = (0, 0);
-    for j in 0..dq.len() {
-        let (limit, inv) = (jerk_max[j], inv_dq[j]);
-        let rest = dddq[j] * sd3 + ddq[j] * c2;
-        if inv == 0.0 {
-            if rest.abs() > limit {
-                return StateViolation {
-                    joint: j,
-                    kind: LimitKind::Jerk,
-                    excess: rest.abs() / limit - 1.0,
-                };
-            }
-            continue;
-        }
-        let (u0, u1) = ((-limit - rest) * inv, (limit - rest) * inv);
-        if u0.min(u1) > eta {
-            eta = u0.min(u1);
-            eta_joint = j;
-        }
-        if u0.max(u1) < gamma {
-            gamma = u0.max(u1);
-            gamma_joint = j;
-        }
+}
+
+impl JerkRows<'_> {
+    /// Per joint: (joint, J_j, 1 / q'_j or 0, the state terms q'''_j sd^3 + 3 q''_j sd sdd).
+    fn iter(&self) -> impl Iterator<Item = (usize, f64, f64, f64)> + '_ {
+        let (sd3, c2) = (self.sd * self.sd * self.sd, 3.0 * self.sd * self.sdd);
+        (0..self.dq.len()).map(move |j| {
+            let rest = self.dddq[j] * sd3 + self.ddq[j] * c2;
+            (j, self.jerk_max[j], self.inv_dq[j], rest)
+        })
     }
-    let joint = if dq[eta_joint].abs() < dq[gamma_joint].abs() {
-        eta_joint
-    } else {
-        gamma_joint
-    };
-    let width = (gamma - eta).abs();
-    StateViolation {
-        joint,
-        kind: LimitKind::Jerk,
-        excess: width * dq[joint].abs() / jerk_max[joint].max(f64::MIN_POSITIVE),
+
+    /// The joint that [`path_jerk_bounds`] found violated: the first stationary joint past
+    /// its limit, or of the two joints whose intervals do not meet the one with the
+    /// smaller |q'| (whose bound moved further).
+    #[cold]
+    fn violation(&self) -> StateViolation {
+        let (mut eta, mut gamma) = (f64::NEG_INFINITY, f64::INFINITY);
+        let (mut eta_joint, mut gamma_joint) = (0, 0);
+        for (j, limit, inv, rest) in self.iter() {
+            if inv == 0.0 {
+                if rest.abs() > limit {
+                    return StateViolation {
+                        joint: j,
+                        kind: LimitKind::Jerk,
+                        excess: rest.abs() / limit - 1.0,
+                    };
+                }
+                continue;
+            }
+            let (u0, u1) = ((-limit - rest) * inv, (limit - rest) * inv);
+            if u0.min(u1) > eta {
+                eta = u0.min(u1);
+                eta_joint = j;
+            }
+            if u0.max(u1) < gamma {
+                gamma = u0.max(u1);
+                gamma_joint = j;
+            }
+        }
+        let dq = self.dq;
+        let joint = if dq[eta_joint].abs() < dq[gamma_joint].abs() {
+            eta_joint
+        } else {
+            gamma_joint
+        };
+        let width = (gamma - eta).abs();
+        StateViolation {
+            joint,
+            kind: LimitKind::Jerk,
+            excess: width * dq[joint].abs() / self.jerk_max[joint].max(f64::MIN_POSITIVE),
+        }
     }
 }
