@@ -357,14 +357,17 @@ fn fig6_torque_rate_falls_as_in_table_iii() {
 
 /// The fast planner against the converged convex reference (`jerk::convex`) on the same
 /// grid (N = 500): the gap on every shipped path is printed (the README lists them); the
-/// ones in `NEAR` are held to the 3% target. The pick-and-place paths, where joints stop
-/// and reverse at the pick and place poses, are still 3-20% slower and open.
+/// ones in `NEAR` are held to the 3% target, the others (the 6-axis pick-and-place paths,
+/// where joints stop and reverse at the pick and place poses, and the Fig. 6 path's cubic
+/// spline: 3.1-5.0%) to 6%.
 #[test]
 fn shooting_is_near_the_convex_reference() {
-    const NEAR: [&str; 7] = [
+    const NEAR: [&str; 9] = [
         "industrial6_fig6 (quintic)",
         "industrial6_short (quintic)",
         "industrial6_short (cubic)",
+        "panda_pick (quintic)",
+        "panda_pick (cubic)",
         "panda_short (quintic)",
         "panda_short (cubic)",
         "ur5e_short (quintic)",
@@ -394,12 +397,16 @@ fn shooting_is_near_the_convex_reference() {
             gap > -0.01,
             "{name}: shooting beats the convex reference by {gap}"
         );
-        if NEAR.contains(&name.as_str()) {
-            assert!(
-                gap <= 0.03,
-                "{name}: {:.2}% slower than the convex reference",
-                100.0 * gap
-            );
-        }
+        // The target (3%) where it is met; the rest (3.1-5.0% now) within 6%.
+        let near = if NEAR.contains(&name.as_str()) {
+            0.03
+        } else {
+            0.06
+        };
+        assert!(
+            gap <= near,
+            "{name}: {:.2}% slower than the convex reference",
+            100.0 * gap
+        );
     }
 }

@@ -4,9 +4,11 @@
 //! # Method
 //!
 //! 1. **Target.** The torque-limited baseline x*(s) bounds every torque-feasible profile
-//!    from above; it is the [`target::Target`] that the integration tracks, as it is and
-//!    with its narrow humps cut off (three guides, each planned unless it falls behind
-//!    the best one so far, the shortest result kept).
+//!    from above; it is the [`target::Target`] that the integration tracks. Where the
+//!    jerk limit costs much ([`GUIDE_PENALTY`]) other [`Guide`]s are planned too: the
+//!    convex reference on a coarse grid, and the baseline with its narrow humps cut off;
+//!    each gives up when it falls behind the best one so far, the shortest result is
+//!    kept.
 //! 2. **Bounded-jerk integration** ([`sweep`]): in time, with a constant path jerk on
 //!    every step of `dt` (by default the servo period), each step tracking the target
 //!    as closely as the torque interval [beta, alpha] and the jerk interval [eta, gamma]
@@ -40,8 +42,8 @@ pub mod verify;
 
 use std::sync::Arc;
 
-use crate::constraints::Limits;
 use crate::constraints::coefficient_table::CoefficientTable;
+use crate::constraints::{Limits, PathConstraints};
 use crate::error::{Error, Result};
 use crate::topp::Profile;
 use crate::trajectory::Knot;
@@ -57,19 +59,46 @@ const JERK_MARGIN: f64 = 1e-3;
 /// A dent of width w passes when the sweep gets this far beyond the failure it repairs,
 /// in units of w (a failure further on is repaired by a dent of its own).
 const PASS_MARGIN: f64 = 0.25;
-/// The guides tried ([`target::Target::new`]): the baseline itself (0), and the baseline
-/// with the humps cut off that the path covers in 0.2 s and in 0.3 s at its mean
-/// velocity. Which one is faster depends on the path: tracking every hump pays on smooth
-/// paths, cutting narrow ones pays where joints stop and reverse (pick and place), and
-/// the outcome of the dents is sensitive enough to the guide that a third one often
-/// saves several percent there.
-const OPENING_TIMES: [f64; 3] = [0.0, 0.2, 0.3];
-/// The opened guides are planned only when the first one (the baseline itself) comes out
-/// more than this factor slower than the baseline: where the jerk limit costs that much,
-/// the baseline has humps that the jerk-limited profile cannot follow, which is where an
-/// opened guide has won (the shipped pick-and-place paths, 1.4-1.6x). On smooth paths
-/// (56 random ones, 1.01-1.15x) they never won and doubled the planning time.
-const OPENING_PENALTY: f64 = 1.25;
+/// A profile the integration tracks (below the baseline; dents lower it further).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Guide {
+    /// The torque-limited baseline itself.
+    #[default]
+    Baseline,
+    /// The baseline with the humps cut off that the path covers in `time` s at its mean
+    /// velocity (a morphological opening, [`target::Target::new`]).
+    Opened { time: f64 },
+    /// The convex reference ([`convex`]) solved loosely on a coarse grid
+    /// ([`CONVEX_GUIDE_POINTS`]), below the baseline.
+    CoarseConvex,
+}
+
+/// The guides in the order they are tried. Which one is fastest depends on the path:
+/// tracking every hump pays on smooth paths, cutting narrow ones pays where joints stop
+/// and reverse (pick and place), and the outcome of the dents is sensitive enough to the
+/// guide that each often saves several percent there. Where joints reverse, the
+/// jerk-limited optimum crosses long stretches nearly flat, below every valley of the
+/// baseline, a shape that dents of the baseline do not find and the coarse convex
+/// profile has (6-11% shorter plans on the pick-and-place cubic splines).
+const GUIDES: [Guide; 4] = [
+    Guide::Baseline,
+    Guide::CoarseConvex,
+    Guide::Opened { time: 0.2 },
+    Guide::Opened { time: 0.3 },
+];
+/// The guides after the first are planned only when the first one comes out more than
+/// this factor slower than the baseline: where the jerk limit costs that much, the
+/// baseline has humps that the jerk-limited profile cannot follow, which is where the
+/// others have won (the shipped pick-and-place paths, 1.17-1.6x, 2-14% shorter plans).
+/// On smooth paths (56 random ones, 1.01-1.13x) they never won and doubled the planning
+/// time.
+const GUIDE_PENALTY: f64 = 1.15;
+/// Grid points of [`Guide::CoarseConvex`], and the relative change of duration at which
+/// its sequential SOCPs stop (a guide needs the shape, not the last 1e-4). It is tried
+/// only where the best plan so far needed dents (a short path that the first guide
+/// follows without any is not helped by it, and the SOCPs would cost it 20x its time).
+const CONVEX_GUIDE_POINTS: usize = 100;
+const CONVEX_GUIDE_TOLERANCE: f64 = 1e-2;
 /// See [`jerk_cap`].
 const JERK_CAP_FACTOR: f64 = 1e3;
 /// Deepest dent tried (relative lowering of x).
@@ -124,8 +153,8 @@ pub struct RefineStats {
     /// The factor on the baseline's x of the target that produced the result (1 unless
     /// the last resort of `GLOBAL_SCALES` was needed).
     pub scale: f64,
-    /// The opening time of the guide that produced the result (`OPENING_TIMES`), s.
-    pub opening: f64,
+    /// The guide that produced the result.
+    pub guide: Guide,
     /// The value of `steps` at which the guide being planned gives up: each gets
     /// `STEP_BUDGET` times the steps of one sweep over the baseline, so that a plan that
     /// cannot be repaired fails in bounded time.
@@ -191,17 +220,26 @@ pub fn refine(
         // Every guide is planned and verified; the shortest result is kept, and a guide
         // gives up as soon as it falls behind the best one so far (`Bound::behind`).
         let mut best: Option<(Trajectory, RefineStats)> = None;
-        for &opening in &OPENING_TIMES {
-            if let Some((b, _)) = &best
-                && b.duration() <= OPENING_PENALTY * scaled.duration()
+        for guide in GUIDES {
+            if let Some((b, r)) = &best
+                && (b.duration() <= GUIDE_PENALTY * scaled.duration()
+                    || (guide == Guide::CoarseConvex && r.dents.is_empty()))
             {
-                break;
+                continue;
             }
+            let target = match guide {
+                Guide::Baseline => Target::new(&scaled, 0.0),
+                Guide::Opened { time } => Target::new(&scaled, time * mean_velocity(&scaled)),
+                // A convex guide that cannot be had (the coarse problem fails) is skipped.
+                Guide::CoarseConvex => match convex_guide(robot, path, limits, &scaled, options) {
+                    Ok(target) => target,
+                    Err(_) => continue,
+                },
+            };
             let mut run = RefineStats {
-                opening,
+                guide,
                 ..stats.clone()
             };
-            let width = opening * mean_velocity(&scaled);
             let best_law = best.as_ref().map_or(Vec::new(), |(b, _)| {
                 let knots = b.time_law().knots();
                 knots.iter().map(|kn| (kn.s, kn.t)).collect()
@@ -211,7 +249,7 @@ pub fn refine(
                 best_law,
             };
             let result = refine_target(
-                robot, path, limits, &problem, &bound, width, options, &mut run,
+                robot, path, limits, &problem, &bound, target, options, &mut run,
             );
             stats.steps = run.steps;
             match result {
@@ -286,9 +324,8 @@ impl Bound<'_> {
     }
 }
 
-/// Integration and verification rounds on the target `bound.baseline` (the baseline
-/// itself, or scaled down by [`refine`]'s last resort), its humps narrower than
-/// `opening_width` cut off the guide.
+/// Integration and verification rounds on `target`, a guide of `bound.baseline` (the
+/// baseline itself, or scaled down by [`refine`]'s last resort).
 #[allow(clippy::too_many_arguments)]
 fn refine_target(
     robot: &Arc<Robot>,
@@ -296,12 +333,11 @@ fn refine_target(
     limits: &Limits,
     problem: &Problem,
     bound: &Bound,
-    opening_width: f64,
+    mut target: Target,
     options: &JerkOptions,
     stats: &mut RefineStats,
 ) -> Result<Trajectory> {
     let baseline = bound.baseline;
-    let mut target = Target::new(baseline, opening_width);
     let sweep_steps = (baseline.duration() / options.dt).min(1e9) as usize;
     stats.step_limit = stats.steps + STEP_BUDGET * sweep_steps.max(1);
     let mut last = None;
@@ -342,6 +378,38 @@ fn refine_target(
             v.ratio, v.t
         ),
     ))
+}
+
+/// The target of [`Guide::CoarseConvex`] on the grid of `baseline`: the convex reference
+/// on [`CONVEX_GUIDE_POINTS`] points, linear between them, capped by `baseline`.
+fn convex_guide(
+    robot: &Robot,
+    path: &Path,
+    limits: &Limits,
+    baseline: &Profile,
+    options: &JerkOptions,
+) -> Result<Target> {
+    let coarse = PathConstraints::build(robot, path, limits, CONVEX_GUIDE_POINTS)?;
+    let solve_options = convex::ConvexJerkOptions {
+        tolerance: CONVEX_GUIDE_TOLERANCE,
+        ..Default::default()
+    };
+    let (x0, x1) = (options.sdot_start.powi(2), options.sdot_end.powi(2));
+    let profile =
+        convex::solve_with(&coarse, path, &options.jerk_max, x0, x1, &solve_options)?.profile;
+    let (s, x) = (&profile.s, &profile.x);
+    let at = |p: f64| {
+        let i = s.partition_point(|&g| g <= p).clamp(1, s.len() - 1);
+        let w = ((p - s[i - 1]) / (s[i] - s[i - 1])).clamp(0.0, 1.0);
+        (x[i - 1] + w * (x[i] - x[i - 1])).max(0.0)
+    };
+    let guide = baseline
+        .s
+        .iter()
+        .zip(&baseline.x)
+        .map(|(&p, &xb)| at(p).min(xb))
+        .collect();
+    Ok(Target::with_guide(baseline, guide))
 }
 
 /// [`Problem::jerk_cap`]: [`JERK_CAP_FACTOR`] times the path jerk that the tightest

@@ -78,7 +78,14 @@ impl Target {
         let s = &baseline.s;
         let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;
         let radius = (0.5 * width / spacing).round() as usize;
-        let guide_x = opening(&baseline.x, radius);
+        Target::with_guide(baseline, opening(&baseline.x, radius))
+    }
+
+    /// The undented target of `baseline` with the guide `guide_x` (x on the baseline's
+    /// grid, each at most the baseline's).
+    pub fn with_guide(baseline: &Profile, guide_x: Vec<f64>) -> Target {
+        let s = &baseline.s;
+        let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;
         let guide_u = (0..s.len() - 1)
             .map(|i| 0.5 * (guide_x[i + 1] - guide_x[i]) / (s[i + 1] - s[i]))
             .collect();

@@ -5,6 +5,7 @@
 use plotters::chart::SeriesLabelPosition;
 use plotters::style::RGBColor;
 use tpj::LimitKind;
+use tpj::jerk::Guide;
 use tpj::jerk::target::Dent;
 use tpj::plan::PlanDetails;
 use tpj::topp::{accel_bounds, max_velocity_curve};
@@ -121,9 +122,14 @@ pub fn figure(torque: &PlanDetails, jerk: &PlanDetails, convex: &PlanDetails) ->
         .fold(0.0_f64, |m, p| m.max(p.1));
     let s_range = (s[0], s[s.len() - 1]);
     let dents = jerk.refinement.as_ref().map_or(&[][..], |r| &r.dents[..]);
-    let guide = match jerk.refinement.as_ref().map_or(0.0, |r| r.opening) {
-        0.0 => "the baseline itself".to_string(),
-        opening => format!("the baseline's humps under {opening} s cut off"),
+    let guide = match jerk
+        .refinement
+        .as_ref()
+        .map_or(Guide::Baseline, |r| r.guide)
+    {
+        Guide::Baseline => "the baseline itself".to_string(),
+        Guide::Opened { time } => format!("the baseline's humps under {time} s cut off"),
+        Guide::CoarseConvex => "the convex reference on a coarse grid".to_string(),
     };
     let mut panel = Panel::new(
         format!(
