@@ -238,8 +238,8 @@ fn lower_jerk_limits_never_shorten_the_trajectory() {
 }
 
 /// Low jerk limits on a pick-and-place path: 100 and 50 rad/s^3 still plan within every
-/// limit at 1 kHz (50 only through the lowered target of the last resort) and neither is
-/// faster than the plan at the next higher limit.
+/// limit at 1 kHz (50 only through the coarse convex guide) and neither is faster than
+/// the plan at the next higher limit.
 #[test]
 fn low_jerk_limits_still_plan_within_every_limit() {
     let (name, robot, path) = case("industrial6_pick (quintic)");
