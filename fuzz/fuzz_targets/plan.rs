@@ -302,10 +302,12 @@ fn check_valid(case: &Case) {
         assert!(v.is_finite() && v >= 0.0, "sdot {v} accepted");
     }
     assert!(c.servo_period.is_finite() && (1e-6..=1.0).contains(&c.servo_period));
+    // 0 means the servo period.
     assert!(
-        c.integration_step.is_finite()
-            && c.integration_step >= 1e-6
-            && c.integration_step <= c.servo_period
+        c.integration_step == 0.0
+            || (c.integration_step.is_finite()
+                && c.integration_step >= 1e-6
+                && c.integration_step <= c.servo_period)
     );
     for (k, array) in case.arrays.iter().enumerate().take(4) {
         for &v in array.iter().flatten() {
