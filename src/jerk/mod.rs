@@ -79,7 +79,7 @@ pub enum Guide {
 /// guide that each often saves several percent there. Where joints reverse, the
 /// jerk-limited optimum crosses long stretches nearly flat, below every valley of the
 /// baseline, a shape that dents of the baseline do not find and the coarse convex
-/// profile has (6-11% shorter plans on the pick-and-place cubic splines).
+/// profile has (11-12% shorter plans on the 6-axis arms' pick-and-place cubic splines).
 const GUIDES: [Guide; 4] = [
     Guide::Baseline,
     Guide::CoarseConvex,
@@ -89,7 +89,7 @@ const GUIDES: [Guide; 4] = [
 /// The guides after the first are planned only when the first one comes out more than
 /// this factor slower than the baseline: where the jerk limit costs that much, the
 /// baseline has humps that the jerk-limited profile cannot follow, which is where the
-/// others have won (the shipped pick-and-place paths, 1.17-1.6x, 2-14% shorter plans).
+/// others have won (the shipped pick-and-place paths, 1.17-1.6x, 0.5-12% shorter plans).
 /// On smooth paths (56 random ones, 1.01-1.13x) they never won and doubled the planning
 /// time.
 const GUIDE_PENALTY: f64 = 1.15;

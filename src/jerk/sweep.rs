@@ -1,7 +1,8 @@
 //! Bounded-jerk integration in time (Section III.B.2 of the paper): from one end of the
 //! path, constant path jerk on every step of `dt`, each step chosen to track the
 //! [`Target`] profile as closely as the third-order admissible region allows, and every
-//! step end checked against the torque, velocity, acceleration and jerk limits.
+//! step end checked against the torque, velocity, acceleration and jerk limits (the
+//! torque also in the middle of the step).
 //!
 //! # Frames
 //!
