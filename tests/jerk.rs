@@ -319,6 +319,31 @@ fn bad_jerk_limits_name_the_joint() {
     assert!(message(&short).contains("jerk_max"));
 }
 
+/// The jerk of the Fig. 6 plan does not chatter between its limits: summed over the
+/// joints, a joint's jerk jumps from beyond +J/2 to beyond -J/2 (or back) between
+/// consecutive 1 kHz samples fewer than 150 times in the 3.9 s (94 now; 313 when the
+/// tracked sddot stepped at every grid point).
+#[test]
+fn fig6_jerk_does_not_chatter() {
+    let (name, robot, path) = case("industrial6_fig6 (quintic)");
+    let n = robot.dof();
+    let t = tpj::plan(&robot, &path, &jerk_options(n, JERK)).unwrap();
+    let (mut jerk, mut previous) = (vec![0.0; n], vec![0.0; n]);
+    let mut swings = 0;
+    for (k, time) in servo_times(t.duration(), 1e-3).enumerate() {
+        t.sample(time, None, None, None, Some(&mut jerk));
+        if k > 0 {
+            swings += (0..n)
+                .filter(|&j| jerk[j] * previous[j] < 0.0)
+                .filter(|&j| jerk[j].abs() > 0.5 * JERK && previous[j].abs() > 0.5 * JERK)
+                .count();
+        }
+        previous.copy_from_slice(&jerk);
+    }
+    println!("{name}: {swings} jerk swings between +-J/2");
+    assert!(swings < 150, "{name}: {swings} jerk swings between +-J/2");
+}
+
 #[test]
 fn fig6_torque_rate_falls_as_in_table_iii() {
     let (_, robot, path) = case("industrial6_fig6 (quintic)");

@@ -49,7 +49,7 @@ use crate::topp::Profile;
 use crate::trajectory::Knot;
 use crate::{LimitKind, Path, Robot, Trajectory};
 use sweep::{Cause, Direction, Failure, Landing, Outcome, Problem, Sample, Sweep};
-use target::{Dent, Target};
+use target::{Dent, GuideSddot, Target};
 
 /// Relative margin of the limits the tracking law aims at (torque, velocity,
 /// acceleration), and of the jerk limits; a step fails at half of each.
@@ -409,7 +409,9 @@ fn convex_guide(
         .zip(&baseline.x)
         .map(|(&p, &xb)| at(p).min(xb))
         .collect();
-    Ok(Target::with_guide(baseline, guide))
+    // Its sddot stays per segment: interpolated, one of the shipped plans (ur5e_pick,
+    // cubic spline) failed at a dent and came out 13% longer.
+    Ok(Target::with_guide(baseline, guide, GuideSddot::PerSegment))
 }
 
 /// [`Problem::jerk_cap`]: [`JERK_CAP_FACTOR`] times the path jerk that the tightest

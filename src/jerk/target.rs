@@ -34,6 +34,19 @@ impl Dent {
     }
 }
 
+/// How the guide's path acceleration u_T, the tracking law's feed-forward, varies along
+/// a grid segment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GuideSddot {
+    /// Constant on each segment (the slope of the piecewise-linear x), stepping at every
+    /// grid point: the tracking law answers each step with a jerk pulse.
+    PerSegment,
+    /// Linear between the segments' midpoints: no steps. On the Fig. 6 path it cut the
+    /// jerk swings from +J/2 to -J/2 between 1 kHz samples from 88 to 32 and the RMS
+    /// torque rate by 6%, at +0.04% of duration.
+    Interpolated,
+}
+
 /// The baseline x*(s) >= 0, u*(s) = x*'(s) / 2 on its grid, and the dents.
 #[derive(Debug, Clone)]
 pub struct Target {
@@ -46,6 +59,7 @@ pub struct Target {
     guide_u: Vec<f64>,
     /// 1 / the mean grid spacing, for [`Target::segment`].
     inv_spacing: f64,
+    sddot: GuideSddot,
     dents: Vec<Dent>,
 }
 
@@ -73,17 +87,21 @@ fn opening(x: &[f64], radius: usize) -> Vec<f64> {
 
 impl Target {
     /// The undented target of `baseline`, with the humps narrower than about `width` (in
-    /// s) cut off its guide (`opening`).
+    /// s) cut off its guide (`opening`), its sddot [`GuideSddot::Interpolated`].
     pub fn new(baseline: &Profile, width: f64) -> Target {
         let s = &baseline.s;
         let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;
         let radius = (0.5 * width / spacing).round() as usize;
-        Target::with_guide(baseline, opening(&baseline.x, radius))
+        Target::with_guide(
+            baseline,
+            opening(&baseline.x, radius),
+            GuideSddot::Interpolated,
+        )
     }
 
     /// The undented target of `baseline` with the guide `guide_x` (x on the baseline's
-    /// grid, each at most the baseline's).
-    pub fn with_guide(baseline: &Profile, guide_x: Vec<f64>) -> Target {
+    /// grid, each at most the baseline's) and its sddot varying as `sddot` says.
+    pub fn with_guide(baseline: &Profile, guide_x: Vec<f64>, sddot: GuideSddot) -> Target {
         let s = &baseline.s;
         let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;
         let guide_u = (0..s.len() - 1)
@@ -96,6 +114,7 @@ impl Target {
             guide_x,
             guide_u,
             inv_spacing: 1.0 / spacing,
+            sddot,
             dents: Vec::new(),
         }
     }
@@ -120,7 +139,21 @@ impl Target {
 
     /// The guide (the baseline's opening) at s, without dents: what is tracked.
     pub fn guide(&self, s: f64) -> (f64, f64) {
-        self.interpolate(&self.guide_x, &self.guide_u, s)
+        let (x, u) = self.interpolate(&self.guide_x, &self.guide_u, s);
+        if self.sddot == GuideSddot::PerSegment {
+            return (x, u);
+        }
+        let i = self.segment(s);
+        let r = ((s - self.s[i]) / (self.s[i + 1] - self.s[i])).clamp(0.0, 1.0) - 0.5;
+        let g = &self.guide_u;
+        let u = if r < 0.0 && i > 0 {
+            g[i] + (g[i] - g[i - 1]) * r
+        } else if r > 0.0 && i + 1 < g.len() {
+            g[i] + (g[i + 1] - g[i]) * r
+        } else {
+            g[i]
+        };
+        (x, u)
     }
 
     /// The grid segment i holding s (the first or last one beyond the grid): guessed from
