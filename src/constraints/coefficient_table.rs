@@ -116,8 +116,18 @@ impl CoefficientTable {
     /// c interpolated (c with the friction of the exact sign of q'). At a breakpoint the
     /// piece to its right is used, as [`Path::eval`] does. Never allocates.
     pub fn point(&self, path: &Path, s: f64) -> PointData {
+        let mut p = PointData::zeroed(s, self.dof);
+        self.fill(path, s, &mut p);
+        p
+    }
+
+    /// [`Self::point`] written into `p`, whose entries beyond the first `dof` are left as
+    /// they are: the integrator's hot path, which keeps its point data in place rather
+    /// than moving a struct sized for [`crate::robot::MAX_DOF`] joints.
+    pub fn fill(&self, path: &Path, s: f64, p: &mut PointData) {
         let n = self.dof;
-        let mut p = PointData::zeroed(s, n);
+        p.s = s;
+        p.dof = n;
         path.eval(
             s,
             None,
@@ -149,7 +159,7 @@ impl CoefficientTable {
         for j in 0..n {
             p.c[j] += self.friction[j] * sign(p.dq[j]);
         }
-        p.finish()
+        p.finish();
     }
 }
 

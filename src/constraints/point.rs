@@ -49,7 +49,7 @@ impl PointData {
     }
 
     /// Fills `inv_dq` and `inv_a` from q' and a (the constructors' last step).
-    pub(crate) fn finish(mut self) -> PointData {
+    pub(crate) fn finish(&mut self) {
         let n = self.dof;
         let scale = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let eps_dq = STATE_ROW_EPS * scale(&self.dq[..n]).max(f64::MIN_POSITIVE);
@@ -58,7 +58,6 @@ impl PointData {
             self.inv_dq[j] = inverse_or_zero(self.dq[j], eps_dq);
             self.inv_a[j] = inverse_or_zero(self.a[j], eps_a);
         }
-        self
     }
 
     /// Evaluates `path` and the path dynamics of `robot` at `s` (clamped to the domain).
@@ -82,7 +81,8 @@ impl PointData {
             &mut p.b[..n],
             &mut p.c[..n],
         );
-        p.finish()
+        p.finish();
+        p
     }
 
     /// The admissible path acceleration [beta, alpha] (Eq. 6-7, plus the joint

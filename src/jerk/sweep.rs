@@ -2,7 +2,7 @@
 //! path, constant path jerk on every step of `dt`, each step chosen to track the
 //! [`Target`] profile as closely as the third-order admissible region allows, and every
 //! step end checked against the torque, velocity, acceleration and jerk limits (the
-//! torque also in the middle of the step).
+//! torque and velocity also in the middle of a step that comes near them).
 //!
 //! # Frames
 //!
@@ -67,6 +67,12 @@ const BREAK_NUDGE: f64 = 1e-12;
 /// Share of the other joints' path-jerk authority that a joint's state terms may rely on
 /// in the tracking guides ([`PointData::jerk_room_accel_bounds`]).
 const JERK_ROOM_SHARE: f64 = 0.8;
+
+/// A step whose path acceleration is at both ends inside the admissible interval by
+/// this fraction of its width, and whose x is that far below the joint velocity limits,
+/// skips the check of its middle: over one step the torque does not bend that far from
+/// its chord.
+const MID_CHECK_CLEARANCE: f64 = 0.05;
 
 /// Halvings of a failing step before its failure counts.
 const MAX_HALVINGS: u32 = 6;
@@ -291,6 +297,13 @@ impl Sweep<'_> {
             .point(self.problem.path, self.s_of(sigma))
     }
 
+    /// [`Self::point`] written into `p` (see [`CoefficientTable::fill`]).
+    fn fill(&self, sigma: f64, p: &mut PointData) {
+        self.problem
+            .table
+            .fill(self.problem.path, self.s_of(sigma), p);
+    }
+
     /// [`PointData::jerk_accel_bounds`] narrowed by
     /// [`PointData::jerk_room_accel_bounds`] (where that leaves anything), in the frame.
     fn jerk_guide(&self, p: &PointData, v: f64) -> (f64, f64) {
@@ -427,7 +440,12 @@ impl Sweep<'_> {
     pub fn run(&self, samples: &mut Vec<Sample>, sigma_stop: f64) -> Result<Outcome, Failure> {
         let length = self.length();
         let mut z = *samples.last().expect("a sweep starts from a sample");
-        let mut p = self.point(z.sigma);
+        // The path data where the step starts and ends, and in its middle: kept in place
+        // and swapped by reference (each is sized for `MAX_DOF` joints).
+        let mut buffers = [PointData::zeroed(0.0, 0); 3];
+        let [here, there, middle] = &mut buffers;
+        self.fill(z.sigma, here);
+        let (mut p, mut p1) = (here, there);
         let mut settled = 0;
         while z.sigma < sigma_stop.min(length) {
             if samples.len() > self.problem.max_samples {
@@ -437,21 +455,21 @@ impl Sweep<'_> {
                 });
             }
             let mut h = self.problem.dt;
-            let (z1, p1, j) = loop {
-                match self.step(&z, &p, h) {
+            let (z1, j) = loop {
+                match self.step(&z, p, h, p1, middle) {
                     Ok(done) => break done,
                     Err(_) if h > self.problem.dt / f64::from(1 << MAX_HALVINGS) => h *= 0.5,
                     Err(f) => return Err(f),
                 }
             };
-            if let Some(landed) = self.try_land(&z, &p) {
+            if let Some(landed) = self.try_land(&z, p) {
                 return Ok(landed);
             }
             samples.last_mut().expect("not empty").j = j;
             samples.push(z1);
             if self.direction == Direction::Backward && self.landing.is_none() {
                 let (xt1, ut1, on_baseline) =
-                    self.target_and_source(z1.sigma, &p1, self.to_forward(z1.a));
+                    self.target_and_source(z1.sigma, p1, self.to_forward(z1.a));
                 let x1 = z1.v * z1.v;
                 let close = on_baseline
                     && (xt1 - x1).abs() <= SETTLE_GAP * xt1
@@ -462,14 +480,22 @@ impl Sweep<'_> {
                 }
             }
             z = z1;
-            p = p1;
+            std::mem::swap(&mut p, &mut p1);
         }
         Ok(Outcome::Reached)
     }
 
-    /// One step of length `h` from `z` (path data `p`): the state it ends in, the path
-    /// data there, its jerk and the plan-limit jerk interval at its end; or why it fails.
-    fn step(&self, z: &Sample, p: &PointData, h: f64) -> Result<(Sample, PointData, f64), Failure> {
+    /// One step of length `h` from `z` (path data `p`): the state it ends in and its jerk,
+    /// with the path data to start the next step from written to `p1` (`scratch` is
+    /// overwritten); or why it fails.
+    fn step(
+        &self,
+        z: &Sample,
+        p: &PointData,
+        h: f64,
+        p1: &mut PointData,
+        scratch: &mut PointData,
+    ) -> Result<(Sample, f64), Failure> {
         let pr = self.problem;
         let length = self.length();
         let x = z.v * z.v;
@@ -511,32 +537,32 @@ impl Sweep<'_> {
             .max(lo)
             .min(hi);
         let mut j = ((a_aim - z.a) / h).clamp(eta, gamma);
-        let (mut z1, mut p1, mut leaving) = self.end_of(z, j, h);
+        let (mut z1, mut leaving) = self.end_of(z, j, h, p1);
         // The jerk must also be admissible where the step ends.
         let end_bounds = |p1: &PointData, z1: &Sample| {
             self.jerk_bounds(p1, pr.plan_jerk, z1)
                 .or_else(|_| self.jerk_bounds(p1, pr.check_jerk, z1))
         };
-        let (eta1, gamma1) = end_bounds(&p1, &z1)?;
+        let (eta1, gamma1) = end_bounds(p1, &z1)?;
         let (lo_j, hi_j) = (eta.max(eta1), gamma.min(gamma1));
         if (j < eta1 || j > gamma1) && lo_j <= hi_j {
             j = j.clamp(lo_j, hi_j);
-            (z1, p1, leaving) = self.end_of(z, j, h);
+            (z1, leaving) = self.end_of(z, j, h, p1);
         }
         // So must the acceleration: the torque interval moves along the step (with s and
         // x), by more than the margin between plan and check limits on a long step. The
         // step is re-aimed once at the interval where it ends, as far as the jerk allows.
-        if let Ok((lo1, hi1)) = self.accel_bounds(&p1, pr.plan, z1.v * z1.v)
+        if let Ok((lo1, hi1)) = self.accel_bounds(p1, pr.plan, z1.v * z1.v)
             && (z1.a > hi1 || z1.a < lo1)
             && lo_j <= hi_j
         {
             let length = z1.tau - z.tau;
             j = ((z1.a.clamp(lo1, hi1) - z.a) / length).clamp(lo_j, hi_j);
-            (z1, p1, leaving) = self.end_of(z, j, h);
+            (z1, leaving) = self.end_of(z, j, h, p1);
         }
-        let (c_eta, c_gamma) = self.jerk_bounds(&p1, pr.check_jerk, &z1)?;
+        let (c_eta, c_gamma) = self.jerk_bounds(p1, pr.check_jerk, &z1)?;
         if j < c_eta || j > c_gamma {
-            return Err(self.jerk_failure(&p1, &z1, j));
+            return Err(self.jerk_failure(p1, &z1, j));
         }
         let taken = z1.tau - z.tau;
         if (z1.v <= 0.0 || reverses(z, j, taken)) && z1.sigma < length {
@@ -545,14 +571,24 @@ impl Sweep<'_> {
                 cause: Cause::Stall,
             });
         }
-        self.check_torque(&p1, &z1)?;
+        let (lo1, hi1) = self.check_torque(p1, &z1)?;
         // The torque is not monotone along a step (x and the coefficients curve with s),
         // and between samples the verification would find what the step ends miss: the
-        // middle of the step is checked too.
-        let mid = advance(z, j, 0.5 * taken);
-        self.check_torque(&self.point(mid.sigma), &mid)?;
+        // middle of the step is checked too, unless both ends are well clear of the
+        // limits: the path acceleration of the torque and acceleration limits, sdot of
+        // the joint velocity limits.
+        let clear = |p: &PointData, z: &Sample, lo: f64, hi: f64| {
+            let m = MID_CHECK_CLEARANCE * (hi - lo);
+            let x_max = p.x_velocity_max_slope(pr.check).0;
+            z.a >= lo + m && z.a <= hi - m && z.v * z.v <= (1.0 - MID_CHECK_CLEARANCE) * x_max
+        };
+        if !(clear(p, z, lo, hi) && clear(p1, &z1, lo1, hi1)) {
+            let mid = advance(z, j, 0.5 * taken);
+            self.fill(mid.sigma, scratch);
+            self.check_torque(scratch, &mid)?;
+        }
         let x1 = z1.v * z1.v;
-        let ceiling = self.ceiling(z1.sigma, &p1);
+        let ceiling = self.ceiling(z1.sigma, p1);
         if x1 > ceiling * (1.0 + CEILING_TOLERANCE) + f64::EPSILON * ceiling.max(1.0) {
             return Err(Failure {
                 s: p1.s,
@@ -560,16 +596,15 @@ impl Sweep<'_> {
             });
         }
         // Where the step ends on a breakpoint, the next one starts on the next piece.
-        let p_next = match leaving {
-            Some(s) => self.problem.table.point(self.problem.path, s),
-            None => p1,
-        };
-        Ok((z1, p_next, j))
+        if let Some(s) = leaving {
+            self.problem.table.fill(self.problem.path, s, p1);
+        }
+        Ok((z1, j))
     }
 
     /// Whether state `z` (path data `p`) is within the check limits of torque, velocity and
-    /// acceleration.
-    fn check_torque(&self, p: &PointData, z: &Sample) -> Result<(), Failure> {
+    /// acceleration; the admissible frame acceleration there when it is.
+    fn check_torque(&self, p: &PointData, z: &Sample) -> Result<(f64, f64), Failure> {
         let x = z.v * z.v;
         let (lo, hi) = self.accel_bounds(p, self.problem.check, x)?;
         if z.a > hi || z.a < lo {
@@ -578,14 +613,15 @@ impl Sweep<'_> {
                 cause: Cause::Limit(self.torque_violation(p, x, self.to_forward(z.a))),
             });
         }
-        Ok(())
+        Ok((lo, hi))
     }
 
     /// The end of a step of jerk `j` and length `h` from `z`, cut short where it would
-    /// cross a path breakpoint (where a spline's q''' jumps): the state, the path data to
-    /// check it against (on the piece the step ran on) and, when the step ends on a
-    /// breakpoint, the s at which the next step's path data are taken (on the next piece).
-    fn end_of(&self, z: &Sample, j: f64, h: f64) -> (Sample, PointData, Option<f64>) {
+    /// cross a path breakpoint (where a spline's q''' jumps): the state and, when the step
+    /// ends on a breakpoint, the s at which the next step's path data are taken (on the
+    /// next piece). The path data to check the state against (on the piece the step ran
+    /// on) are written to `p1`.
+    fn end_of(&self, z: &Sample, j: f64, h: f64, p1: &mut PointData) -> (Sample, Option<f64>) {
         let z1 = advance(z, j, h);
         let path = self.problem.path;
         let breaks = path.breaks();
@@ -604,7 +640,8 @@ impl Sweep<'_> {
                 .filter(|&b| b > s1),
         };
         let Some(b) = crossed else {
-            return (z1, self.point(z1.sigma), None);
+            self.fill(z1.sigma, p1);
+            return (z1, None);
         };
         let sigma_b = self.sigma_of(b);
         let (mut h_lo, mut h_hi) = (0.0, h);
@@ -622,7 +659,8 @@ impl Sweep<'_> {
             Direction::Forward => (b - nudge, b),
             Direction::Backward => (b + nudge, b - nudge),
         };
-        (end, self.problem.table.point(path, arriving), Some(leaving))
+        self.problem.table.fill(path, arriving, p1);
+        (end, Some(leaving))
     }
 
     /// Forward sweeps near the landing profile: a bridge of two constant-jerk steps of
