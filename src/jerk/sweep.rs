@@ -205,6 +205,15 @@ impl Landing {
     }
 }
 
+/// The admissible frame acceleration and path jerk at a state (plan limits, or check
+/// limits where the state is outside the plan limits): computed at the end of one step,
+/// they start the next.
+#[derive(Debug, Clone, Copy)]
+struct Intervals {
+    accel: (f64, f64),
+    jerk: (f64, f64),
+}
+
 /// One integration over the path in one direction.
 pub struct Sweep<'a> {
     pub problem: &'a Problem<'a>,
@@ -446,6 +455,7 @@ impl Sweep<'_> {
         let [here, there, middle] = &mut buffers;
         self.fill(z.sigma, here);
         let (mut p, mut p1) = (here, there);
+        let mut start = None;
         let mut settled = 0;
         while z.sigma < sigma_stop.min(length) {
             if samples.len() > self.problem.max_samples {
@@ -455,8 +465,8 @@ impl Sweep<'_> {
                 });
             }
             let mut h = self.problem.dt;
-            let (z1, j) = loop {
-                match self.step(&z, p, h, p1, middle) {
+            let (z1, j, next) = loop {
+                match self.step(&z, p, start, h, p1, middle) {
                     Ok(done) => break done,
                     Err(_) if h > self.problem.dt / f64::from(1 << MAX_HALVINGS) => h *= 0.5,
                     Err(f) => return Err(f),
@@ -480,33 +490,44 @@ impl Sweep<'_> {
                 }
             }
             z = z1;
+            start = next;
             std::mem::swap(&mut p, &mut p1);
         }
         Ok(Outcome::Reached)
     }
 
-    /// One step of length `h` from `z` (path data `p`): the state it ends in and its jerk,
-    /// with the path data to start the next step from written to `p1` (`scratch` is
-    /// overwritten); or why it fails.
+    /// One step of length `h` from `z` (path data `p`, and the intervals there when the
+    /// step before has them): the state it ends in, its jerk and the intervals at its end
+    /// when they hold for the next step, with the path data to start the next step from
+    /// written to `p1` (`scratch` is overwritten); or why it fails.
     fn step(
         &self,
         z: &Sample,
         p: &PointData,
+        start: Option<Intervals>,
         h: f64,
         p1: &mut PointData,
         scratch: &mut PointData,
-    ) -> Result<(Sample, f64), Failure> {
+    ) -> Result<(Sample, f64, Option<Intervals>), Failure> {
         let pr = self.problem;
         let length = self.length();
         let x = z.v * z.v;
         // A state that ended the last step inside the check limits but outside the plan
         // limits starts this one under the check limits.
-        let (lo, hi) = self
-            .accel_bounds(p, pr.plan, x)
-            .or_else(|_| self.accel_bounds(p, pr.check, x))?;
-        let (eta, gamma) = self
-            .jerk_bounds(p, pr.plan_jerk, z)
-            .or_else(|_| self.jerk_bounds(p, pr.check_jerk, z))?;
+        let Intervals {
+            accel: (lo, hi),
+            jerk: (eta, gamma),
+        } = match start {
+            Some(start) => start,
+            None => Intervals {
+                accel: self
+                    .accel_bounds(p, pr.plan, x)
+                    .or_else(|_| self.accel_bounds(p, pr.check, x))?,
+                jerk: self
+                    .jerk_bounds(p, pr.plan_jerk, z)
+                    .or_else(|_| self.jerk_bounds(p, pr.check_jerk, z))?,
+            },
+        };
         // Aim at the target where this step ends.
         let v_next = z.v + z.a * h;
         let sigma_next = z.sigma + h * (z.v + 0.5 * h * z.a);
@@ -545,20 +566,25 @@ impl Sweep<'_> {
         };
         let (eta1, gamma1) = end_bounds(p1, &z1)?;
         let (lo_j, hi_j) = (eta.max(eta1), gamma.min(gamma1));
+        // Whether the step was re-aimed after the intervals at its end were taken.
+        let mut moved = false;
         if (j < eta1 || j > gamma1) && lo_j <= hi_j {
             j = j.clamp(lo_j, hi_j);
             (z1, leaving) = self.end_of(z, j, h, p1);
+            moved = true;
         }
         // So must the acceleration: the torque interval moves along the step (with s and
         // x), by more than the margin between plan and check limits on a long step. The
         // step is re-aimed once at the interval where it ends, as far as the jerk allows.
-        if let Ok((lo1, hi1)) = self.accel_bounds(p1, pr.plan, z1.v * z1.v)
+        let end_accel = self.accel_bounds(p1, pr.plan, z1.v * z1.v);
+        if let Ok((lo1, hi1)) = end_accel
             && (z1.a > hi1 || z1.a < lo1)
             && lo_j <= hi_j
         {
             let length = z1.tau - z.tau;
             j = ((z1.a.clamp(lo1, hi1) - z.a) / length).clamp(lo_j, hi_j);
             (z1, leaving) = self.end_of(z, j, h, p1);
+            moved = true;
         }
         let (c_eta, c_gamma) = self.jerk_bounds(p1, pr.check_jerk, &z1)?;
         if j < c_eta || j > c_gamma {
@@ -599,7 +625,14 @@ impl Sweep<'_> {
         if let Some(s) = leaving {
             self.problem.table.fill(self.problem.path, s, p1);
         }
-        Ok((z1, j))
+        let next = match (moved || leaving.is_some(), end_accel) {
+            (false, Ok(accel)) => Some(Intervals {
+                accel,
+                jerk: (eta1, gamma1),
+            }),
+            _ => None,
+        };
+        Ok((z1, j, next))
     }
 
     /// Whether state `z` (path data `p`) is within the check limits of torque, velocity and

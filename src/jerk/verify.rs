@@ -39,15 +39,18 @@ pub fn violations(
 ) -> Vec<Violation> {
     let law = trajectory.time_law();
     let knots = law.knots();
+    let path = trajectory.path();
     let mut found = Vec::new();
-    let mut check = |t: f64, state: PathState, torque: bool| {
-        if let Some(v) = check_state(trajectory, limits, jerk_max, t, &state, torque) {
+    let mut check = |t: f64, state: PathState, before: Option<f64>, torque: bool| {
+        if let Some(v) = check_state(trajectory, limits, jerk_max, t, &state, before, torque) {
             found.push(v);
         }
     };
     for t in servo_times(trajectory.duration(), servo_period) {
-        check(t, law.state(t).0, true);
+        check(t, law.state(t).0, None, true);
     }
+    let breaks = path.breaks();
+    let near = 1e-12 * (path.s_end() - path.s_start());
     for (k, kn) in knots.iter().enumerate() {
         let state = PathState {
             s: kn.s,
@@ -55,17 +58,22 @@ pub fn violations(
             sdd: kn.sdd,
             sddd: kn.sddd,
         };
+        // The end of the segment before differs from the knot only in its path jerk,
+        // unless the knot sits on a breakpoint: then it is taken just short of the knot,
+        // on the path piece that segment ran on.
+        let i = breaks.partition_point(|&b| b < kn.s - near);
+        let on_break = breaks.get(i).is_some_and(|&b| b <= kn.s + near);
+        let before = (k > 0 && !on_break && kn.sd > 0.0).then(|| knots[k - 1].sddd);
         if k + 1 < knots.len() {
-            check(kn.t, state, false);
+            check(kn.t, state, before, false);
+        } else if let Some(sddd) = before {
+            check(kn.t, PathState { sddd, ..state }, None, false);
         }
-        if k > 0 {
-            // The end of the segment before, just short of the knot: on the path piece
-            // that segment ran on, should the knot sit on a breakpoint.
+        if k > 0 && before.is_none() {
             let t = kn.t - 1e-9 * (kn.t - knots[k - 1].t);
-            check(t, law.state(t).0, false);
+            check(t, law.state(t).0, None, false);
         }
     }
-    let path = trajectory.path();
     for &b in &path.breaks()[1..path.breaks().len() - 1] {
         let k = knots.partition_point(|kn| kn.s <= b);
         if k == 0 || k >= knots.len() {
@@ -82,20 +90,22 @@ pub fn violations(
         }
         // Just before and just after the crossing: each side on its own piece and its
         // own segment of the time law.
-        check(lo, law.state(lo).0, true);
-        check(hi, law.state(hi).0, true);
+        check(lo, law.state(lo).0, None, true);
+        check(hi, law.state(hi).0, None, true);
     }
     found.sort_by(|a, b| a.t.total_cmp(&b.t));
     found
 }
 
-/// The worst limit exceeded at one path state, if any (torque only when `torque`).
+/// The worst limit exceeded at one path state, if any (torque only when `torque`); with
+/// `before`, the joint jerk also for that path jerk (the segment that ends at a knot).
 fn check_state(
     trajectory: &Trajectory,
     limits: &Limits,
     jerk_max: &[f64],
     t: f64,
     state: &PathState,
+    before: Option<f64>,
     torque: bool,
 ) -> Option<Violation> {
     let n = trajectory.dof();
@@ -119,6 +129,15 @@ fn check_state(
         trajectory
             .robot()
             .inverse_dynamics(&q[..n], &qd[..n], &qdd[..n], &mut tau[..n]);
+    }
+    if let Some(sddd) = before {
+        // qddd is affine in the path jerk, with slope q' = qd / sd.
+        for j in 0..n {
+            let other = qddd[j] + qd[j] / state.sd * (sddd - state.sddd);
+            if other.abs() > qddd[j].abs() {
+                qddd[j] = other;
+            }
+        }
     }
     let mut worst: Option<Violation> = None;
     for j in 0..n {
