@@ -82,8 +82,10 @@ fn cubic_segment(pc: &PathConstraints, r: &ConvexJerk, i: usize) -> bool {
 /// samples of `scheme`: for [`JerkPoints::Midpoints`] at every grid point (du/ds the mean
 /// of the slopes on both sides) and segment midpoint (x, u of the linear-u model, du/ds of
 /// the segment); for [`JerkPoints::SegmentEnds`] at both grid points of every segment with
-/// the segment's du/ds. On a cubic end segment (u ~ s^(1/3) from rest) du/ds at its
-/// moving end is u / (3 Δ) and the path jerk sd du/ds is constant, also at its rest end.
+/// the segment's du/ds; for [`JerkPoints::Segments`] at both, and on both sides of every
+/// path breakpoint inside a segment. On a cubic end segment (u ~ s^(1/3) from rest) du/ds
+/// at its moving end is u / (3 Δ) and the path jerk sd du/ds is constant, also at its rest
+/// end.
 fn worst_jerk_ratio(
     pc: &PathConstraints,
     path: &Path,
@@ -127,15 +129,34 @@ fn worst_jerk_ratio(
             let slope = end_slope(i, 0);
             check(g[rest], x[moving], 0.0, slope, true);
             check(g[moving], x[moving], u[moving], slope, false);
-        } else if scheme == JerkPoints::SegmentEnds {
+            continue;
+        }
+        if scheme != JerkPoints::Midpoints {
             for p in [i, i + 1] {
                 check(g[p], x[p], u[p], end_slope(i, p - i), false);
             }
-        } else {
-            let d = g[i + 1] - g[i];
-            let xm = x[i] + d * (3.0 * u[i] + u[i + 1]) / 4.0;
-            let um = 0.5 * (u[i] + u[i + 1]);
-            check(0.5 * (g[i] + g[i + 1]), xm, um, end_slope(i, 0), false);
+        }
+        if scheme == JerkPoints::SegmentEnds {
+            continue;
+        }
+        // At fraction w of the segment (x exact for linear u).
+        let d = g[i + 1] - g[i];
+        let at = |w: f64| {
+            (
+                x[i] + d * ((2.0 * w - w * w) * u[i] + w * w * u[i + 1]),
+                (1.0 - w) * u[i] + w * u[i + 1],
+            )
+        };
+        let (xm, um) = at(0.5);
+        check(0.5 * (g[i] + g[i + 1]), xm, um, end_slope(i, 0), false);
+        if scheme == JerkPoints::Segments {
+            let nudge = 1e-12 * (g[n - 1] - g[0]);
+            for &b in path.breaks().iter().filter(|&&b| b > g[i] && b < g[i + 1]) {
+                for s in [b - nudge, b] {
+                    let (xb, ub) = at((s - g[i]) / d);
+                    check(s, xb, ub, end_slope(i, 0), false);
+                }
+            }
         }
     }
     if scheme == JerkPoints::Midpoints {
@@ -267,12 +288,85 @@ fn industrial6_short_jerk_limited() {
         "the jerk limit should bind"
     );
 
-    let ratio = worst_jerk_ratio(&pc, &path, &r, &jerk, JerkPoints::Midpoints);
+    let ratio = worst_jerk_ratio(&pc, &path, &r, &jerk, JerkPoints::Segments);
     println!("worst |qddd| / J = {ratio:.6}");
     assert!(ratio <= 1.0 + 1e-3, "jerk {ratio}");
     assert!(ratio >= 0.99, "some jerk limit is active: {ratio}");
     let viol = worst_row_violation(&pc, &r);
     assert!(viol <= 1e-6, "row violation {viol:e}");
+}
+
+/// Largest |qddd_j| / J_j of the result's own motion (u linear in s on every segment, x
+/// exact for it) sampled `per_segment` times inside every segment that is not a cubic
+/// rest-end segment, and the fraction of samples more than 1% over.
+fn fine_jerk_ratio(path: &Path, r: &ConvexJerk, jerk: &[f64], per_segment: usize) -> (f64, f64) {
+    let (s, x, u) = (&r.profile.s, &r.profile.x, &r.u_grid);
+    let dof = path.dof();
+    let (mut d1, mut d2, mut d3) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
+    let (mut worst, mut over, mut total) = (0.0f64, 0usize, 0usize);
+    for i in 1..s.len() - 2 {
+        let d = s[i + 1] - s[i];
+        let slope = (u[i + 1] - u[i]) / d;
+        for m in 0..per_segment {
+            let w = (m as f64 + 0.5) / per_segment as f64;
+            let xs = x[i] + d * ((2.0 * w - w * w) * u[i] + w * w * u[i + 1]);
+            let us = (1.0 - w) * u[i] + w * u[i + 1];
+            path.eval(
+                s[i] + w * d,
+                None,
+                Some(&mut d1),
+                Some(&mut d2),
+                Some(&mut d3),
+            );
+            let sd = xs.max(0.0).sqrt();
+            let ratio = (0..dof)
+                .map(|j| (sd * (d3[j] * xs + 3.0 * d2[j] * us + d1[j] * slope)).abs() / jerk[j])
+                .fold(0.0, f64::max);
+            worst = worst.max(ratio);
+            over += usize::from(ratio > 1.01);
+            total += 1;
+        }
+    }
+    (worst, over as f64 / total as f64)
+}
+
+/// The default samples keep the reference's own motion within the jerk limit between
+/// them, on the cubic spline of the Fig. 6 path (q''' jumps at every waypoint, between
+/// grid points); the midpoint samples do not (they see neither the jump of du/ds at a
+/// grid point nor the breakpoints).
+#[test]
+fn the_reference_motion_keeps_the_jerk_limit_between_its_samples() {
+    let robot = robot("industrial6");
+    let p = tpj::io::read_ppoly_json(&root().join("paths/cubic/industrial6_fig6.json")).unwrap();
+    let path = Path::from_ppoly(&p.breaks, &p.coeffs, p.degree, p.dof).unwrap();
+    let pc = constraints(&robot, &path, 300);
+    let jerk = vec![250.0; pc.dof()];
+    let r = convex::solve(&pc, &path, &jerk, 0.0, 0.0).unwrap();
+    let midpoints = ConvexJerkOptions {
+        jerk_points: JerkPoints::Midpoints,
+        ..Default::default()
+    };
+    let m = convex::solve_with(&pc, &path, &jerk, 0.0, 0.0, &midpoints).unwrap();
+    let (fine, over) = fine_jerk_ratio(&path, &r, &jerk, 20);
+    let (fine_m, over_m) = fine_jerk_ratio(&path, &m, &jerk, 20);
+    println!(
+        "segments: T = {:.4} s, peak {fine:.4}, {:.1}% over; midpoints: T = {:.4} s, peak \
+         {fine_m:.4}, {:.1}% over",
+        r.duration(),
+        100.0 * over,
+        m.duration(),
+        100.0 * over_m
+    );
+    check_converged(&r);
+    assert!(
+        fine <= 1.0 + 1e-2,
+        "the reference exceeds its jerk limit: {fine}"
+    );
+    assert!(
+        fine_m > 1.1,
+        "the midpoint samples hold this path: {fine_m}"
+    );
+    assert!(r.duration() > m.duration());
 }
 
 #[test]
@@ -324,7 +418,7 @@ fn huge_jerk_limit_matches_torque_only() {
         let gap = (r.duration() - t) / t;
         assert!(gap.abs() < 0.01, "{} vs {t}: {gap:e}", r.duration());
     }
-    assert!(worst_jerk_ratio(&pc, &path, &r, &jerk, JerkPoints::Midpoints) <= 1.0 + 1e-3);
+    assert!(worst_jerk_ratio(&pc, &path, &r, &jerk, JerkPoints::Segments) <= 1.0 + 1e-3);
     // Torque, not jerk, is what binds: a torque row is at its limit.
     let viol = worst_row_violation(&pc, &r);
     assert!((-1e-4..=1e-6).contains(&viol), "{viol:e}");
@@ -351,11 +445,13 @@ fn grid_independent_when_the_jerk_limit_binds_at_rest() {
             let ratio = ratio.expect("cubic rest ends");
             assert!((0.99..=1.0 + 1e-6).contains(&ratio), "{ratio}");
         }
-        assert!(worst_jerk_ratio(&pc, &path, &r, &jerk, JerkPoints::Midpoints) <= 1.0 + 1e-3);
+        assert!(worst_jerk_ratio(&pc, &path, &r, &jerk, JerkPoints::Segments) <= 1.0 + 1e-3);
         t.push(r.duration());
     }
     println!("T(N = 100) = {:.6} s, T(N = 300) = {:.6} s", t[0], t[1]);
-    assert!((t[0] - t[1]).abs() <= 1e-3 * t[1], "{t:?}");
+    // The samples at both ends of every segment are first order in the grid spacing:
+    // 1.2e-3 apart here, 4e-5 between N = 500 and 1000.
+    assert!((t[0] - t[1]).abs() <= 2e-3 * t[1], "{t:?}");
 
     // Linear u at the rest ends: slower, and still drifting with N.
     let (pc, path) = setup("industrial6", "industrial6_short", 100);
@@ -450,9 +546,10 @@ fn report() {
         .map(|v| v.trim().parse().unwrap())
         .collect();
     let variants = [
-        ("default", JerkPoints::Midpoints, true),
+        ("default", JerkPoints::Segments, true),
+        ("midpoints", JerkPoints::Midpoints, true),
         ("segment-ends", JerkPoints::SegmentEnds, true),
-        ("linear-rest", JerkPoints::Midpoints, false),
+        ("linear-rest", JerkPoints::Segments, false),
     ];
     for (robot, path) in [
         ("industrial6", "industrial6_fig6"),
@@ -516,6 +613,6 @@ fn moving_ends() {
     assert_eq!((r.u_grid[0], r.u_grid[n - 1]), (0.0, 0.0));
     assert_eq!(r.rest_jerk_ratio, [None, None]);
     assert!(r.duration() < rest.duration());
-    assert!(worst_jerk_ratio(&pc, &path, &r, &jerk, JerkPoints::Midpoints) <= 1.0 + 1e-3);
+    assert!(worst_jerk_ratio(&pc, &path, &r, &jerk, JerkPoints::Segments) <= 1.0 + 1e-3);
     assert!(worst_row_violation(&pc, &r) <= 1e-6);
 }

@@ -27,13 +27,19 @@
 //! ```
 //!
 //! limited at the sample points of [`JerkPoints`] (q', q'', q''' from [`Path::eval`]
-//! there). The default, [`JerkPoints::Midpoints`], is second order in Δ: at every segment
-//! midpoint (x_m = x_i + Δ_i (3 u_i + u_{i+1}) / 4 and u_m = (u_i + u_{i+1}) / 2, exact for
-//! linear u, du/ds = (u_{i+1} - u_i) / Δ_i) and at every grid point (du/ds the mean of the
-//! slopes on both sides, i.e. the central difference). [`JerkPoints::SegmentEnds`]
-//! imposes the segment's (u_{i+1} - u_i) / Δ_i at both of its grid points instead: the
-//! jerk of the piecewise-linear-u motion itself at every grid point (from either side),
-//! first order, about 0.1-0.5 % slower.
+//! there). The default, [`JerkPoints::Segments`], limits the jerk of the
+//! piecewise-linear-u motion itself wherever it can peak: on every segment with its own
+//! du/ds = (u_{i+1} - u_i) / Δ_i, at both of its grid points, at its midpoint (x_m = x_i +
+//! Δ_i (3 u_i + u_{i+1}) / 4, u_m = (u_i + u_{i+1}) / 2, exact for linear u) and on both
+//! sides of every path breakpoint inside it (where a spline's q''' jumps; x and u there
+//! from the same exact relations). Sampled 20 times per segment, the result's own motion
+//! is then within the jerk limit everywhere on the shipped paths (peak 1.000).
+//! [`JerkPoints::Midpoints`] (the earlier default) samples the midpoints and every grid
+//! point with the central difference of u instead: the jump of du/ds at a grid point is
+//! invisible to it, and its results exceed the jerk limit between its samples by 20-30% on
+//! the quintic splines and by 50-100% on the cubic ones (where it is also blind to the
+//! breakpoints), for durations 0.1-0.9% shorter. [`JerkPoints::SegmentEnds`] samples only
+//! both grid points of every segment (first order).
 //!
 //! # Rest ends
 //!
@@ -49,8 +55,9 @@
 //! to such a rest end is that constant-path-jerk start: u = u_1 (s / Δ_0)^(1/3), hence
 //! x_1 = 3/2 Δ_0 u_1, segment time 3 Δ_0 / sqrt(x_1), path jerk sqrt(x_1) u_1 / (3 Δ_0)
 //! (joint jerk q' times it at s_0, and du/ds = u_1 / (3 Δ_0) at s_1), and its mirror image
-//! at a rest end. The durations are then grid independent to ~1e-4 from N = 100 (short
-//! paths) or 500 (`industrial6_fig6`) as long as the jerk limit binds at the rest ends,
+//! at a rest end. The durations then converge with N (`industrial6_short`: 0.55808,
+//! 0.55894, 0.55896 s at N = 100, 500, 1000; `industrial6_fig6`: 3.8153, 3.8147 s at
+//! N = 500, 1000) as long as the jerk limit binds at the rest ends,
 //! which [`ConvexJerk::rest_jerk_ratio`] reports (1 = binding). When it does not (a jerk
 //! limit far out of reach, e.g. 5000 rad/s^3 at N <= 500 on the shipped short paths), the
 //! model spreads a ramp that should be shorter over the whole end segment and is slow by
@@ -103,6 +110,10 @@ use crate::topp::convex::{Problem, Rows, push_time_cones, run_linear};
 use crate::topp::{self, DEG_TOL, Profile};
 use clarabel::algebra::CscMatrix;
 
+/// Relative distance (of the path length) before a breakpoint at which the piece on its
+/// left is evaluated ([`JerkPoints::Segments`]).
+const BREAK_NUDGE: f64 = 1e-12;
+
 /// Where x̂ is below this fraction of its largest value it is raised to it before the
 /// jerk rows are linearized (the tangent stays an inner approximation, see the module
 /// docs).
@@ -115,10 +126,14 @@ pub const STATIONARY: f64 = 1e-9;
 /// Where the joint jerk is limited (module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum JerkPoints {
+    /// The motion's own jerk where it can peak: at both grid points of every segment and
+    /// at its midpoint, with the segment's du/ds, and on both sides of every path
+    /// breakpoint inside a segment (where a spline's q''' jumps).
+    #[default]
+    Segments,
     /// At every segment midpoint (with the segment's du/ds) and at every grid point (with
     /// the mean of the slopes on both sides, the central difference of u): second order in
-    /// the grid spacing.
-    #[default]
+    /// the grid spacing, but blind to the jump of du/ds at a grid point.
     Midpoints,
     /// At both grid points of every segment, with the segment's du/ds: first order.
     SegmentEnds,
@@ -186,7 +201,7 @@ impl ConvexJerk {
 }
 
 /// [`solve_with`] with the default options (at most 30 iterations, 1e-4 relative,
-/// [`JerkPoints::Midpoints`], cubic rest ends).
+/// [`JerkPoints::Segments`], cubic rest ends).
 pub fn solve(
     pc: &PathConstraints,
     path: &Path,
@@ -506,27 +521,42 @@ fn jerk_samples(
                 if !linear {
                     out.push(rest_sample(model, grid, i, derivatives(grid[p]).0));
                 }
-            } else if scheme == JerkPoints::SegmentEnds || !linear {
-                // Midpoints: a cubic segment's own slope at its moving end.
+            } else if scheme != JerkPoints::Midpoints || !linear {
+                // Midpoints: only a cubic segment's own slope at its moving end.
                 out.push(at_point(p, end_slope(model, grid, i, side)));
             }
         }
-        if scheme == JerkPoints::Midpoints && linear {
+        if scheme == JerkPoints::SegmentEnds || !linear {
+            continue;
+        }
+        // At fraction w of a linear segment, its derivatives taken at s: x exact for
+        // linear u (x = x_i + 2 integral of u), u and du/ds of the segment.
+        let inside = |w: f64, s: f64| {
             let d = grid[i + 1] - grid[i];
-            let (dq, ddq, dddq) = derivatives(0.5 * (grid[i] + grid[i + 1]));
-            out.push(Sample {
-                // x at the midpoint, exact for linear u.
+            let (dq, ddq, dddq) = derivatives(s);
+            Sample {
                 x: vec![
                     (col_x(i), 1.0),
-                    (col_u(i), 0.75 * d),
-                    (col_u(i + 1), 0.25 * d),
+                    (col_u(i), d * (2.0 * w - w * w)),
+                    (col_u(i + 1), d * w * w),
                 ],
-                u: vec![(col_u(i), 0.5), (col_u(i + 1), 0.5)],
+                u: vec![(col_u(i), 1.0 - w), (col_u(i + 1), w)],
                 slope: end_slope(model, grid, i, 0),
                 dq,
                 ddq,
                 dddq,
-            });
+            }
+        };
+        out.push(inside(0.5, 0.5 * (grid[i] + grid[i + 1])));
+        if scheme == JerkPoints::Segments {
+            let nudge = BREAK_NUDGE * (grid[n - 1] - grid[0]);
+            let d = grid[i + 1] - grid[i];
+            let breaks = path.breaks();
+            for &b in breaks.iter().filter(|&&b| b > grid[i] && b < grid[i + 1]) {
+                for s in [b - nudge, b] {
+                    out.push(inside((s - grid[i]) / d, s));
+                }
+            }
         }
     }
     if scheme == JerkPoints::Midpoints {

@@ -390,8 +390,11 @@ fn convex_guide(
     options: &JerkOptions,
 ) -> Result<Target> {
     let coarse = PathConstraints::build(robot, path, limits, CONVEX_GUIDE_POINTS)?;
+    // The guide keeps the midpoint samples: the shape is what it needs, and the plans were
+    // tuned on it.
     let solve_options = convex::ConvexJerkOptions {
         tolerance: CONVEX_GUIDE_TOLERANCE,
+        jerk_points: convex::JerkPoints::Midpoints,
         ..Default::default()
     };
     let (x0, x1) = (options.sdot_start.powi(2), options.sdot_end.powi(2));
