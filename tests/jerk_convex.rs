@@ -435,7 +435,7 @@ fn huge_jerk_limit_matches_torque_only() {
 #[test]
 fn grid_independent_when_the_jerk_limit_binds_at_rest() {
     let mut t = vec![];
-    for n in [100, 300] {
+    for n in [250, 500] {
         let (pc, path) = setup("industrial6", "industrial6_short", n);
         let jerk = vec![250.0; pc.dof()];
         let r = convex::solve(&pc, &path, &jerk, 0.0, 0.0).unwrap();
@@ -448,13 +448,13 @@ fn grid_independent_when_the_jerk_limit_binds_at_rest() {
         assert!(worst_jerk_ratio(&pc, &path, &r, &jerk, JerkPoints::Segments) <= 1.0 + 1e-3);
         t.push(r.duration());
     }
-    println!("T(N = 100) = {:.6} s, T(N = 300) = {:.6} s", t[0], t[1]);
-    // The samples at both ends of every segment are first order in the grid spacing:
-    // 1.2e-3 apart here, 4e-5 between N = 500 and 1000.
-    assert!((t[0] - t[1]).abs() <= 2e-3 * t[1], "{t:?}");
+    println!("T(N = 250) = {:.6} s, T(N = 500) = {:.6} s", t[0], t[1]);
+    // The samples at both ends of every segment are first order in the grid spacing
+    // (1.5e-3 between N = 100 and 500, 4e-5 between N = 500 and 1000).
+    assert!((t[0] - t[1]).abs() <= 1e-3 * t[1], "{t:?}");
 
     // Linear u at the rest ends: slower, and still drifting with N.
-    let (pc, path) = setup("industrial6", "industrial6_short", 100);
+    let (pc, path) = setup("industrial6", "industrial6_short", 250);
     let options = ConvexJerkOptions {
         cubic_rest_ends: false,
         ..Default::default()
