@@ -106,13 +106,10 @@
 use crate::Path;
 use crate::constraints::PathConstraints;
 use crate::error::{Error, LimitKind, Result};
+use crate::path::BREAK_NUDGE;
 use crate::topp::convex::{Problem, Rows, push_time_cones, run_linear};
 use crate::topp::{self, DEG_TOL, Profile};
 use clarabel::algebra::CscMatrix;
-
-/// Relative distance (of the path length) before a breakpoint at which the piece on its
-/// left is evaluated ([`JerkPoints::Segments`]).
-const BREAK_NUDGE: f64 = 1e-12;
 
 /// Where x̂ is below this fraction of its largest value it is raised to it before the
 /// jerk rows are linearized (the tangent stays an inner approximation, see the module

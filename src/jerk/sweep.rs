@@ -29,6 +29,7 @@ use crate::constraints::Limits;
 use crate::constraints::coefficient_table::CoefficientTable;
 use crate::constraints::jerk::StateViolation;
 use crate::constraints::point::PointData;
+use crate::path::BREAK_NUDGE;
 use crate::trajectory::Knot;
 use crate::{LimitKind, Path};
 
@@ -59,10 +60,6 @@ const LANDING_STEPS: f64 = 32.0;
 
 /// Number of lookahead distances (doubling from one step) of the tracking law.
 const LOOKAHEAD: usize = 10;
-
-/// Relative distance (of the path length) from a breakpoint at which the piece on one
-/// side of it is evaluated.
-const BREAK_NUDGE: f64 = 1e-12;
 
 /// Share of the other joints' path-jerk authority that a joint's state terms may rely on
 /// in the tracking guides ([`PointData::jerk_room_accel_bounds`]).

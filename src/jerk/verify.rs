@@ -9,6 +9,7 @@
 
 use crate::constraints::Limits;
 use crate::metrics::servo_times;
+use crate::path::BREAK_NUDGE;
 use crate::robot::MAX_DOF;
 use crate::trajectory::{PathState, joint_state};
 use crate::{LimitKind, Trajectory};
@@ -50,7 +51,7 @@ pub fn violations(
         check(t, law.state(t).0, None, true);
     }
     let breaks = path.breaks();
-    let near = 1e-12 * (path.s_end() - path.s_start());
+    let near = BREAK_NUDGE * (path.s_end() - path.s_start());
     for (k, kn) in knots.iter().enumerate() {
         let state = PathState {
             s: kn.s,

@@ -18,6 +18,11 @@ use crate::validate;
 
 pub use ppoly::MAX_DEGREE;
 
+/// Relative distance (of the path length) from a breakpoint at which the piece on one
+/// side of it is evaluated, or within which a point counts as on the breakpoint (where a
+/// spline's q''' jumps).
+pub const BREAK_NUDGE: f64 = 1e-12;
+
 /// A joint path q(s), s in [s_start, s_end]. Immutable, `Send + Sync`.
 ///
 /// Internally a piecewise polynomial of one degree (<= [`MAX_DEGREE`]) on every segment
