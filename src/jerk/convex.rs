@@ -527,7 +527,9 @@ fn jerk_samples(
             continue;
         }
         // At fraction w of a linear segment, its derivatives taken at s: x exact for
-        // linear u (x = x_i + 2 integral of u), u and du/ds of the segment.
+        // linear u (x = x_i + 2 integral of u), u and du/ds of the segment. (w and s are
+        // both given so that the midpoint row is exact to the bit: the coarse convex
+        // guide uses it, and the plans tracking it are sensitive to its last bits.)
         let inside = |w: f64, s: f64| {
             let d = grid[i + 1] - grid[i];
             let (dq, ddq, dddq) = derivatives(s);

@@ -75,7 +75,7 @@ pub fn violations(
             check(t, law.state(t).0, None, false);
         }
     }
-    for &b in &path.breaks()[1..path.breaks().len() - 1] {
+    for &b in &breaks[1..breaks.len() - 1] {
         let k = knots.partition_point(|kn| kn.s <= b);
         if k == 0 || k >= knots.len() {
             continue;
