@@ -383,12 +383,13 @@ fn fig6_torque_rate_falls_as_in_table_iii() {
 /// The fast planner against the converged convex reference (`jerk::convex`) on the same
 /// grid (N = 500): the gap on every shipped path is printed (the README lists them); the
 /// ones in `NEAR` are held to the 3% target, the others (the cubic splines of the 6-axis
-/// pick-and-place paths, where joints stop and reverse at the pick and place poses, and
-/// of the Fig. 6 path: 3.0-4.1%) to 6%.
+/// pick-and-place paths, where joints stop and reverse at the pick and place poses:
+/// 3.1-3.4%) to 6%.
 #[test]
 fn shooting_is_near_the_convex_reference() {
-    const NEAR: [&str; 11] = [
+    const NEAR: [&str; 12] = [
         "industrial6_fig6 (quintic)",
+        "industrial6_fig6 (cubic)",
         "industrial6_pick (quintic)",
         "industrial6_short (quintic)",
         "industrial6_short (cubic)",
@@ -424,7 +425,7 @@ fn shooting_is_near_the_convex_reference() {
             gap > -0.01,
             "{name}: shooting beats the convex reference by {gap}"
         );
-        // The target (3%) where it is met; the rest (3.0-4.1% now) within 6%.
+        // The target (3%) where it is met; the rest (3.1-3.4% now) within 6%.
         let near = if NEAR.contains(&name.as_str()) {
             0.03
         } else {

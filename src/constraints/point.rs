@@ -304,58 +304,29 @@ impl PointData {
         (lo, hi)
     }
 
-    /// A squared path velocity up to which the jerk limits leave room for every joint at
-    /// path acceleration `sdd`, 1/s^2, or `x_limit` when that is lower: each joint k keeps
-    /// |q'''_k| sd^3 + 3 |q''_k| sd |sdd| <= J_k + |q'_k| j_room, where j_room is the
-    /// path jerk that the other joints' limits leave (min over l != k of J_l / |q'_l|).
-    /// Where every q' vanishes (the ends of a waypoint path) or one joint stops and
-    /// reverses, this is what bounds sd; elsewhere path jerk can cancel the state terms and
-    /// the bound is loose. A guide for tracking, not a limit: the jerk interval itself
-    /// ([`Self::jerk_bounds`]) is what steps are checked against.
+    /// A squared path velocity up to which the geometric jerk term leaves room for every
+    /// joint, 1/s^2, or `x_limit` when that is lower: each joint k keeps
+    /// |q'''_k| sd^3 <= J_k + |q'_k| j_room, where j_room is the path jerk that the other
+    /// joints' limits leave (min over l != k of J_l / |q'_l|). Where every q' vanishes (the
+    /// ends of a waypoint path) or one joint stops and reverses, this is what bounds sd;
+    /// elsewhere path jerk can cancel the state terms and the bound is loose. A guide for
+    /// tracking, not a limit: the jerk interval itself ([`Self::jerk_bounds`]) is what
+    /// steps are checked against.
     ///
-    /// Returns the smaller of that and `x_limit` (>= 0): a joint whose terms stay within
-    /// its budget at sd = sqrt(x_limit) cannot cap below it and costs no root.
-    pub fn x_jerk_cap(&self, jerk_max: &[f64], sdd: f64, share: f64, x_limit: f64) -> f64 {
-        let n = self.dof;
+    /// The cap is taken at zero path acceleration on purpose. Adding the
+    /// 3 |q''_k| sd |sdd| term at the tracker's own sdd closes a loop: a lower cap makes
+    /// the tracker brake, braking raises |sdd|, and a larger |sdd| lowers the cap again,
+    /// which ran away into deep dents next to joint reversals.
+    pub fn x_jerk_cap(&self, jerk_max: &[f64], share: f64, x_limit: f64) -> f64 {
         let budgets = self.jerk_budgets(jerk_max, share);
-        let (mut v_cap, mut capped) = (x_limit.max(0.0).sqrt(), false);
-        for (k, &budget) in budgets[..n].iter().enumerate() {
-            let (c3, c1) = (self.dddq[k].abs(), 3.0 * self.ddq[k].abs() * sdd.abs());
-            if !budget.is_finite()
-                || (c3 == 0.0 && c1 == 0.0)
-                || c3 * v_cap * v_cap * v_cap + c1 * v_cap <= budget
-            {
-                continue;
-            }
-            // The root of c3 v^3 + c1 v = budget (increasing in v) lies in [upper / 2,
-            // upper] with upper = min(cbrt(budget / c3), budget / c1): at upper / 2 the
-            // left side is at most 5/8 of the budget. A joint whose root cannot be below
-            // the cap so far is skipped; the others by Newton from above.
-            let upper = if c3 > 0.0 {
-                (budget / c3)
-                    .cbrt()
-                    .min(if c1 > 0.0 { budget / c1 } else { f64::INFINITY })
-            } else {
-                budget / c1
-            };
-            if 0.5 * upper >= v_cap {
-                continue;
-            }
-            let mut v = upper;
-            for _ in 0..8 {
-                let f = c3 * v * v * v + c1 * v - budget;
-                let df = 3.0 * c3 * v * v + c1;
-                if df <= 0.0 || f <= 1e-12 * budget {
-                    break;
-                }
-                v -= f / df;
-            }
-            if v.max(0.0) < v_cap {
-                v_cap = v.max(0.0);
-                capped = true;
+        let mut x_cap = x_limit.max(0.0);
+        for (&budget, dddq) in budgets[..self.dof].iter().zip(&self.dddq) {
+            let c3 = dddq.abs();
+            if budget.is_finite() && c3 * x_cap * x_cap.sqrt() > budget {
+                x_cap = (budget.max(0.0) / c3).cbrt().powi(2);
             }
         }
-        if capped { v_cap * v_cap } else { x_limit }
+        x_cap
     }
 
     /// The admissible path jerk [eta, gamma] at (sd, sdd) (Eq. 12); see

@@ -355,16 +355,15 @@ impl Sweep<'_> {
     }
 
     /// The target (x_T, u_T) in the frame at sigma, capped by the joint velocity limits
-    /// and the jerk cap at `p` (for forward path acceleration `a`) and, forward, by the
-    /// landing profile.
-    fn target(&self, sigma: f64, p: &PointData, a: f64) -> (f64, f64) {
-        let (x, u, _) = self.target_and_source(sigma, p, a);
+    /// and the jerk cap at `p` and, forward, by the landing profile.
+    fn target(&self, sigma: f64, p: &PointData) -> (f64, f64) {
+        let (x, u, _) = self.target_and_source(sigma, p);
         (x, u)
     }
 
     /// [`Self::target`], and whether the undented baseline is what sets it (rather than a
     /// cap, the landing profile or a dent).
-    fn target_and_source(&self, sigma: f64, p: &PointData, a: f64) -> (f64, f64, bool) {
+    fn target_and_source(&self, sigma: f64, p: &PointData) -> (f64, f64, bool) {
         let s = self.s_of(sigma);
         let (mut x, mut u) = self.target.guide(s);
         let x_base = x;
@@ -373,7 +372,7 @@ impl Sweep<'_> {
         if x_vel < x {
             (x, u) = (x_vel, 0.5 * dx_vel);
         }
-        let x_jerk = p.x_jerk_cap(self.problem.plan_jerk, a, JERK_ROOM_SHARE, x);
+        let x_jerk = p.x_jerk_cap(self.problem.plan_jerk, JERK_ROOM_SHARE, x);
         if x_jerk < x {
             (x, u) = (x_jerk, 0.0);
         }
@@ -475,8 +474,7 @@ impl Sweep<'_> {
             samples.last_mut().expect("not empty").j = j;
             samples.push(z1);
             if self.direction == Direction::Backward && self.landing.is_none() {
-                let (xt1, ut1, on_baseline) =
-                    self.target_and_source(z1.sigma, p1, self.to_forward(z1.a));
+                let (xt1, ut1, on_baseline) = self.target_and_source(z1.sigma, p1);
                 let x1 = z1.v * z1.v;
                 let close = on_baseline
                     && (xt1 - x1).abs() <= SETTLE_GAP * xt1
@@ -528,7 +526,7 @@ impl Sweep<'_> {
         // Aim at the target where this step ends.
         let v_next = z.v + z.a * h;
         let sigma_next = z.sigma + h * (z.v + 0.5 * h * z.a);
-        let (xt, ut) = self.target(sigma_next, p, self.to_forward(z.a));
+        let (xt, ut) = self.target(sigma_next, p);
         let e = xt - v_next * v_next;
         let vv = z.v.max(V_FLOOR);
         let gain = LINEAR_GAIN / (vv * self.problem.dt);
