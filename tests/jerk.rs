@@ -381,26 +381,10 @@ fn fig6_torque_rate_falls_as_in_table_iii() {
 }
 
 /// The fast planner against the converged convex reference (`jerk::convex`) on the same
-/// grid (N = 500): the gap on every shipped path is printed (the README lists them); the
-/// ones in `NEAR` are held to the 3% target, the others (the cubic splines of the 6-axis
-/// pick-and-place paths, where joints stop and reverse at the pick and place poses:
-/// 3.1-3.4%) to 6%.
+/// grid (N = 500): the gap on every shipped path is printed (the README lists them) and
+/// held to the 3% target.
 #[test]
 fn shooting_is_near_the_convex_reference() {
-    const NEAR: [&str; 12] = [
-        "industrial6_fig6 (quintic)",
-        "industrial6_fig6 (cubic)",
-        "industrial6_pick (quintic)",
-        "industrial6_short (quintic)",
-        "industrial6_short (cubic)",
-        "ur5e_pick (quintic)",
-        "panda_pick (quintic)",
-        "panda_pick (cubic)",
-        "panda_short (quintic)",
-        "panda_short (cubic)",
-        "ur5e_short (quintic)",
-        "ur5e_short (cubic)",
-    ];
     for (name, robot, path) in cases() {
         let n = robot.dof();
         let options = jerk_options(n, JERK);
@@ -425,14 +409,8 @@ fn shooting_is_near_the_convex_reference() {
             gap > -0.01,
             "{name}: shooting beats the convex reference by {gap}"
         );
-        // The target (3%) where it is met; the rest (3.1-3.4% now) within 6%.
-        let near = if NEAR.contains(&name.as_str()) {
-            0.03
-        } else {
-            0.06
-        };
         assert!(
-            gap <= near,
+            gap <= 0.03,
             "{name}: {:.2}% slower than the convex reference",
             100.0 * gap
         );

@@ -68,9 +68,12 @@ pub enum Guide {
     /// The baseline with the humps cut off that the path covers in `time` s at its mean
     /// velocity (a morphological opening, [`target::Target::new`]).
     Opened { time: f64 },
-    /// The convex reference ([`convex`]) solved loosely on a coarse grid
-    /// ([`CONVEX_GUIDE_POINTS`]), below the baseline.
-    CoarseConvex,
+    /// The convex reference ([`convex`]) solved loosely ([`CONVEX_GUIDE_TOLERANCE`]) on a
+    /// coarse grid of `points` points with its jerk rows at `rows`, below the baseline.
+    CoarseConvex {
+        points: usize,
+        rows: convex::JerkPoints,
+    },
 }
 
 /// The guides in the order they are tried. Which one is fastest depends on the path:
@@ -80,9 +83,22 @@ pub enum Guide {
 /// jerk-limited optimum crosses long stretches nearly flat, below every valley of the
 /// baseline, a shape that dents of the baseline do not find and the coarse convex
 /// profile has (11-12% shorter plans on the 6-axis arms' pick-and-place cubic splines).
-const GUIDES: [Guide; 4] = [
+/// Two coarse convex guides, because the plan that tracks one is as sensitive to it as to
+/// the others: 100 points with the midpoint rows (the shape of the earlier reference) and
+/// 200 with the rows where the jerk can peak each win on some of the shipped
+/// pick-and-place paths, by up to 1.5% of the duration (either alone leaves one of them
+/// 3.4-3.8% above the converged reference, both together 2.95% at most); the second costs
+/// those plans about 0.35 s of SOCPs.
+const GUIDES: [Guide; 5] = [
     Guide::Baseline,
-    Guide::CoarseConvex,
+    Guide::CoarseConvex {
+        points: 100,
+        rows: convex::JerkPoints::Midpoints,
+    },
+    Guide::CoarseConvex {
+        points: 200,
+        rows: convex::JerkPoints::Segments,
+    },
     Guide::Opened { time: 0.2 },
     Guide::Opened { time: 0.3 },
 ];
@@ -93,11 +109,10 @@ const GUIDES: [Guide; 4] = [
 /// On smooth paths (56 random ones, 1.01-1.13x) they never won and doubled the planning
 /// time.
 const GUIDE_PENALTY: f64 = 1.15;
-/// Grid points of [`Guide::CoarseConvex`], and the relative change of duration at which
-/// its sequential SOCPs stop (a guide needs the shape, not the last 1e-4). It is tried
-/// only where the best plan so far needed dents (a short path that the first guide
+/// The relative change of duration at which the sequential SOCPs of
+/// [`Guide::CoarseConvex`] stop (a guide needs the shape, not the last 1e-4). That guide is
+/// tried only where the best plan so far needed dents (a short path that the first guide
 /// follows without any is not helped by it, and the SOCPs would cost it 20x its time).
-const CONVEX_GUIDE_POINTS: usize = 100;
 const CONVEX_GUIDE_TOLERANCE: f64 = 1e-2;
 /// See [`jerk_cap`].
 const JERK_CAP_FACTOR: f64 = 1e3;
@@ -223,7 +238,7 @@ pub fn refine(
         for guide in GUIDES {
             if let Some((b, r)) = &best
                 && (b.duration() <= GUIDE_PENALTY * scaled.duration()
-                    || (guide == Guide::CoarseConvex && r.dents.is_empty()))
+                    || (matches!(guide, Guide::CoarseConvex { .. }) && r.dents.is_empty()))
             {
                 continue;
             }
@@ -231,10 +246,12 @@ pub fn refine(
                 Guide::Baseline => Target::new(&scaled, 0.0),
                 Guide::Opened { time } => Target::new(&scaled, time * mean_velocity(&scaled)),
                 // A convex guide that cannot be had (the coarse problem fails) is skipped.
-                Guide::CoarseConvex => match convex_guide(robot, path, limits, &scaled, options) {
-                    Ok(target) => target,
-                    Err(_) => continue,
-                },
+                Guide::CoarseConvex { points, rows } => {
+                    match convex_guide(robot, path, limits, &scaled, options, points, rows) {
+                        Ok(target) => target,
+                        Err(_) => continue,
+                    }
+                }
             };
             let mut run = RefineStats {
                 guide,
@@ -381,20 +398,21 @@ fn refine_target(
 }
 
 /// The target of [`Guide::CoarseConvex`] on the grid of `baseline`: the convex reference
-/// on [`CONVEX_GUIDE_POINTS`] points, linear between them, capped by `baseline`.
+/// on `points` grid points with its jerk rows at `rows`, linear between them, capped by
+/// `baseline`.
 fn convex_guide(
     robot: &Robot,
     path: &Path,
     limits: &Limits,
     baseline: &Profile,
     options: &JerkOptions,
+    points: usize,
+    rows: convex::JerkPoints,
 ) -> Result<Target> {
-    let coarse = PathConstraints::build(robot, path, limits, CONVEX_GUIDE_POINTS)?;
-    // The guide keeps the midpoint samples: the shape is what it needs, and the plans were
-    // tuned on it.
+    let coarse = PathConstraints::build(robot, path, limits, points)?;
     let solve_options = convex::ConvexJerkOptions {
         tolerance: CONVEX_GUIDE_TOLERANCE,
-        jerk_points: convex::JerkPoints::Midpoints,
+        jerk_points: rows,
         ..Default::default()
     };
     let (x0, x1) = (options.sdot_start.powi(2), options.sdot_end.powi(2));
