@@ -107,6 +107,7 @@ use crate::Path;
 use crate::constraints::PathConstraints;
 use crate::error::{Error, LimitKind, Result};
 use crate::path::BREAK_NUDGE;
+pub use crate::topp::convex::SolverAccuracy;
 use crate::topp::convex::{Problem, Rows, push_time_cones, run_linear};
 use crate::topp::{self, DEG_TOL, Profile};
 use clarabel::algebra::CscMatrix;
@@ -149,6 +150,8 @@ pub struct ConvexJerkOptions {
     /// constant-path-jerk start s ~ t^3 (module docs); `false`: linear u there as
     /// everywhere else.
     pub cubic_rest_ends: bool,
+    /// How far each SOCP is solved.
+    pub accuracy: SolverAccuracy,
 }
 
 impl Default for ConvexJerkOptions {
@@ -158,6 +161,7 @@ impl Default for ConvexJerkOptions {
             tolerance: 1e-4,
             jerk_points: JerkPoints::default(),
             cubic_rest_ends: true,
+            accuracy: SolverAccuracy::TIGHT,
         }
     }
 }
@@ -264,10 +268,18 @@ pub fn solve_with(
             format!("the jerk-limited convex reference needs >= 4, got {n}"),
         ));
     }
-    if options.max_iterations == 0 || options.tolerance.is_nan() || options.tolerance < 0.0 {
+    let solver_tolerance = options.accuracy.tolerance;
+    if options.max_iterations == 0
+        || options.tolerance.is_nan()
+        || options.tolerance < 0.0
+        || !(solver_tolerance.is_finite() && solver_tolerance > 0.0)
+    {
         return Err(Error::invalid(
             "options",
-            format!("max_iterations must be >= 1 and tolerance >= 0, got {options:?}"),
+            format!(
+                "max_iterations must be >= 1, tolerance >= 0 and accuracy.tolerance finite \
+                 and > 0, got {options:?}"
+            ),
         ));
     }
     let base = topp::reachability(pc, x_start, x_end)?;
@@ -295,7 +307,7 @@ pub fn solve_with(
     let mut last = None;
     for _ in 0..options.max_iterations {
         let problem = static_rows.with_jerk(pc, &model, &samples, jerk_max, &z_hat);
-        let z = run_linear(&q, &problem, pc.grid()[0])?;
+        let z = run_linear(&q, &problem, pc.grid()[0], options.accuracy)?;
         let (profile, u_grid, duration) = extract(pc, &model, &z, x_start, x_end);
         if let Some(&prev) = durations.last() {
             converged = (duration - prev).abs() <= options.tolerance * duration;

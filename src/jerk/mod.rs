@@ -69,10 +69,12 @@ pub enum Guide {
     /// velocity (a morphological opening, [`target::Target::new`]).
     Opened { time: f64 },
     /// The convex reference ([`convex`]) solved loosely ([`CONVEX_GUIDE_TOLERANCE`]) on a
-    /// coarse grid of `points` points with its jerk rows at `rows`, below the baseline.
+    /// coarse grid of `points` points with its jerk rows at `rows`, each SOCP to
+    /// `accuracy`, below the baseline.
     CoarseConvex {
         points: usize,
         rows: convex::JerkPoints,
+        accuracy: convex::SolverAccuracy,
     },
 }
 
@@ -87,17 +89,19 @@ pub enum Guide {
 /// the others: 100 points with the midpoint rows (the shape of the earlier reference) and
 /// 200 with the rows where the jerk can peak each win on some of the shipped
 /// pick-and-place paths, by up to 1.5% of the duration (either alone leaves one of them
-/// 3.4-3.8% above the converged reference, both together 2.95% at most); the second costs
-/// those plans about 0.35 s of SOCPs.
+/// 3.4-3.8% above the converged reference, both together 2.95% at most); the second
+/// doubles those plans' time (0.2-0.25 s to 0.45-0.5 s).
 const GUIDES: [Guide; 5] = [
     Guide::Baseline,
     Guide::CoarseConvex {
         points: 100,
         rows: convex::JerkPoints::Midpoints,
+        accuracy: convex::SolverAccuracy::TIGHT,
     },
     Guide::CoarseConvex {
         points: 200,
         rows: convex::JerkPoints::Segments,
+        accuracy: LOOSE_SOCP,
     },
     Guide::Opened { time: 0.2 },
     Guide::Opened { time: 0.3 },
@@ -114,6 +118,15 @@ const GUIDE_PENALTY: f64 = 1.15;
 /// tried only where the best plan so far needed dents (a short path that the first guide
 /// follows without any is not helped by it, and the SOCPs would cost it 20x its time).
 const CONVEX_GUIDE_TOLERANCE: f64 = 1e-2;
+/// The second coarse convex guide's SOCPs are solved to 1e-7 without iterative
+/// refinement: the same guide duration to 1e-6 for 0.8 of the time. The first keeps the
+/// tight solves it was tuned on (loosened, it moved `ur5e_pick` from 2.95% to 3.06%
+/// above the converged reference, another sign of how sensitive the dents are to the
+/// guide).
+const LOOSE_SOCP: convex::SolverAccuracy = convex::SolverAccuracy {
+    tolerance: 1e-7,
+    refinement: false,
+};
 /// See [`jerk_cap`].
 const JERK_CAP_FACTOR: f64 = 1e3;
 /// Deepest dent tried (relative lowering of x).
@@ -246,8 +259,13 @@ pub fn refine(
                 Guide::Baseline => Target::new(&scaled, 0.0),
                 Guide::Opened { time } => Target::new(&scaled, time * mean_velocity(&scaled)),
                 // A convex guide that cannot be had (the coarse problem fails) is skipped.
-                Guide::CoarseConvex { points, rows } => {
-                    match convex_guide(robot, path, limits, &scaled, options, points, rows) {
+                Guide::CoarseConvex {
+                    points,
+                    rows,
+                    accuracy,
+                } => {
+                    let coarse = (points, rows, accuracy);
+                    match convex_guide(robot, path, limits, &scaled, options, coarse) {
                         Ok(target) => target,
                         Err(_) => continue,
                     }
@@ -398,21 +416,21 @@ fn refine_target(
 }
 
 /// The target of [`Guide::CoarseConvex`] on the grid of `baseline`: the convex reference
-/// on `points` grid points with its jerk rows at `rows`, linear between them, capped by
-/// `baseline`.
+/// on `points` grid points with its jerk rows at `rows` and each SOCP solved to
+/// `accuracy`, linear between them, capped by `baseline`.
 fn convex_guide(
     robot: &Robot,
     path: &Path,
     limits: &Limits,
     baseline: &Profile,
     options: &JerkOptions,
-    points: usize,
-    rows: convex::JerkPoints,
+    (points, rows, accuracy): (usize, convex::JerkPoints, convex::SolverAccuracy),
 ) -> Result<Target> {
     let coarse = PathConstraints::build(robot, path, limits, points)?;
     let solve_options = convex::ConvexJerkOptions {
         tolerance: CONVEX_GUIDE_TOLERANCE,
         jerk_points: rows,
+        accuracy,
         ..Default::default()
     };
     let (x0, x1) = (options.sdot_start.powi(2), options.sdot_end.powi(2));

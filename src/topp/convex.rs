@@ -191,21 +191,44 @@ fn run(pc: &PathConstraints, problem: &Problem) -> Result<Vec<f64>> {
     for i in 0..n - 1 {
         q[col_t(i)] = 1.0;
     }
-    run_linear(&q, problem, pc.grid()[0])
+    run_linear(&q, problem, pc.grid()[0], SolverAccuracy::TIGHT)
 }
 
-/// Minimizes `q . z` subject to `problem` with clarabel; the primal solution, or the error
-/// its status means (`s0`, the first grid point, is the placeholder location of an
-/// infeasibility). Also used by [`crate::jerk::convex`].
-pub(crate) fn run_linear(q: &[f64], problem: &Problem, s0: f64) -> Result<Vec<f64>> {
+/// How far clarabel takes each SOCP.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverAccuracy {
+    /// Absolute and relative duality gap and feasibility tolerance.
+    pub tolerance: f64,
+    /// Iterative refinement of every KKT solve.
+    pub refinement: bool,
+}
+
+impl SolverAccuracy {
+    /// What a reference needs: 1e-10, refined.
+    pub const TIGHT: SolverAccuracy = SolverAccuracy {
+        tolerance: 1e-10,
+        refinement: true,
+    };
+}
+
+/// Minimizes `q . z` subject to `problem` with clarabel to `accuracy`; the primal
+/// solution, or the error its status means (`s0`, the first grid point, is the placeholder
+/// location of an infeasibility). Also used by [`crate::jerk::convex`].
+pub(crate) fn run_linear(
+    q: &[f64],
+    problem: &Problem,
+    s0: f64,
+    accuracy: SolverAccuracy,
+) -> Result<Vec<f64>> {
     let n_var = q.len();
     let p = CscMatrix::zeros((n_var, n_var));
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(500)
-        .tol_gap_abs(1e-10)
-        .tol_gap_rel(1e-10)
-        .tol_feas(1e-10)
+        .tol_gap_abs(accuracy.tolerance)
+        .tol_gap_rel(accuracy.tolerance)
+        .tol_feas(accuracy.tolerance)
+        .iterative_refinement_enable(accuracy.refinement)
         .build()
         .map_err(|e| Error::Solver(format!("clarabel settings: {e}")))?;
     let mut solver = DefaultSolver::new(&p, q, &problem.a, &problem.b, &problem.cones, settings)
