@@ -49,7 +49,7 @@ use crate::topp::Profile;
 use crate::trajectory::Knot;
 use crate::{LimitKind, Path, Robot, Trajectory};
 use sweep::{Cause, Direction, Failure, Landing, Outcome, Problem, Sample, Sweep};
-use target::{Dent, GuideSddot, Target};
+use target::{Dent, GuideSddot, GuideShape, Target};
 
 /// Relative margin of the limits the tracking law aims at (torque, velocity,
 /// acceleration), and of the jerk limits; a step fails at half of each.
@@ -68,14 +68,10 @@ pub enum Guide {
     /// The baseline with the humps cut off that the path covers in `time` s at its mean
     /// velocity (a morphological opening, [`target::Target::new`]).
     Opened { time: f64 },
-    /// The convex reference ([`convex`]) solved loosely ([`CONVEX_GUIDE_TOLERANCE`]) on a
-    /// coarse grid of `points` points with its jerk rows at `rows`, each SOCP to
-    /// `accuracy`, below the baseline.
-    CoarseConvex {
-        points: usize,
-        rows: convex::JerkPoints,
-        accuracy: convex::SolverAccuracy,
-    },
+    /// The convex reference ([`convex`]) solved loosely on a coarse grid
+    /// ([`CONVEX_GUIDE_POINTS`]), below the baseline, tracked as a jerk-limited profile
+    /// ([`GuideShape::JerkLimited`]).
+    CoarseConvex,
 }
 
 /// The guides in the order they are tried. Which one is fastest depends on the path:
@@ -85,24 +81,9 @@ pub enum Guide {
 /// jerk-limited optimum crosses long stretches nearly flat, below every valley of the
 /// baseline, a shape that dents of the baseline do not find and the coarse convex
 /// profile has (11-12% shorter plans on the 6-axis arms' pick-and-place cubic splines).
-/// Two coarse convex guides, because the plan that tracks one is as sensitive to it as to
-/// the others: 100 points with the midpoint rows (the shape of the earlier reference) and
-/// 200 with the rows where the jerk can peak each win on some of the shipped
-/// pick-and-place paths, by up to 1.5% of the duration (either alone leaves one of them
-/// 3.4-3.8% above the converged reference, both together 2.95% at most); the second
-/// doubles those plans' time (0.2-0.25 s to 0.45-0.5 s).
-const GUIDES: [Guide; 5] = [
+const GUIDES: [Guide; 4] = [
     Guide::Baseline,
-    Guide::CoarseConvex {
-        points: 100,
-        rows: convex::JerkPoints::Midpoints,
-        accuracy: convex::SolverAccuracy::TIGHT,
-    },
-    Guide::CoarseConvex {
-        points: 200,
-        rows: convex::JerkPoints::Segments,
-        accuracy: LOOSE_SOCP,
-    },
+    Guide::CoarseConvex,
     Guide::Opened { time: 0.2 },
     Guide::Opened { time: 0.3 },
 ];
@@ -113,17 +94,20 @@ const GUIDES: [Guide; 5] = [
 /// On smooth paths (56 random ones, 1.01-1.13x) they never won and doubled the planning
 /// time.
 const GUIDE_PENALTY: f64 = 1.15;
-/// The relative change of duration at which the sequential SOCPs of
-/// [`Guide::CoarseConvex`] stop (a guide needs the shape, not the last 1e-4). That guide is
-/// tried only where the best plan so far needed dents (a short path that the first guide
-/// follows without any is not helped by it, and the SOCPs would cost it 20x its time).
+/// Grid points of [`Guide::CoarseConvex`], where its jerk rows sit, the relative change
+/// of duration at which its sequential SOCPs stop (a guide needs the shape, not the last
+/// 1e-4) and how far each SOCP is solved (1e-7 without iterative refinement: the same
+/// guide duration to 1e-6 for 0.8 of the time of 1e-10). It is tried only where the
+/// best plan so far needed dents (a short path that the first guide follows without any
+/// is not helped by it, and the SOCPs would cost it 50x its time). On the shipped
+/// pick-and-place paths, 200 points put every plan within 2.1% of the converged
+/// reference, 150 and 250 within 2.9% and 2.6%, 100 points (with these rows) 3.4%; the
+/// 100 points with the segment midpoint rows that the guide had before needed a second
+/// guide beside it to stay within 3%.
+const CONVEX_GUIDE_POINTS: usize = 200;
+const CONVEX_GUIDE_ROWS: convex::JerkPoints = convex::JerkPoints::Segments;
 const CONVEX_GUIDE_TOLERANCE: f64 = 1e-2;
-/// The second coarse convex guide's SOCPs are solved to 1e-7 without iterative
-/// refinement: the same guide duration to 1e-6 for 0.8 of the time. The first keeps the
-/// tight solves it was tuned on (loosened, it moved `ur5e_pick` from 2.95% to 3.06%
-/// above the converged reference, another sign of how sensitive the dents are to the
-/// guide).
-const LOOSE_SOCP: convex::SolverAccuracy = convex::SolverAccuracy {
+const CONVEX_GUIDE_ACCURACY: convex::SolverAccuracy = convex::SolverAccuracy {
     tolerance: 1e-7,
     refinement: false,
 };
@@ -166,6 +150,10 @@ pub struct JerkOptions {
     /// Path velocity at the start and end, 1/s.
     pub sdot_start: f64,
     pub sdot_end: f64,
+    /// What the profile handed to [`refine`] is: [`GuideShape::Cornered`] for the
+    /// torque-limited baseline, [`GuideShape::JerkLimited`] for the converged convex
+    /// reference ([`crate::Method::JerkConvex`]).
+    pub baseline_shape: GuideShape,
 }
 
 /// What the refinement did, for reports.
@@ -251,25 +239,20 @@ pub fn refine(
         for guide in GUIDES {
             if let Some((b, r)) = &best
                 && (b.duration() <= GUIDE_PENALTY * scaled.duration()
-                    || (matches!(guide, Guide::CoarseConvex { .. }) && r.dents.is_empty()))
+                    || (guide == Guide::CoarseConvex && r.dents.is_empty()))
             {
                 continue;
             }
             let target = match guide {
-                Guide::Baseline => Target::new(&scaled, 0.0),
-                Guide::Opened { time } => Target::new(&scaled, time * mean_velocity(&scaled)),
-                // A convex guide that cannot be had (the coarse problem fails) is skipped.
-                Guide::CoarseConvex {
-                    points,
-                    rows,
-                    accuracy,
-                } => {
-                    let coarse = (points, rows, accuracy);
-                    match convex_guide(robot, path, limits, &scaled, options, coarse) {
-                        Ok(target) => target,
-                        Err(_) => continue,
-                    }
+                Guide::Baseline => Target::new(&scaled, 0.0, options.baseline_shape),
+                Guide::Opened { time } => {
+                    Target::new(&scaled, time * mean_velocity(&scaled), GuideShape::Cornered)
                 }
+                // A convex guide that cannot be had (the coarse problem fails) is skipped.
+                Guide::CoarseConvex => match convex_guide(robot, path, limits, &scaled, options) {
+                    Ok(target) => target,
+                    Err(_) => continue,
+                },
             };
             let mut run = RefineStats {
                 guide,
@@ -416,21 +399,19 @@ fn refine_target(
 }
 
 /// The target of [`Guide::CoarseConvex`] on the grid of `baseline`: the convex reference
-/// on `points` grid points with its jerk rows at `rows` and each SOCP solved to
-/// `accuracy`, linear between them, capped by `baseline`.
+/// on [`CONVEX_GUIDE_POINTS`] points, linear between them, capped by `baseline`.
 fn convex_guide(
     robot: &Robot,
     path: &Path,
     limits: &Limits,
     baseline: &Profile,
     options: &JerkOptions,
-    (points, rows, accuracy): (usize, convex::JerkPoints, convex::SolverAccuracy),
 ) -> Result<Target> {
-    let coarse = PathConstraints::build(robot, path, limits, points)?;
+    let coarse = PathConstraints::build(robot, path, limits, CONVEX_GUIDE_POINTS)?;
     let solve_options = convex::ConvexJerkOptions {
         tolerance: CONVEX_GUIDE_TOLERANCE,
-        jerk_points: rows,
-        accuracy,
+        jerk_points: CONVEX_GUIDE_ROWS,
+        accuracy: CONVEX_GUIDE_ACCURACY,
         ..Default::default()
     };
     let (x0, x1) = (options.sdot_start.powi(2), options.sdot_end.powi(2));
@@ -450,7 +431,12 @@ fn convex_guide(
         .collect();
     // Its sddot stays per segment: interpolated, one of the shipped plans (ur5e_pick,
     // cubic spline) failed at a dent and came out 13% longer.
-    Ok(Target::with_guide(baseline, guide, GuideSddot::PerSegment))
+    Ok(Target::with_guide(
+        baseline,
+        guide,
+        GuideSddot::PerSegment,
+        GuideShape::JerkLimited,
+    ))
 }
 
 /// [`Problem::jerk_cap`]: [`JERK_CAP_FACTOR`] times the path jerk that the tightest

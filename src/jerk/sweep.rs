@@ -33,7 +33,8 @@ use crate::path::BREAK_NUDGE;
 use crate::trajectory::Knot;
 use crate::{LimitKind, Path};
 
-/// Fraction of the braking rate the tracking law plans with.
+/// Fraction of the braking rate the tracking law plans with (the lookahead's is the
+/// target's, [`Target::lookahead_braking`]).
 const KAPPA: f64 = 0.5;
 
 /// Gain of the linear part of the law, per step: the gap closes by about this fraction
@@ -392,14 +393,16 @@ impl Sweep<'_> {
         )
     }
 
-    /// The largest frame acceleration from which, lowering it at `KAPPA rate` per unit
-    /// sigma, the profile stays below the (dented) baseline and landing profile at the
-    /// lookahead distances v dt 2^k, k < [`LOOKAHEAD`]: x + 2 a d - KAPPA rate d^2 <=
-    /// x_T(sigma + d). This is what anticipates the target's corners (an alpha -> beta
-    /// switch of the baseline, the start of a velocity limit) that the local law cannot.
+    /// The largest frame acceleration from which, lowering it at `kappa rate` per unit
+    /// sigma (kappa = [`Target::lookahead_braking`]), the profile stays below the (dented)
+    /// baseline and landing profile at the lookahead distances v dt 2^k, k <
+    /// [`LOOKAHEAD`]: x + 2 a d - kappa rate d^2 <= x_T(sigma + d). This is what
+    /// anticipates the target's corners (an alpha -> beta switch of the baseline, the
+    /// start of a velocity limit) that the local law cannot.
     fn lookahead_bound(&self, z: &Sample, rate: f64) -> f64 {
         let x = z.v * z.v;
         let step = z.v.max(V_FLOOR) * self.problem.dt;
+        let braking = self.target.lookahead_braking() * rate;
         let mut bound = f64::INFINITY;
         let mut d = step;
         for _ in 0..LOOKAHEAD {
@@ -415,7 +418,7 @@ impl Sweep<'_> {
                 xt = xt.min(landing.at(s).0);
             }
             xt *= self.target.dent_factor(s).0;
-            bound = bound.min((xt - x + KAPPA * rate * d * d) / (2.0 * d));
+            bound = bound.min((xt - x + braking * d * d) / (2.0 * d));
             d *= 2.0;
         }
         bound
