@@ -6,7 +6,6 @@ use std::time::Instant;
 
 use crate::constraints::{Limits, PathConstraints};
 use crate::error::{Error, Result};
-use crate::jerk::target::GuideShape;
 use crate::jerk::{self, JerkOptions, RefineStats};
 use crate::topp::Profile;
 use crate::trajectory::PlanTiming;
@@ -283,10 +282,7 @@ pub fn plan_details(
                 servo_period: options.servo_period,
                 sdot_start: options.sdot_start,
                 sdot_end: options.sdot_end,
-                baseline_shape: match options.method {
-                    Method::JerkConvex => GuideShape::JerkLimited,
-                    _ => GuideShape::Cornered,
-                },
+                baseline_jerk_limited: options.method == Method::JerkConvex,
             };
             let (trajectory, stats) = jerk::refine(robot, path, &limits, profile, &jerk_options)?;
             (trajectory, Some(stats))

@@ -49,7 +49,7 @@ use crate::topp::Profile;
 use crate::trajectory::Knot;
 use crate::{LimitKind, Path, Robot, Trajectory};
 use sweep::{Cause, Direction, Failure, Landing, Outcome, Problem, Sample, Sweep};
-use target::{Dent, GuideSddot, GuideShape, Target};
+use target::{BRAKING_CORNERED, BRAKING_JERK_LIMITED, Dent, GuideSddot, Target};
 
 /// Relative margin of the limits the tracking law aims at (torque, velocity,
 /// acceleration), and of the jerk limits; a step fails at half of each.
@@ -69,9 +69,9 @@ pub enum Guide {
     /// velocity (a morphological opening, [`target::Target::new`]).
     Opened { time: f64 },
     /// The convex reference ([`convex`]) solved loosely on a coarse grid
-    /// ([`CONVEX_GUIDE_POINTS`]), below the baseline, tracked as a jerk-limited profile
-    /// ([`GuideShape::JerkLimited`]).
-    CoarseConvex,
+    /// ([`CONVEX_GUIDE_POINTS`]), below the baseline, tracked with the lookahead planning
+    /// with `braking` of the braking rate ([`Target::lookahead_braking`]).
+    CoarseConvex { braking: f64 },
 }
 
 /// The guides in the order they are tried. Which one is fastest depends on the path:
@@ -81,9 +81,19 @@ pub enum Guide {
 /// jerk-limited optimum crosses long stretches nearly flat, below every valley of the
 /// baseline, a shape that dents of the baseline do not find and the coarse convex
 /// profile has (11-12% shorter plans on the 6-axis arms' pick-and-place cubic splines).
-const GUIDES: [Guide; 4] = [
+/// That profile is tracked twice, with the lookahead braking as on any jerk-limited
+/// profile and as on the baseline: the first wins on most shipped paths and jerk limits,
+/// the second where the tracking needs many dents (at 100 and 500 rad/s^3 on
+/// `industrial6_pick`, 3.0% and 4.6% above the converged reference against 6.1% and
+/// 5.8%). The SOCPs are solved once for both.
+const GUIDES: [Guide; 5] = [
     Guide::Baseline,
-    Guide::CoarseConvex,
+    Guide::CoarseConvex {
+        braking: BRAKING_JERK_LIMITED,
+    },
+    Guide::CoarseConvex {
+        braking: BRAKING_CORNERED,
+    },
     Guide::Opened { time: 0.2 },
     Guide::Opened { time: 0.3 },
 ];
@@ -150,10 +160,10 @@ pub struct JerkOptions {
     /// Path velocity at the start and end, 1/s.
     pub sdot_start: f64,
     pub sdot_end: f64,
-    /// What the profile handed to [`refine`] is: [`GuideShape::Cornered`] for the
-    /// torque-limited baseline, [`GuideShape::JerkLimited`] for the converged convex
-    /// reference ([`crate::Method::JerkConvex`]).
-    pub baseline_shape: GuideShape,
+    /// Whether the profile handed to [`refine`] is jerk-limited already (the converged
+    /// convex reference of [`crate::Method::JerkConvex`]) rather than the torque-limited
+    /// baseline: it sets how the lookahead brakes on it ([`target::BRAKING_JERK_LIMITED`]).
+    pub baseline_jerk_limited: bool,
 }
 
 /// What the refinement did, for reports.
@@ -226,6 +236,14 @@ pub fn refine(
     };
     let mut stats = RefineStats::default();
     let mut failure = None;
+    // The coarse convex profile, solved when a guide first needs it (None inside: it
+    // cannot be had).
+    let mut coarse_convex: Option<Option<Profile>> = None;
+    let baseline_braking = if options.baseline_jerk_limited {
+        BRAKING_JERK_LIMITED
+    } else {
+        BRAKING_CORNERED
+    };
     for &scale in &GLOBAL_SCALES {
         stats.scale = scale;
         let scaled = Profile {
@@ -239,20 +257,25 @@ pub fn refine(
         for guide in GUIDES {
             if let Some((b, r)) = &best
                 && (b.duration() <= GUIDE_PENALTY * scaled.duration()
-                    || (guide == Guide::CoarseConvex && r.dents.is_empty()))
+                    || (matches!(guide, Guide::CoarseConvex { .. }) && r.dents.is_empty()))
             {
                 continue;
             }
             let target = match guide {
-                Guide::Baseline => Target::new(&scaled, 0.0, options.baseline_shape),
+                Guide::Baseline => Target::new(&scaled, 0.0, baseline_braking),
                 Guide::Opened { time } => {
-                    Target::new(&scaled, time * mean_velocity(&scaled), GuideShape::Cornered)
+                    Target::new(&scaled, time * mean_velocity(&scaled), BRAKING_CORNERED)
                 }
                 // A convex guide that cannot be had (the coarse problem fails) is skipped.
-                Guide::CoarseConvex => match convex_guide(robot, path, limits, &scaled, options) {
-                    Ok(target) => target,
-                    Err(_) => continue,
-                },
+                Guide::CoarseConvex { braking } => {
+                    let profile = coarse_convex.get_or_insert_with(|| {
+                        coarse_convex_profile(robot, path, limits, options).ok()
+                    });
+                    match profile {
+                        Some(profile) => convex_guide(profile, &scaled, braking),
+                        None => continue,
+                    }
+                }
             };
             let mut run = RefineStats {
                 guide,
@@ -398,15 +421,13 @@ fn refine_target(
     ))
 }
 
-/// The target of [`Guide::CoarseConvex`] on the grid of `baseline`: the convex reference
-/// on [`CONVEX_GUIDE_POINTS`] points, linear between them, capped by `baseline`.
-fn convex_guide(
+/// The convex reference on [`CONVEX_GUIDE_POINTS`] points, solved loosely.
+fn coarse_convex_profile(
     robot: &Robot,
     path: &Path,
     limits: &Limits,
-    baseline: &Profile,
     options: &JerkOptions,
-) -> Result<Target> {
+) -> Result<Profile> {
     let coarse = PathConstraints::build(robot, path, limits, CONVEX_GUIDE_POINTS)?;
     let solve_options = convex::ConvexJerkOptions {
         tolerance: CONVEX_GUIDE_TOLERANCE,
@@ -415,8 +436,13 @@ fn convex_guide(
         ..Default::default()
     };
     let (x0, x1) = (options.sdot_start.powi(2), options.sdot_end.powi(2));
-    let profile =
-        convex::solve_with(&coarse, path, &options.jerk_max, x0, x1, &solve_options)?.profile;
+    Ok(convex::solve_with(&coarse, path, &options.jerk_max, x0, x1, &solve_options)?.profile)
+}
+
+/// The target of [`Guide::CoarseConvex`] on the grid of `baseline`: the coarse convex
+/// `profile`, linear between its grid points, capped by `baseline`, tracked with
+/// `braking`.
+fn convex_guide(profile: &Profile, baseline: &Profile, braking: f64) -> Target {
     let (s, x) = (&profile.s, &profile.x);
     let at = |p: f64| {
         let i = s.partition_point(|&g| g <= p).clamp(1, s.len() - 1);
@@ -431,12 +457,7 @@ fn convex_guide(
         .collect();
     // Its sddot stays per segment: interpolated, one of the shipped plans (ur5e_pick,
     // cubic spline) failed at a dent and came out 13% longer.
-    Ok(Target::with_guide(
-        baseline,
-        guide,
-        GuideSddot::PerSegment,
-        GuideShape::JerkLimited,
-    ))
+    Target::with_guide(baseline, guide, GuideSddot::PerSegment, braking)
 }
 
 /// [`Problem::jerk_cap`]: [`JERK_CAP_FACTOR`] times the path jerk that the tightest

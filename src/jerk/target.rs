@@ -34,21 +34,17 @@ impl Dent {
     }
 }
 
-/// What a target's guide is, which sets how much of the braking rate the sweep's
-/// lookahead plans with on it ([`Target::lookahead_braking`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum GuideShape {
-    /// The torque-limited baseline or an opening of it: corners where the torque switches
-    /// that no jerk-limited profile follows, found by the dents. The lookahead plans with
-    /// half the braking rate.
-    Cornered,
-    /// A jerk-limited profile (the convex reference, coarse or converged), which the
-    /// sweep can follow closely: the lookahead plans with 0.7 of the braking rate. With
-    /// 0.5 the sweep braked early at every peak of the converged reference and came out
-    /// 0.6-3.7% slower than it on the shipped paths (mean 1.9%); with 0.7, 0.3-2.0%
-    /// (mean 0.95%); with 0.9 the dents came back (up to 3.1%).
-    JerkLimited,
-}
+/// Share of the braking rate that the sweep's lookahead plans with
+/// ([`Target::lookahead_braking`]) on the torque-limited baseline and its openings: their
+/// torque switches are corners that no jerk-limited profile follows, which the dents
+/// find.
+pub const BRAKING_CORNERED: f64 = 0.5;
+/// The same on a jerk-limited profile (the convex reference, coarse or converged), which
+/// the sweep can follow closely. Tracking the converged reference, with 0.5 the sweep
+/// braked early at every peak and came out 0.6-3.7% slower than it on the shipped paths
+/// (mean 1.9%); with 0.7, 0.3-2.0% (mean 0.95%); with 0.9 the dents came back (up to
+/// 3.1%).
+pub const BRAKING_JERK_LIMITED: f64 = 0.7;
 
 /// How the guide's path acceleration u_T, the tracking law's feed-forward, varies along
 /// a grid segment.
@@ -76,7 +72,7 @@ pub struct Target {
     /// 1 / the mean grid spacing, for [`Target::segment`].
     inv_spacing: f64,
     sddot: GuideSddot,
-    shape: GuideShape,
+    lookahead_braking: f64,
     dents: Vec<Dent>,
 }
 
@@ -104,9 +100,9 @@ fn opening(x: &[f64], radius: usize) -> Vec<f64> {
 
 impl Target {
     /// The undented target of `baseline`, with the humps narrower than about `width` (in
-    /// s) cut off its guide (`opening`), its sddot [`GuideSddot::Interpolated`]; `shape`
-    /// says whether the baseline is already jerk-limited.
-    pub fn new(baseline: &Profile, width: f64, shape: GuideShape) -> Target {
+    /// s) cut off its guide (`opening`), its sddot [`GuideSddot::Interpolated`], tracked with
+    /// `lookahead_braking` ([`BRAKING_CORNERED`] or [`BRAKING_JERK_LIMITED`]).
+    pub fn new(baseline: &Profile, width: f64, lookahead_braking: f64) -> Target {
         let s = &baseline.s;
         let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;
         let radius = (0.5 * width / spacing).round() as usize;
@@ -114,18 +110,18 @@ impl Target {
             baseline,
             opening(&baseline.x, radius),
             GuideSddot::Interpolated,
-            shape,
+            lookahead_braking,
         )
     }
 
     /// The undented target of `baseline` with the guide `guide_x` (x on the baseline's
-    /// grid, each at most the baseline's) of shape `shape`, its sddot varying as `sddot`
-    /// says.
+    /// grid, each at most the baseline's), its sddot varying as `sddot` says, tracked with
+    /// `lookahead_braking` in (0, 1].
     pub fn with_guide(
         baseline: &Profile,
         guide_x: Vec<f64>,
         sddot: GuideSddot,
-        shape: GuideShape,
+        lookahead_braking: f64,
     ) -> Target {
         let s = &baseline.s;
         let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;
@@ -140,18 +136,15 @@ impl Target {
             guide_u,
             inv_spacing: 1.0 / spacing,
             sddot,
-            shape,
+            lookahead_braking,
             dents: Vec::new(),
         }
     }
 
     /// The share of the braking rate, in (0, 1], that the sweep's lookahead plans with on
-    /// this target ([`GuideShape`]).
+    /// this target.
     pub fn lookahead_braking(&self) -> f64 {
-        match self.shape {
-            GuideShape::Cornered => 0.5,
-            GuideShape::JerkLimited => 0.7,
-        }
+        self.lookahead_braking
     }
 
     /// The dents added so far, in the order they were added.

@@ -129,7 +129,7 @@ pub fn figure(torque: &PlanDetails, jerk: &PlanDetails, convex: &PlanDetails) ->
     {
         Guide::Baseline => "the baseline itself".to_string(),
         Guide::Opened { time } => format!("the baseline's humps under {time} s cut off"),
-        Guide::CoarseConvex => "the convex reference on a coarse grid".to_string(),
+        Guide::CoarseConvex { .. } => "the convex reference on a coarse grid".to_string(),
     };
     let mut panel = Panel::new(
         format!(
