@@ -380,17 +380,18 @@ fn fig6_torque_rate_falls_as_in_table_iii() {
     );
 }
 
-/// The fast planner against the converged convex reference (`jerk::convex`) on the same
-/// grid (N = 500): the gap on every shipped path is printed (the README lists them) and
-/// held to the 3% target.
-#[test]
-fn shooting_is_near_the_convex_reference() {
+/// The gap of the fast planner to the converged convex reference (`jerk::convex`) on the
+/// same grid (N = 500) with `jerk` rad/s^3 on every joint, on every shipped path, printed
+/// and held within (-1%, `most`]: never faster than the optimum of (nearly) the same
+/// problem, and never further from it than `most`.
+fn assert_near_the_convex_reference(jerk: f64, most: f64) {
     for (name, robot, path) in cases() {
         let n = robot.dof();
-        let options = jerk_options(n, JERK);
+        let options = jerk_options(n, jerk);
         let limits = options.limits(&robot).unwrap();
         let pc = tpj::constraints::PathConstraints::build(&robot, &path, &limits, 500).unwrap();
-        let reference = tpj::jerk::convex::solve(&pc, &path, &[JERK; 32][..n], 0.0, 0.0).unwrap();
+        let jerk_max = vec![jerk; n];
+        let reference = tpj::jerk::convex::solve(&pc, &path, &jerk_max, 0.0, 0.0).unwrap();
         assert!(
             reference.converged,
             "{name}: the convex reference did not converge"
@@ -398,21 +399,40 @@ fn shooting_is_near_the_convex_reference() {
         let t = tpj::plan(&robot, &path, &options).unwrap();
         let gap = t.duration() / reference.duration() - 1.0;
         println!(
-            "{name}: shooting {:.4} s, convex {:.4} s ({} iterations), gap {:+.2}%",
+            "{name} at {jerk} rad/s^3: shooting {:.4} s, convex {:.4} s ({} iterations), \
+             gap {:+.2}%",
             t.duration(),
             reference.duration(),
             reference.iterations,
             100.0 * gap
         );
-        // Never faster than the optimum of (nearly) the same problem.
         assert!(
             gap > -0.01,
             "{name}: shooting beats the convex reference by {gap}"
         );
         assert!(
-            gap <= 0.03,
+            gap <= most,
             "{name}: {:.2}% slower than the convex reference",
             100.0 * gap
         );
     }
+}
+
+/// The issue's target: within 3% of the convex reference at 250 rad/s^3 on every shipped
+/// path (the README lists the gaps).
+#[test]
+fn shooting_is_near_the_convex_reference() {
+    assert_near_the_convex_reference(JERK, 0.03);
+}
+
+/// At a lower and a higher jerk limit the gaps are larger (up to 3.9% and 4.6% now; a
+/// version before 2026-12-22 was 29% off at 100 rad/s^3 on `panda_pick`): held to 5%.
+#[test]
+fn shooting_is_near_the_convex_reference_at_100_rad_s3() {
+    assert_near_the_convex_reference(100.0, 0.05);
+}
+
+#[test]
+fn shooting_is_near_the_convex_reference_at_500_rad_s3() {
+    assert_near_the_convex_reference(500.0, 0.05);
 }
