@@ -100,8 +100,9 @@ fn opening(x: &[f64], radius: usize) -> Vec<f64> {
 
 impl Target {
     /// The undented target of `baseline`, with the humps narrower than about `width` (in
-    /// s) cut off its guide (`opening`), its sddot [`GuideSddot::Interpolated`], tracked with
-    /// `lookahead_braking` ([`BRAKING_CORNERED`] or [`BRAKING_JERK_LIMITED`]).
+    /// s) cut off its guide (`opening`), its sddot [`GuideSddot::Interpolated`],
+    /// tracked with `lookahead_braking` ([`BRAKING_CORNERED`] or
+    /// [`BRAKING_JERK_LIMITED`]).
     pub fn new(baseline: &Profile, width: f64, lookahead_braking: f64) -> Target {
         let s = &baseline.s;
         let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;
