@@ -239,3 +239,63 @@ fn timing() {
         }
     }
 }
+
+/// A torque limit below the resolution of the dynamics (1e-8 of the largest static torque
+/// on the path; RNEA rounds the vertical base joint's exactly-zero gravity torque to about
+/// 1e-14 N·m) is refused by name, on either side. A small limit above it is planned on
+/// and kept between grid points as tightly as the default limits are.
+#[test]
+fn torque_limits_below_the_dynamics_resolution_are_named() {
+    let root = FsPath::new(env!("CARGO_MANIFEST_DIR")).join("robots");
+    let robot =
+        Arc::new(Robot::from_urdf_file(&root.join("industrial6.urdf"), None, None).unwrap());
+    let path = Arc::new(load_path(&root.join("paths/industrial6_fig6.csv")));
+    let effort: Vec<f64> = robot.limits().iter().map(|l| l.effort).collect();
+    let with = |side: usize, joint: usize, value: f64| {
+        let mut bounds = [
+            effort.iter().map(|e| -e).collect::<Vec<_>>(),
+            effort.clone(),
+        ];
+        bounds[side][joint] = value;
+        let [tau_min, tau_max] = bounds;
+        PlanOptions {
+            tau_min: Some(tau_min),
+            tau_max: Some(tau_max),
+            ..PlanOptions::default()
+        }
+    };
+    for (side, joint, value, name) in [
+        (1, 0, 2.7e-251, "tau_max[0]"),
+        (1, 0, 1e-9, "tau_max[0]"),
+        (0, 5, -1e-12, "tau_min[5]"),
+    ] {
+        match tpj::plan(&robot, &path, &with(side, joint, value)) {
+            Err(tpj::Error::InvalidArgument {
+                name: argument,
+                reason: message,
+            }) => {
+                assert_eq!(argument, name, "{message}");
+                assert!(message.contains("resolution"), "{message}");
+            }
+            other => panic!("{name} = {value}: {other:?}"),
+        }
+    }
+    let small = 1e-5;
+    let options = with(1, 0, small);
+    let traj = tpj::plan(&robot, &path, &options).unwrap();
+    let mut tau = vec![0.0; robot.dof()];
+    let mut peak = f64::NEG_INFINITY;
+    for k in 0..=20_000 {
+        traj.torque(traj.duration() * f64::from(k) / 20_000.0, &mut tau);
+        peak = peak.max(tau[0]);
+    }
+    println!(
+        "tau_max[0] = {small} N·m: peak tau_0 {peak:e} N·m, duration {:.1} s",
+        traj.duration()
+    );
+    assert!(peak <= small * (1.0 + TORQUE_BETWEEN), "peak tau_0 {peak}");
+    assert!(
+        peak > 0.999 * small,
+        "the small limit is not active ({peak})"
+    );
+}

@@ -136,6 +136,12 @@ struct RowCoefficients {
     mid: [f64; 3],
 }
 
+/// Smallest torque limit [`PathConstraints::build`] accepts, as a fraction of the largest
+/// static torque |g + F sign(q')| on the grid: eight orders of magnitude above the
+/// rounding of RNEA, so that rounding stays far inside the 1e-6 relative tolerance of the
+/// jerk methods' verification.
+pub const TORQUE_RESOLUTION: f64 = 1e-8;
+
 /// Number of linear forms per row and segment in [`PathConstraints::segment_forms`].
 pub const SEGMENT_FORMS: usize = 4;
 
@@ -330,6 +336,7 @@ impl PathConstraints {
             pc.push_point([&a, &b, &c], &dq, &ddq, limits);
         }
         pc.check_finite()?;
+        pc.check_torque_resolution()?;
         pc.release_end_friction();
         pc.fill_midpoints();
         Ok(pc)
@@ -633,6 +640,37 @@ impl PathConstraints {
                         self.grid[i]
                     ),
                 ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Rejects a finite torque limit smaller than [`TORQUE_RESOLUTION`] times the largest
+    /// static torque |c| on the grid, naming it: RNEA rounds a joint's torque at about
+    /// 1e-14 of the torques it propagates (a vertical base joint, whose gravity torque is
+    /// exactly 0, gets about 1e-14 N·m on a 6-axis arm), so a limit that small could
+    /// neither be met nor verified at the servo samples.
+    fn check_torque_resolution(&self) -> Result<()> {
+        let m = self.rows.len();
+        let static_torque = (0..self.coefficients.len())
+            .filter(|&idx| self.rows[idx % m].kind == LimitKind::Torque)
+            .fold(0.0f64, |most, idx| {
+                most.max(self.coefficients[idx].at[2].abs())
+            });
+        let floor = TORQUE_RESOLUTION * static_torque;
+        for row in self.rows.iter().filter(|r| r.kind == LimitKind::Torque) {
+            for (name, bound) in [("tau_min", row.lo), ("tau_max", row.hi)] {
+                if bound.abs() < floor {
+                    return Err(Error::invalid(
+                        format!("{name}[{}]", row.joint),
+                        format!(
+                            "{bound:e} N·m is below the resolution of this robot's torques on \
+                             this path, {floor:.1e} N·m ({TORQUE_RESOLUTION:e} of its largest \
+                             static torque, {static_torque:.3} N·m): the rounding of the \
+                             dynamics alone would exceed it"
+                        ),
+                    ));
+                }
             }
         }
         Ok(())
