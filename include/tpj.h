@@ -256,7 +256,10 @@ typedef struct TpjPlanOptions {
   uint32_t grid_points;
   // Lower torque limits, N*m, each < 0.
   const double *tau_min;
-  // Upper torque limits, N*m, each > 0.
+  // Upper torque limits, N*m, each > 0. Both sides must be at least 1e-8 of the largest
+  // static torque (gravity and friction) along the path in magnitude: below that the
+  // rounding of the dynamics is no longer small against the limit, and the limit is
+  // `TPJ_ERR_INVALID_ARGUMENT`.
   const double *tau_max;
   // Joint velocity limits, rad/s, each > 0.
   const double *qd_max;

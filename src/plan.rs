@@ -52,7 +52,9 @@ pub struct PlanOptions {
     pub grid_points: usize,
     /// Lower torque limits, N·m (default: -tau_max when tau_max is given, else -URDF effort).
     pub tau_min: Option<Vec<f64>>,
-    /// Upper torque limits, N·m (default: URDF effort).
+    /// Upper torque limits, N·m (default: URDF effort). Either side below
+    /// [`crate::constraints::TORQUE_RESOLUTION`] of the path's largest static torque in
+    /// magnitude is refused.
     pub tau_max: Option<Vec<f64>>,
     /// Joint velocity limits, rad/s (default: URDF velocity).
     pub qd_max: Option<Vec<f64>>,

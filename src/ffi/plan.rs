@@ -40,7 +40,10 @@ pub struct TpjPlanOptions {
     pub grid_points: u32,
     /// Lower torque limits, N*m, each < 0.
     pub tau_min: *const f64,
-    /// Upper torque limits, N*m, each > 0.
+    /// Upper torque limits, N*m, each > 0. Both sides must be at least 1e-8 of the largest
+    /// static torque (gravity and friction) along the path in magnitude: below that the
+    /// rounding of the dynamics is no longer small against the limit, and the limit is
+    /// `TPJ_ERR_INVALID_ARGUMENT`.
     pub tau_max: *const f64,
     /// Joint velocity limits, rad/s, each > 0.
     pub qd_max: *const f64,
