@@ -436,3 +436,39 @@ fn shooting_is_near_the_convex_reference_at_100_rad_s3() {
 fn shooting_is_near_the_convex_reference_at_500_rad_s3() {
     assert_near_the_convex_reference(500.0, 0.05);
 }
+
+/// A plan that starts and ends moving (sdot = 1.3) on a 3-point grid of the 2-joint arm
+/// of the fuzz corpus, found by the fuzzer: the forward sweep cannot land on the backward
+/// one, and no slow-down helps. It is refused as infeasible naming the joint and limit
+/// that bind (joint 1's velocity), not the step budget or a scaled target failing at the
+/// start; it once took 14 s, each dent trial running to the end of the path without
+/// landing and counting as passed. On 50 grid points the same plan succeeds.
+#[test]
+fn a_sweep_that_cannot_land_names_the_binding_limit() {
+    let root = FsPath::new(env!("CARGO_MANIFEST_DIR"));
+    let robot = Arc::new(
+        Robot::from_urdf_file(&root.join("fuzz/corpus/urdf/arm2.urdf"), None, None).unwrap(),
+    );
+    let waypoints = [1.49969, 0.00046, -1.61724, 0.90239, 1.73870, -0.84184];
+    let path = Arc::new(Path::from_waypoints(&waypoints, 3, 2).unwrap());
+    let options = |grid_points: usize| PlanOptions {
+        method: Method::Jerk,
+        grid_points,
+        tau_max: Some(vec![20.38, 43.91]),
+        qd_max: Some(vec![3.926, 0.6018]),
+        qdd_max: Some(vec![10.26, 44.91]),
+        jerk_max: Some(vec![529.4, 1324.3]),
+        servo_period: 0.0018,
+        integration_step: 1e-4,
+        sdot_start: 1.3,
+        sdot_end: 1.3,
+        ..PlanOptions::default()
+    };
+    match tpj::plan(&robot, &path, &options(3)) {
+        Err(Error::Infeasible { joint, limit, .. }) => {
+            assert_eq!((joint, limit), (Some(1), Some(tpj::LimitKind::Velocity)));
+        }
+        other => panic!("expected infeasible, got {other:?}"),
+    }
+    plan_within_every_limit("arm2 moving ends, 50 points", &robot, &path, &options(50));
+}

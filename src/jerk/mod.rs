@@ -302,7 +302,12 @@ pub fn refine(
                     best = Some((t, run));
                 }
                 Ok(_) => {}
-                Err(e @ Error::Infeasible { .. }) => failure = Some(e),
+                // The first failure is reported: that of the full-scale baseline, where
+                // the limits bite (a scaled target below a moving start or end state fails
+                // right there, which says nothing).
+                Err(e @ Error::Infeasible { .. }) => {
+                    failure.get_or_insert(e);
+                }
                 Err(e) => return Err(e),
             }
         }
@@ -683,7 +688,8 @@ fn sweep_with_repair(
 
 /// Adds the shallowest dent under which the sweep passes the stretch around `failure`,
 /// leaving in `samples` the sweep integrated to the end of that stretch; the dent's width
-/// doubles up to `widenings - 1` times when no depth works.
+/// doubles up to `widenings - 1` times when no depth works, and not beyond twice the
+/// path's length.
 #[allow(clippy::too_many_arguments)]
 fn dent(
     problem: &Problem,
@@ -726,12 +732,26 @@ fn dent(
                 target,
                 landing,
             };
-            let ok = sweep.run(&mut trial, sigma_f + PASS_MARGIN * width).is_ok();
+            // A forward trial that runs to the end of the path without landing has not
+            // passed: that is the failure `sweep_with_repair` repairs there.
+            let ok = match sweep.run(&mut trial, sigma_f + PASS_MARGIN * width) {
+                Ok(Outcome::Reached) => {
+                    direction == Direction::Backward
+                        || trial.last().is_some_and(|z| z.sigma < sweep.length())
+                }
+                Ok(_) => true,
+                Err(_) => false,
+            };
             stats.steps += trial.len() - 1;
             target.pop();
             ok.then_some(trial)
         };
         let Some(mut best) = attempt(target, MAX_DEPTH) else {
+            // A dent twice as wide as the path lowers all of it nearly uniformly: wider
+            // ones are the global scales' business ([`GLOBAL_SCALES`]).
+            if width >= 2.0 * (problem.path.s_end() - problem.path.s_start()) {
+                break;
+            }
             width *= 2.0;
             continue;
         };
