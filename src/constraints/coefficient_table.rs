@@ -6,7 +6,7 @@
 //! breakpoints, which are nodes themselves) and each value is interpolated by the cubic
 //! through the four nearest nodes *of the same piece*: a cubic spline path's q''' jumps at
 //! its breakpoints, so b has a kink there, and a stencil across one would smear it. On a
-//! smooth piece the error falls as h^4; [`NODES_PER_UNIT`] and [`MIN_NODES`] keep it
+//! smooth piece the error falls as h^4; `NODES_PER_UNIT` and `MIN_NODES` keep it
 //! below 1e-6 of the coefficients' scale on the shipped robots and paths (1.2e-7 at most,
 //! measured by the unit test), a hundredth of the planner's limit margin (1e-4). The path
 //! derivatives q', q'', q''' and the sign of the Coulomb friction F sign(q') are

@@ -5,7 +5,7 @@
 //!
 //! 1. **Target.** The torque-limited baseline x*(s) bounds every torque-feasible profile
 //!    from above; it is the [`target::Target`] that the integration tracks. Where the
-//!    jerk limit costs much ([`GUIDE_PENALTY`]) other [`Guide`]s are planned too: the
+//!    jerk limit costs much (`GUIDE_PENALTY`) other [`Guide`]s are planned too: the
 //!    convex reference on a coarse grid, and the baseline with its narrow humps cut off;
 //!    each gives up when it falls behind the best one so far, the shortest result is
 //!    kept.
@@ -69,7 +69,7 @@ pub enum Guide {
     /// velocity (a morphological opening, [`target::Target::new`]).
     Opened { time: f64 },
     /// The convex reference ([`convex`]) solved loosely on a coarse grid
-    /// ([`CONVEX_GUIDE_POINTS`]), below the baseline, tracked with the lookahead planning
+    /// (`CONVEX_GUIDE_POINTS`), below the baseline, tracked with the lookahead planning
     /// with `braking` of the braking rate ([`Target::lookahead_braking`]).
     CoarseConvex { braking: f64 },
 }
