@@ -137,9 +137,10 @@ struct RowCoefficients {
 }
 
 /// Smallest torque limit [`PathConstraints::build`] accepts, as a fraction of the largest
-/// static torque |g + F sign(q')| on the grid: eight orders of magnitude above the
-/// rounding of RNEA, so that rounding stays far inside the 1e-6 relative tolerance of the
-/// jerk methods' verification.
+/// static torque |g + F sign(q')| on the grid. RNEA's rounding on the 6-axis arm is
+/// about 3e-16 of that torque (1.4e-14 N·m on the vertical base joint, whose gravity
+/// torque is exactly 0, against 45 N·m on the shoulder): at this floor it is 3e-8 of the
+/// limit, far inside the jerk methods' verification tolerance of 1e-6.
 pub const TORQUE_RESOLUTION: f64 = 1e-8;
 
 /// Number of linear forms per row and segment in [`PathConstraints::segment_forms`].
