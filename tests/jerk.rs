@@ -472,3 +472,36 @@ fn a_sweep_that_cannot_land_names_the_binding_limit() {
     }
     plan_within_every_limit("arm2 moving ends, 50 points", &robot, &path, &options(50));
 }
+
+/// A grid so coarse (24 points on a 17 rad path of the 6-axis arm, found by the fuzzer)
+/// that the torque-limited baseline comes to rest mid-path (sdot^2 = 8e-12 at grid point
+/// 17): the jerk method says so at once, naming the point, instead of trying every guide
+/// and global scale for seconds before failing there. On 50 points it plans.
+#[test]
+fn a_baseline_at_rest_mid_path_is_named() {
+    let root = FsPath::new(env!("CARGO_MANIFEST_DIR"));
+    let robot = Arc::new(
+        Robot::from_urdf_file(&root.join("robots/industrial6.urdf"), None, None).unwrap(),
+    );
+    let waypoints = [
+        [0.0, -0.96617, -0.14176, 0.35550, 1.93542, 0.66459],
+        [-1.27831, -1.26360, 0.0, -1.94568, -1.18712, -0.71513],
+        [0.79423, -0.91374, 0.14841, 1.57513, 0.81907, 0.89329],
+        [0.22739, 1.66461, 1.60082, 0.53532, -0.33323, 0.65580],
+        [-0.05045, -0.30277, -0.22696, -0.05399, 2.0, 2.0],
+    ];
+    let path = Arc::new(Path::from_waypoints(waypoints.as_flattened(), 5, 6).unwrap());
+    let options = |grid_points: usize| PlanOptions {
+        grid_points,
+        tau_min: Some(vec![-26.14, -5.077, -75.59, -75.59, -75.59, -75.59]),
+        jerk_max: Some(vec![862.6, 1344.7, 170.1, 164.7, 164.7, 164.7]),
+        ..jerk_options(6, JERK)
+    };
+    match tpj::plan(&robot, &path, &options(24)) {
+        Err(e @ Error::Infeasible { grid_point: 17, .. }) => {
+            assert!(e.to_string().contains("comes to rest"), "{e}");
+        }
+        other => panic!("expected infeasible at grid point 17, got {other:?}"),
+    }
+    plan_within_every_limit("industrial6 coarse, 50 points", &robot, &path, &options(50));
+}

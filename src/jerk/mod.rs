@@ -147,6 +147,9 @@ const MAX_SWEEP_LENGTH: usize = 20;
 const MAX_SWEEP_STEPS: f64 = 4e6;
 /// Total dents before giving up.
 const MAX_DENTS: usize = 2000;
+/// A baseline whose x at an interior grid point is at most this fraction of its largest
+/// x has come to rest there (see `check_no_interior_stop`).
+const STOP_FRACTION: f64 = 1e-9;
 
 /// Options of the jerk-limited refinement.
 #[derive(Debug, Clone, PartialEq)]
@@ -218,6 +221,7 @@ pub fn refine(
             options.dt
         )));
     }
+    check_no_interior_stop(baseline)?;
     let plan = shrink(limits, LIMIT_MARGIN);
     let check = shrink(limits, 0.5 * LIMIT_MARGIN);
     let jerk_of = |m: f64| -> Vec<f64> { options.jerk_max.iter().map(|j| j * (1.0 - m)).collect() };
@@ -317,6 +321,34 @@ pub fn refine(
         }
     }
     Err(failure.expect("at least one scale is tried"))
+}
+
+/// Refuses a baseline that comes to rest at an interior grid point (x at most
+/// [`STOP_FRACTION`] of its largest x), naming the point: every target lies below the
+/// baseline, and the sweeps, which fail where the path velocity reaches zero before the
+/// end, cannot stop and restart there. Without this the refinement tried every guide and
+/// global scale before failing at that point (8 s on a 24-point grid of a 17 rad path,
+/// whose conservative segment constraints brought the baseline to x = 8e-12 mid-path).
+fn check_no_interior_stop(baseline: &Profile) -> Result<()> {
+    let n = baseline.x.len();
+    let fastest = baseline.x.iter().copied().fold(0.0f64, f64::max);
+    let Some(i) = (1..n.saturating_sub(1)).find(|&i| baseline.x[i] <= STOP_FRACTION * fastest)
+    else {
+        return Ok(());
+    };
+    Err(Error::Infeasible {
+        grid_point: i,
+        s: baseline.s[i],
+        joint: None,
+        limit: None,
+        detail: format!(
+            "the torque-limited profile comes to rest at grid point {i} (sdot^2 = {:.3e} \
+             1/s^2, {fastest:.3e} at its fastest), and the jerk-limited integration cannot \
+             stop and restart in the middle of the path; more grid points give a less \
+             conservative profile between them",
+            baseline.x[i]
+        ),
+    })
 }
 
 /// The baseline a guide is planned on, and the best trajectory planned so far, which the
