@@ -480,9 +480,8 @@ fn a_sweep_that_cannot_land_names_the_binding_limit() {
 #[test]
 fn a_baseline_at_rest_mid_path_is_named() {
     let root = FsPath::new(env!("CARGO_MANIFEST_DIR"));
-    let robot = Arc::new(
-        Robot::from_urdf_file(&root.join("robots/industrial6.urdf"), None, None).unwrap(),
-    );
+    let robot =
+        Arc::new(Robot::from_urdf_file(&root.join("robots/industrial6.urdf"), None, None).unwrap());
     let waypoints = [
         [0.0, -0.96617, -0.14176, 0.35550, 1.93542, 0.66459],
         [-1.27831, -1.26360, 0.0, -1.94568, -1.18712, -0.71513],
