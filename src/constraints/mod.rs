@@ -647,9 +647,8 @@ impl PathConstraints {
     }
 
     /// Rejects a finite torque limit smaller than [`TORQUE_RESOLUTION`] times the largest
-    /// static torque |c| on the grid, naming it: RNEA rounds a joint's torque at about
-    /// 1e-14 of the torques it propagates (a vertical base joint, whose gravity torque is
-    /// exactly 0, gets about 1e-14 N·m on a 6-axis arm), so a limit that small could
+    /// static torque |c| on the grid, naming it: RNEA leaves rounding of that order on
+    /// every joint's torque (see [`TORQUE_RESOLUTION`]), so a limit that small could
     /// neither be met nor verified at the servo samples.
     fn check_torque_resolution(&self) -> Result<()> {
         let m = self.rows.len();
