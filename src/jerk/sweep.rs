@@ -393,25 +393,35 @@ impl Sweep<'_> {
         )
     }
 
-    /// The largest frame acceleration from which, lowering it at `kappa rate` per unit
-    /// sigma (kappa = [`Target::lookahead_braking`]), the profile stays below the (dented)
-    /// baseline and landing profile at the lookahead distances v dt 2^k, k <
-    /// [`LOOKAHEAD`]: x + 2 a d - kappa rate d^2 <= x_T(sigma + d). This is what
-    /// anticipates the target's corners (an alpha -> beta switch of the baseline, the
+    /// `cap`, lowered to the largest frame acceleration from which, lowering it at
+    /// `kappa rate` per unit sigma (kappa = [`Target::lookahead_braking`]), the profile
+    /// stays below the (dented) baseline and landing profile at the lookahead distances
+    /// v dt 2^k, k < [`LOOKAHEAD`]: x + 2 a d - kappa rate d^2 <= x_T(sigma + d). This is
+    /// what anticipates the target's corners (an alpha -> beta switch of the baseline, the
     /// start of a velocity limit) that the local law cannot.
-    fn lookahead_bound(&self, z: &Sample, rate: f64) -> f64 {
+    ///
+    /// The caller clamps the result to at least `floor`, so the search stops once it is
+    /// below that. A distance is skipped, without evaluating the target there, where
+    /// even x_T = 0 would not lower the bound: x_T >= 0 and the bound is monotone in it,
+    /// so the result is the same to the last bit (the far distances, where the braking
+    /// term dominates, are skipped on most steps).
+    fn lookahead_bound(&self, z: &Sample, rate: f64, cap: f64, floor: f64) -> f64 {
         let x = z.v * z.v;
         let step = z.v.max(V_FLOOR) * self.problem.dt;
         let braking = self.target.lookahead_braking() * rate;
-        let mut bound = f64::INFINITY;
+        let mut bound = cap;
         let mut d = step;
         for _ in 0..LOOKAHEAD {
             let sigma = z.sigma + d;
-            if sigma > self.length() {
+            if sigma > self.length() || bound < floor {
                 break;
             }
+            if (0.0 - x + braking * d * d) / (2.0 * d) >= bound {
+                d *= 2.0;
+                continue;
+            }
             let s = self.s_of(sigma);
-            let mut xt = self.target.guide(s).0;
+            let mut xt = self.target.guide_x(s);
             if let Some(landing) = self.landing
                 && s >= landing.first_s()
             {
@@ -549,8 +559,8 @@ impl Sweep<'_> {
         } else {
             (g_lo, g_hi)
         };
-        let a_aim = (ut + aim)
-            .min(self.lookahead_bound(z, (-eta).max(0.0) / vv))
+        let a_aim = self
+            .lookahead_bound(z, (-eta).max(0.0) / vv, ut + aim, g_lo)
             .max(g_lo)
             .min(g_hi)
             .max(lo)

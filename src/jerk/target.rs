@@ -168,11 +168,11 @@ impl Target {
 
     /// The guide (the baseline's opening) at s, without dents: what is tracked.
     pub fn guide(&self, s: f64) -> (f64, f64) {
-        let (x, u) = self.interpolate(&self.guide_x, &self.guide_u, s);
+        let i = self.segment(s);
+        let (x, u) = self.interpolate_on(i, &self.guide_x, &self.guide_u, s);
         if self.sddot == GuideSddot::PerSegment {
             return (x, u);
         }
-        let i = self.segment(s);
         let r = ((s - self.s[i]) / (self.s[i + 1] - self.s[i])).clamp(0.0, 1.0) - 0.5;
         let g = &self.guide_u;
         let u = if r < 0.0 && i > 0 {
@@ -201,9 +201,18 @@ impl Target {
         }
     }
 
+    /// The x of [`Self::guide`] alone (what the sweep's lookahead reads).
+    pub fn guide_x(&self, s: f64) -> f64 {
+        self.interpolate(&self.guide_x, &self.guide_u, s).0
+    }
+
     /// x linear on each grid segment with slope 2 u.
     fn interpolate(&self, x: &[f64], u: &[f64], s: f64) -> (f64, f64) {
-        let i = self.segment(s);
+        self.interpolate_on(self.segment(s), x, u, s)
+    }
+
+    /// [`Self::interpolate`] on grid segment `i` (the one holding s).
+    fn interpolate_on(&self, i: usize, x: &[f64], u: &[f64], s: f64) -> (f64, f64) {
         let ds = (s - self.s[i]).clamp(0.0, self.s[i + 1] - self.s[i]);
         ((x[i] + 2.0 * u[i] * ds).max(0.0), u[i])
     }

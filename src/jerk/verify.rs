@@ -118,10 +118,11 @@ fn check_state(
         [0.0; MAX_DOF],
         [0.0; MAX_DOF],
     );
+    // Without the torque, q is not needed.
     joint_state(
         path,
         state,
-        Some(&mut q[..n]),
+        torque.then_some(&mut q[..n]),
         Some(&mut qd[..n]),
         Some(&mut qdd[..n]),
         Some(&mut qddd[..n]),
@@ -153,6 +154,11 @@ fn check_state(
             (qdd[j].abs(), limits.qdd_max[j], LimitKind::Acceleration),
             (qddd[j].abs(), jerk_max[j], LimitKind::Jerk),
         ] {
+            // Nearly every value is well inside its limit: the ratio is only taken near it
+            // (limits are > 0; an infinite one is never reached).
+            if value <= limit {
+                continue;
+            }
             let ratio = value / limit;
             if ratio > 1.0 + VERIFY_TOLERANCE && worst.is_none_or(|w| ratio > w.ratio) {
                 worst = Some(Violation {
