@@ -2,9 +2,10 @@
 //! along the Fig. 6-like path, at N = 100 ... 20000 grid points: the torque method, with
 //! the time split into path/dynamics coefficients and the TOPP passes, then the jerk
 //! method (250 rad/s^3 on every joint) and its overhead over the torque method, measured
-//! in the same run, beside the floor that its required parts set: the torque plan it
-//! starts from plus the joint torque by RNEA at every 1 kHz sample of its result, which
-//! the verification computes.
+//! in the same run, beside the floor that its required parts set: the torque-limited
+//! baseline it starts from (constraints and passes) plus what the verification computes
+//! at every 1 kHz sample of its result at least (q, qd, qdd from the path, torque by
+//! RNEA).
 //!
 //!     cargo bench --bench plan            # both tables
 //!     cargo bench --bench plan -- torque  # only the torque method
@@ -86,7 +87,7 @@ fn main() {
         torque_table(&robot, &path, &limits, c_robot, c_path, w.n);
     }
     if run("jerk") {
-        jerk_table(&robot, &path, c_robot, c_path);
+        jerk_table(&robot, &path, &limits, c_robot, c_path);
     }
     // SAFETY: handles made above, freed once.
     unsafe {
@@ -154,14 +155,20 @@ fn torque_table(
 
 /// The jerk-method table: tpj_plan with 250 rad/s^3 per joint and its ratio to the
 /// torque method, both measured here.
-fn jerk_table(robot: &Arc<Robot>, path: &Arc<Path>, c_robot: *mut TpjRobot, c_path: *mut TpjPath) {
+fn jerk_table(
+    robot: &Arc<Robot>,
+    path: &Arc<Path>,
+    limits: &tpj::constraints::Limits,
+    c_robot: *mut TpjRobot,
+    c_path: *mut TpjPath,
+) {
     let dof = robot.dof();
     println!("tpj_plan, jerk method (250 rad/s^3 per joint), same robot and path");
     println!();
     println!(
-        "| N | tpj_plan | per grid point | over torque method | torque at every 1 kHz sample | floor | duration T |"
+        "| N | tpj_plan | per grid point | over torque method | baseline | path + RNEA at every 1 kHz sample | floor | duration T |"
     );
-    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|");
     let jerk = vec![250.0; dof];
     for n in [100usize, 500, 1000, 5000, 20000] {
         let mut options = std::mem::MaybeUninit::<TpjPlanOptions>::uninit();
@@ -195,28 +202,39 @@ fn jerk_table(robot: &Arc<Robot>, path: &Arc<Path>, c_robot: *mut TpjRobot, c_pa
         let duration = match plan_once(&options) {
             Ok(d) => d,
             Err(message) => {
-                println!("| {n} | failed: {message} | | | | | |");
+                println!("| {n} | failed: {message} | | | | | | |");
                 continue;
             }
         };
         let total = median_seconds(5, || {
             plan_once(&options).expect("jerk plan");
         });
-        let torque_samples = torque_at_servo_samples(robot, path, n);
+        let baseline = median_seconds(20, || {
+            let pc = PathConstraints::build(robot, path, limits, n).expect("constraints");
+            black_box(topp::reachability(&pc, 0.0, 0.0).expect("profile"));
+        });
+        let (samples, rust_duration) = path_and_rnea_at_servo_samples(robot, path, n);
+        assert_eq!(
+            rust_duration, duration,
+            "the Rust API plans what tpj_plan does"
+        );
         println!(
-            "| {n} | {:.1} ms | {:.2} µs | {:.0}x | {:.3} ms | {:.3} ms | {duration:.4} s |",
+            "| {n} | {:.1} ms | {:.2} µs | {:.0}x | {:.3} ms | {:.3} ms | {:.3} ms | {duration:.4} s |",
             total * 1e3,
             total / n as f64 * 1e6,
             total / torque,
-            torque_samples * 1e3,
-            (torque + torque_samples) * 1e3
+            baseline * 1e3,
+            samples * 1e3,
+            (baseline + samples) * 1e3
         );
     }
 }
 
-/// Time to evaluate the joint torque (time law, path, RNEA: [`tpj::Trajectory::torque`])
-/// at every 1 kHz sample of the jerk-limited trajectory on `n` grid points, s.
-fn torque_at_servo_samples(robot: &Arc<Robot>, path: &Arc<Path>, n: usize) -> f64 {
+/// What the verification of the jerk-limited trajectory on `n` grid points must compute at
+/// every 1 kHz sample at least, timed with the path states (s, sdot, sddot) taken
+/// beforehand: q, qd, qdd from the path, and the joint torque from them by RNEA, s. Also
+/// returns the trajectory's duration.
+fn path_and_rnea_at_servo_samples(robot: &Arc<Robot>, path: &Arc<Path>, n: usize) -> (f64, f64) {
     let options = PlanOptions {
         method: tpj::Method::Jerk,
         grid_points: n,
@@ -224,12 +242,29 @@ fn torque_at_servo_samples(robot: &Arc<Robot>, path: &Arc<Path>, n: usize) -> f6
         ..Default::default()
     };
     let trajectory = tpj::plan(robot, path, &options).expect("jerk plan");
-    let samples = (trajectory.duration() / 1e-3).floor() as usize + 1;
-    let mut tau = vec![0.0; robot.dof()];
-    median_seconds(20, || {
-        for k in 0..samples {
-            trajectory.torque(k as f64 * 1e-3, &mut tau);
+    let states: Vec<_> = tpj::metrics::servo_times(trajectory.duration(), 1e-3)
+        .map(|t| trajectory.path_state(t).0)
+        .collect();
+    let dof = robot.dof();
+    let (mut q, mut qd, mut qdd, mut tau) = (
+        vec![0.0; dof],
+        vec![0.0; dof],
+        vec![0.0; dof],
+        vec![0.0; dof],
+    );
+    let seconds = median_seconds(20, || {
+        for state in &states {
+            tpj::trajectory::joint_state(
+                path,
+                state,
+                Some(&mut q),
+                Some(&mut qd),
+                Some(&mut qdd),
+                None,
+            );
+            robot.inverse_dynamics(&q, &qd, &qdd, &mut tau);
             black_box(&tau);
         }
-    })
+    });
+    (seconds, trajectory.duration())
 }

@@ -504,3 +504,60 @@ fn a_baseline_at_rest_mid_path_is_named() {
     }
     plan_within_every_limit("industrial6 coarse, 50 points", &robot, &path, &options(50));
 }
+
+/// A moving end state that the planner's limit margin excludes: joint 0 at 0.99997 of its
+/// velocity limit at the end of `industrial6_short` (the torque-limited baseline allows
+/// it; the jerk-limited integration keeps 1e-4 inside every limit). On a baseline without
+/// an interior valley (3 grid points, rising to the end) the integration back from the end
+/// cannot take a step, so no forward integration can join it: the refinement says so at
+/// once, naming the joint and its velocity limit, instead of running the forward
+/// integration to the end of the path and denting it there, for every guide and scale
+/// (8.5 s on a 3-point grid with a moving end that the fuzzer found).
+#[test]
+fn an_end_state_inside_the_limit_margin_is_named() {
+    let (_, robot, path) = case("industrial6_short (quintic)");
+    let n = robot.dof();
+    let limits = PlanOptions::default().limits(&robot).unwrap();
+    let mut dq = vec![0.0; n];
+    path.eval(path.s_end(), None, Some(&mut dq), None, None);
+    let (joint, sd_max) = (0..n)
+        .map(|j| (j, limits.qd_max[j] / dq[j].abs()))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    let sdot_end = 0.99997 * sd_max;
+    let (s0, s1) = (path.s_start(), path.s_end());
+    let s = vec![s0, 0.5 * (s0 + s1), s1];
+    let x = vec![0.0, 0.5 * sdot_end * sdot_end, sdot_end * sdot_end];
+    let u = (0..2)
+        .map(|i| 0.5 * (x[i + 1] - x[i]) / (s[i + 1] - s[i]))
+        .collect();
+    let baseline = tpj::topp::Profile { s, x, u };
+    let options = tpj::jerk::JerkOptions {
+        jerk_max: vec![JERK; n],
+        dt: 1e-3,
+        servo_period: 1e-3,
+        sdot_start: 0.0,
+        sdot_end,
+        baseline_jerk_limited: false,
+    };
+    match tpj::jerk::refine(&robot, &path, &limits, &baseline, &options) {
+        Err(e @ Error::Infeasible { .. }) => {
+            let Error::Infeasible {
+                joint: j, limit, ..
+            } = &e
+            else {
+                unreachable!()
+            };
+            assert_eq!(
+                (*j, *limit),
+                (Some(joint), Some(tpj::LimitKind::Velocity)),
+                "{e}"
+            );
+            assert!(e.to_string().contains("cannot take a step"), "{e}");
+        }
+        other => panic!(
+            "expected infeasible, got {:?}",
+            other.map(|(t, _)| t.duration())
+        ),
+    }
+}

@@ -701,6 +701,19 @@ fn sweep_with_repair(
                     z.j = 0.0;
                 }
             }
+            // A landing profile of one sample (the end state, where the sweep could not
+            // take a step) is one the forward sweep can never land on: `Sweep::try_land`
+            // bridges to a knot ahead of it. Without this it ran to the end of the path
+            // and was dented there, for every guide and scale (8.5 s on a 3-point grid
+            // with a moving end, found by the fuzzer); the backward failure is the cause.
+            if samples.len() < 2 {
+                return Err(failure_error(
+                    baseline,
+                    &failure,
+                    "the integration back from the end state cannot take a step, so no \
+                     forward integration can join it",
+                ));
+            }
             return Ok((samples, Outcome::Reached));
         }
         let widenings = MAX_WIDENINGS;
