@@ -505,9 +505,9 @@ fn a_baseline_at_rest_mid_path_is_named() {
     plan_within_every_limit("industrial6 coarse, 50 points", &robot, &path, &options(50));
 }
 
-/// A moving end state that the planner's limit margin excludes: joint 0 at 0.99997 of its
-/// velocity limit at the end of `industrial6_short` (the torque-limited baseline allows
-/// it; the jerk-limited integration keeps 1e-4 inside every limit). On a baseline without
+/// A moving end state that the planner's limit margin excludes: the joint whose velocity
+/// limit binds at the end of `industrial6_short` at 0.99997 of it (the torque-limited
+/// baseline allows that; the jerk-limited integration keeps 1e-4 inside every limit). On a baseline without
 /// an interior valley (3 grid points, rising to the end) the integration back from the end
 /// cannot take a step, so no forward integration can join it: the refinement says so at
 /// once, naming the joint and its velocity limit, instead of running the forward
@@ -541,19 +541,14 @@ fn an_end_state_inside_the_limit_margin_is_named() {
         baseline_jerk_limited: false,
     };
     match tpj::jerk::refine(&robot, &path, &limits, &baseline, &options) {
-        Err(e @ Error::Infeasible { .. }) => {
-            let Error::Infeasible {
-                joint: j, limit, ..
-            } = &e
-            else {
-                unreachable!()
-            };
-            assert_eq!(
-                (*j, *limit),
-                (Some(joint), Some(tpj::LimitKind::Velocity)),
-                "{e}"
-            );
-            assert!(e.to_string().contains("cannot take a step"), "{e}");
+        Err(Error::Infeasible {
+            joint: j,
+            limit,
+            detail,
+            ..
+        }) => {
+            assert_eq!((j, limit), (Some(joint), Some(tpj::LimitKind::Velocity)));
+            assert!(detail.contains("cannot take a step"), "{detail}");
         }
         other => panic!(
             "expected infeasible, got {:?}",

@@ -403,7 +403,7 @@ impl Sweep<'_> {
     /// The caller clamps the result to at least `floor`, so the search stops once it is
     /// below that. A distance is skipped, without evaluating the target there, where
     /// even x_T = 0 would not lower the bound: x_T >= 0 and the bound is monotone in it,
-    /// so the result is the same to the last bit. Together the two save 44% of the target
+    /// so the result is the same value. Together the two save 44% of the target
     /// evaluations on `industrial6_fig6` and 61% on `industrial6_pick`.
     fn lookahead_bound(&self, z: &Sample, rate: f64, cap: f64, floor: f64) -> f64 {
         let x = z.v * z.v;

@@ -154,8 +154,8 @@ fn check_state(
             (qdd[j].abs(), limits.qdd_max[j], LimitKind::Acceleration),
             (qddd[j].abs(), jerk_max[j], LimitKind::Jerk),
         ] {
-            // Nearly every value is well inside its limit: the ratio is only taken near it
-            // (limits are > 0; an infinite one is never reached).
+            // Nearly every value is inside its limit, where the ratio is at most 1: it is
+            // only taken beyond.
             if value <= limit {
                 continue;
             }
