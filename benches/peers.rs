@@ -43,9 +43,9 @@ use copp::solver::topp3_socp::{
     Topp3Profile, s_to_t_topp3, t_to_s_topp3, topp3_socp,
 };
 use nalgebra::DMatrix;
-use tpj::constraints::{Limits, PathConstraints};
-use tpj::metrics::Stats;
-use tpj::{Method, Path, PlanOptions, Robot, Trajectory};
+use tpj_core::constraints::{Limits, PathConstraints};
+use tpj_core::metrics::Stats;
+use tpj_core::{Method, Path, PlanOptions, Robot, Trajectory};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 /// Joint jerk limit on every joint, rad/s^3 (the paper's).
@@ -453,7 +453,7 @@ fn copp_usage(case: &Case, grid: &[f64], p: &Topp3Profile) -> Result<Usage, Stri
         }
         case.robot.inverse_dynamics(&q, &qd, &qdd, &mut tau);
         for ((&t, &lo), &hi) in tau.iter().zip(&l.tau_min).zip(&l.tau_max) {
-            u.tau = u.tau.max(tpj::metrics::limit_fraction(t, lo, hi));
+            u.tau = u.tau.max(tpj_core::metrics::limit_fraction(t, lo, hi));
         }
     }
     Ok(u)
@@ -676,7 +676,7 @@ fn main() {
             .grid()
             .to_vec();
         let plan_tpj = |options: &PlanOptions| {
-            tpj::plan(&case.robot, &case.path, options).map_err(|e| e.to_string())
+            tpj_core::plan(&case.robot, &case.path, options).map_err(|e| e.to_string())
         };
 
         let options = tpj_options(case, Method::Torque, n);

@@ -19,13 +19,13 @@ use std::hint::black_box;
 use std::sync::Arc;
 use std::time::Instant;
 
-use tpj::constraints::PathConstraints;
-use tpj::ffi::path::TpjPath;
-use tpj::ffi::plan::{TpjPlanOptions, tpj_plan, tpj_plan_options_default};
-use tpj::ffi::robot::TpjRobot;
-use tpj::ffi::trajectory::{TpjTrajectory, tpj_trajectory_free};
-use tpj::ffi::{TpjStatus, path::tpj_path_from_waypoints, robot::tpj_robot_load_urdf};
-use tpj::{Path, PlanOptions, Robot, topp};
+use tpj::path::TpjPath;
+use tpj::plan::{TpjPlanOptions, tpj_plan, tpj_plan_options_default};
+use tpj::robot::TpjRobot;
+use tpj::trajectory::{TpjTrajectory, tpj_trajectory_free};
+use tpj::{TpjStatus, path::tpj_path_from_waypoints, robot::tpj_robot_load_urdf};
+use tpj_core::constraints::PathConstraints;
+use tpj_core::{Path, PlanOptions, Robot, topp};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -58,7 +58,7 @@ fn main() {
     let csv = format!("{ROOT}/robots/paths/industrial6_fig6.csv");
     let robot =
         Arc::new(Robot::from_urdf_file(std::path::Path::new(&urdf), None, None).expect("robot"));
-    let w = tpj::io::read_waypoints_csv(std::path::Path::new(&csv)).expect("waypoints");
+    let w = tpj_core::io::read_waypoints_csv(std::path::Path::new(&csv)).expect("waypoints");
     let path = Arc::new(Path::from_waypoints(&w.values, w.n, w.dof).expect("path"));
     let limits = PlanOptions::default().limits(&robot).expect("limits");
 
@@ -91,8 +91,8 @@ fn main() {
     }
     // SAFETY: handles made above, freed once.
     unsafe {
-        tpj::ffi::robot::tpj_robot_free(c_robot);
-        tpj::ffi::path::tpj_path_free(c_path);
+        tpj::robot::tpj_robot_free(c_robot);
+        tpj::path::tpj_path_free(c_path);
     }
 }
 
@@ -100,7 +100,7 @@ fn main() {
 fn torque_table(
     robot: &Robot,
     path: &Path,
-    limits: &tpj::constraints::Limits,
+    limits: &tpj_core::constraints::Limits,
     c_robot: *mut TpjRobot,
     c_path: *mut TpjPath,
     waypoints: usize,
@@ -158,7 +158,7 @@ fn torque_table(
 fn jerk_table(
     robot: &Arc<Robot>,
     path: &Arc<Path>,
-    limits: &tpj::constraints::Limits,
+    limits: &tpj_core::constraints::Limits,
     c_robot: *mut TpjRobot,
     c_path: *mut TpjPath,
 ) {
@@ -185,11 +185,11 @@ fn jerk_table(
             unsafe {
                 if tpj_plan(c_robot, c_path, options, &mut traj) != TpjStatus::TPJ_OK {
                     let mut buffer = [0 as std::ffi::c_char; 512];
-                    tpj::ffi::last_error::tpj_last_error(buffer.as_mut_ptr(), buffer.len());
+                    tpj::last_error::tpj_last_error(buffer.as_mut_ptr(), buffer.len());
                     let message = std::ffi::CStr::from_ptr(buffer.as_ptr());
                     return Err(message.to_string_lossy().into_owned());
                 }
-                tpj::ffi::trajectory::tpj_trajectory_duration(traj, &mut duration);
+                tpj::trajectory::tpj_trajectory_duration(traj, &mut duration);
                 tpj_trajectory_free(black_box(traj));
             }
             Ok(duration)
@@ -197,7 +197,7 @@ fn jerk_table(
         let torque = median_seconds(20, || {
             plan_once(&options).expect("torque plan");
         });
-        options.method = tpj::ffi::plan::TPJ_METHOD_JERK;
+        options.method = tpj::plan::TPJ_METHOD_JERK;
         options.jerk_max = jerk.as_ptr();
         let duration = match plan_once(&options) {
             Ok(d) => d,
@@ -236,13 +236,13 @@ fn jerk_table(
 /// returns the trajectory's duration.
 fn path_and_rnea_at_servo_samples(robot: &Arc<Robot>, path: &Arc<Path>, n: usize) -> (f64, f64) {
     let options = PlanOptions {
-        method: tpj::Method::Jerk,
+        method: tpj_core::Method::Jerk,
         grid_points: n,
         jerk_max: Some(vec![250.0; robot.dof()]),
         ..Default::default()
     };
-    let trajectory = tpj::plan(robot, path, &options).expect("jerk plan");
-    let states: Vec<_> = tpj::metrics::servo_times(trajectory.duration(), 1e-3)
+    let trajectory = tpj_core::plan(robot, path, &options).expect("jerk plan");
+    let states: Vec<_> = tpj_core::metrics::servo_times(trajectory.duration(), 1e-3)
         .map(|t| trajectory.path_state(t).0)
         .collect();
     let dof = robot.dof();
@@ -254,7 +254,7 @@ fn path_and_rnea_at_servo_samples(robot: &Arc<Robot>, path: &Arc<Path>, n: usize
     );
     let seconds = median_seconds(20, || {
         for state in &states {
-            tpj::trajectory::joint_state(
+            tpj_core::trajectory::joint_state(
                 path,
                 state,
                 Some(&mut q),

@@ -1,31 +1,22 @@
-//! tpj: near-time-optimal trajectories along a fixed joint path under joint torque and
-//! jerk limits.
+//! libtpj: the C ABI of tpj, every `extern "C"` function of `include/tpj.h`, over the
+//! planner of `tpj-core` and (feature `ethercat`) the executor of `tpj-ethercat`.
 //!
-//! The flow of one plan (see `DESIGN.md` and the README):
-//! [`robot::Robot`] (URDF, RNEA) and [`path::Path`] (q(s) and its derivatives) give, per
-//! grid point, the coefficients of [`constraints`]; [`topp`] computes the torque-limited
-//! baseline profile; [`trajectory::Trajectory`] samples the result at any time.
-//! [`plan::plan`] runs the whole flow; [`ffi`] is the C face of it; [`simulate`] executes a
-//! plan on a flexible-joint model of the arm and measures its residual vibration;
-//! [`exec`] streams a trajectory to CiA-402 drives over EtherCAT.
+//! Conventions (docs/c-api.md): every function returns a [`TpjStatus`] and writes its
+//! results through out-pointers; every pointer is checked; no panic crosses the boundary
+//! (`boundary::call` turns it into `TPJ_ERR_PANIC`); the message of the last error of
+//! the calling thread is kept for [`last_error::tpj_last_error`]. Handles are opaque and
+//! freeing NULL is a no-op. This layer only converts and checks: the work is done by the
+//! Rust API.
 
-pub mod constraints;
-pub mod error;
+pub mod boundary;
 pub mod exec;
-pub mod ffi;
-pub mod io;
-pub mod jerk;
-pub mod metrics;
+pub mod last_error;
 pub mod path;
 pub mod plan;
 pub mod robot;
-pub mod simulate;
-pub mod topp;
+pub mod stats;
+pub mod status;
 pub mod trajectory;
-pub mod validate;
+pub mod version;
 
-pub use error::{Error, LimitKind, Result};
-pub use path::Path;
-pub use plan::{Method, PlanOptions, plan};
-pub use robot::Robot;
-pub use trajectory::Trajectory;
+pub use status::TpjStatus;

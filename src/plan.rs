@@ -1,304 +1,171 @@
-//! One plan: options, their validation, and the flow robot + path -> constraints ->
-//! torque-limited baseline -> trajectory.
+//! `TpjPlanOptions` and `tpj_plan`.
 
-use std::sync::Arc;
-use std::time::Instant;
+use crate::TpjStatus;
+use crate::boundary::{
+    Failure, call, check_struct_size, create, optional_input, reference, reference_mut,
+};
+use crate::path::TpjPath;
+use crate::robot::TpjRobot;
+use crate::trajectory::TpjTrajectory;
+use tpj_core::Error;
+use tpj_core::plan::{
+    DEFAULT_GRID_POINTS, DEFAULT_INTEGRATION_STEP, DEFAULT_SERVO_PERIOD, Method, PlanOptions,
+};
 
-use crate::constraints::{Limits, PathConstraints};
-use crate::error::{Error, Result};
-use crate::jerk::{self, JerkOptions, RefineStats};
-use crate::topp::Profile;
-use crate::trajectory::PlanTiming;
-use crate::{Path, Robot, Trajectory, topp, validate};
+/// Torque-limited time-optimal baseline (TOPP-RA with Seidel LPs): bang-bang torque.
+pub const TPJ_METHOD_TORQUE: i32 = 0;
+/// Torque- and jerk-limited near-time-optimal planning (the paper's method).
+pub const TPJ_METHOD_JERK: i32 = 1;
+/// Torque- and jerk-limited planning by sequential convex programming (clarabel): the
+/// slow reference that `TPJ_METHOD_JERK` is measured against.
+pub const TPJ_METHOD_JERK_CONVEX: i32 = 2;
 
-/// Default number of grid points.
-pub const DEFAULT_GRID_POINTS: usize = 500;
-
-/// Servo period at which plans are verified by default, s (1 kHz).
-pub const DEFAULT_SERVO_PERIOD: f64 = 1e-3;
-
-/// Default step of the jerk-limited integration: 0, which means the servo period (one
-/// constant path jerk per servo cycle). Finer steps were measured not to shorten plans
-/// (56 random paths: median gap to the convex reference +0.28% at 0.25 ms and at 1 ms)
-/// while costing time in proportion.
-pub const DEFAULT_INTEGRATION_STEP: f64 = 0.0;
-
-/// Largest number of grid points a plan accepts (about 1 GB of coefficients on a 7-axis
-/// arm): beyond it the request is an error, not an allocation failure.
-pub const MAX_GRID_POINTS: usize = 5_000_000;
-
-/// Which planner to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Method {
-    /// Torque (and velocity/acceleration) limits only: TOPP-RA, bang-bang profile.
-    Torque,
-    /// Torque and jerk limits: the torque-limited baseline refined by bounded-jerk
-    /// integration and shooting over the whole profile ([`crate::jerk`]).
-    Jerk,
-    /// Torque and jerk limits, the convex reference: the third-order problem on the grid
-    /// with the jerk limits linearized around the previous iterate, solved by a sequence
-    /// of clarabel SOCPs until the duration changes by less than 1e-4
-    /// ([`crate::jerk::convex`]); its profile is then tracked and verified like
-    /// [`Method::Jerk`]'s. Seconds rather than milliseconds: the yardstick of `Jerk`.
-    JerkConvex,
-}
-
-/// Options of one plan. `None` limits mean: the URDF's limit (torque, velocity) or
-/// unconstrained (acceleration, jerk). Each given array has one value per joint.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PlanOptions {
-    pub method: Method,
-    /// Number of grid points N >= 2 along the path.
-    pub grid_points: usize,
-    /// Lower torque limits, N·m (default: -tau_max when tau_max is given, else -URDF effort).
-    pub tau_min: Option<Vec<f64>>,
-    /// Upper torque limits, N·m (default: URDF effort). Either side below
-    /// [`crate::constraints::TORQUE_RESOLUTION`] of the path's largest static torque in
-    /// magnitude is refused.
-    pub tau_max: Option<Vec<f64>>,
-    /// Joint velocity limits, rad/s (default: URDF velocity).
-    pub qd_max: Option<Vec<f64>>,
-    /// Joint acceleration limits, rad/s^2 (default: none).
-    pub qdd_max: Option<Vec<f64>>,
-    /// Joint jerk limits, rad/s^3, finite and > 0 (required by [`Method::Jerk`]).
-    pub jerk_max: Option<Vec<f64>>,
-    /// Servo period at which a jerk-limited plan is verified, s.
-    pub servo_period: f64,
-    /// Step of the jerk-limited integration, s (at most the servo period); 0 = the servo
-    /// period.
-    pub integration_step: f64,
-    /// Path velocity sdot at the start and at the end (0 = rest).
+/// Options of `tpj_plan`. Fill with `tpj_plan_options_default`, then change fields.
+/// Every limit array is NULL (the default) or holds one value per joint:
+/// NULL `tau_max` means the URDF effort, NULL `tau_min` means -tau_max, NULL `qd_max` the
+/// URDF velocity limit,
+/// NULL `qdd_max` and `jerk_max` no limit. Arrays are read during `tpj_plan` only.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct TpjPlanOptions {
+    /// `sizeof(TpjPlanOptions)` as the caller knows it; set by the default function. Any
+    /// size but this library's is `TPJ_ERR_INVALID_ARGUMENT` (nothing beyond it is read):
+    /// a caller built against another tpj.h fills the struct with this library's
+    /// `tpj_plan_options_default`.
+    pub struct_size: u32,
+    /// `TPJ_METHOD_TORQUE`, `TPJ_METHOD_JERK` or `TPJ_METHOD_JERK_CONVEX`; any other value
+    /// is `TPJ_ERR_UNSUPPORTED`.
+    pub method: i32,
+    /// Number of grid points along the path, >= 2 (default 500).
+    pub grid_points: u32,
+    /// Lower torque limits, N*m, each < 0.
+    pub tau_min: *const f64,
+    /// Upper torque limits, N*m, each > 0. Both sides must be at least 1e-8 of the largest
+    /// static torque (gravity and friction) along the path in magnitude: below that the
+    /// rounding of the dynamics is no longer small against the limit, and the limit is
+    /// `TPJ_ERR_INVALID_ARGUMENT`.
+    pub tau_max: *const f64,
+    /// Joint velocity limits, rad/s, each > 0.
+    pub qd_max: *const f64,
+    /// Joint acceleration limits, rad/s^2, each > 0.
+    pub qdd_max: *const f64,
+    /// Joint jerk limits, rad/s^3, each finite and > 0 (required by the jerk methods).
+    pub jerk_max: *const f64,
+    /// Path velocity ds/dt at the start, >= 0 (default 0: start at rest).
     pub sdot_start: f64,
+    /// Path velocity ds/dt at the end, >= 0 (default 0: stop at rest).
     pub sdot_end: f64,
+    /// Servo period at which a jerk-limited plan is verified, s (default 0.001).
+    pub servo_period: f64,
+    /// Step of the jerk-limited integration, s, at most `servo_period`; 0 (the default)
+    /// means `servo_period`.
+    pub integration_step: f64,
 }
 
-impl Default for PlanOptions {
-    fn default() -> Self {
-        PlanOptions {
-            method: Method::Torque,
-            grid_points: DEFAULT_GRID_POINTS,
-            tau_min: None,
-            tau_max: None,
-            qd_max: None,
-            qdd_max: None,
-            jerk_max: None,
-            servo_period: DEFAULT_SERVO_PERIOD,
-            integration_step: DEFAULT_INTEGRATION_STEP,
+impl TpjPlanOptions {
+    fn default_value() -> TpjPlanOptions {
+        TpjPlanOptions {
+            struct_size: std::mem::size_of::<TpjPlanOptions>() as u32,
+            method: TPJ_METHOD_TORQUE,
+            grid_points: DEFAULT_GRID_POINTS as u32,
+            tau_min: std::ptr::null(),
+            tau_max: std::ptr::null(),
+            qd_max: std::ptr::null(),
+            qdd_max: std::ptr::null(),
+            jerk_max: std::ptr::null(),
             sdot_start: 0.0,
             sdot_end: 0.0,
+            servo_period: DEFAULT_SERVO_PERIOD,
+            integration_step: DEFAULT_INTEGRATION_STEP,
         }
     }
-}
 
-impl PlanOptions {
-    /// The per-joint limits these options give on `robot`, checked: each array has n
-    /// finite values (defaults from the URDF may be infinite), maxima > 0, minima < 0.
-    pub fn limits(&self, robot: &Robot) -> Result<Limits> {
-        let n = robot.dof();
-        let urdf = robot.limits();
-        let given = |name: &str, v: &Option<Vec<f64>>, default: &dyn Fn(usize) -> f64| match v {
-            Some(v) => {
-                validate::length(name, v, n)?;
-                validate::finite(name, v)?;
-                Ok(v.clone())
+    /// The Rust options these C options stand for, on a robot with `dof` joints.
+    ///
+    /// # Safety
+    /// Every non-NULL array has `dof` readable doubles.
+    unsafe fn to_options(self, dof: usize) -> Result<PlanOptions, Failure> {
+        let method = match self.method {
+            TPJ_METHOD_TORQUE => Method::Torque,
+            TPJ_METHOD_JERK => Method::Jerk,
+            TPJ_METHOD_JERK_CONVEX => Method::JerkConvex,
+            // Valid for some tpj.h perhaps, but not a method of this build.
+            other => {
+                return Err(Error::Unsupported {
+                    option: "options->method",
+                    detail: format!(
+                        "`options->method`: unknown method {other} (this libtpj has \
+                         TPJ_METHOD_TORQUE = 0, TPJ_METHOD_JERK = 1, TPJ_METHOD_JERK_CONVEX = 2)"
+                    ),
+                }
+                .into());
             }
-            None => Ok((0..n).map(default).collect::<Vec<f64>>()),
         };
-        let tau_max = given("tau_max", &self.tau_max, &|j| urdf[j].effort)?;
-        let tau_min = given("tau_min", &self.tau_min, &|j| -tau_max[j])?;
-        let qd_max = given("qd_max", &self.qd_max, &|j| urdf[j].velocity)?;
-        let qdd_max = given("qdd_max", &self.qdd_max, &|_| f64::INFINITY)?;
-        for (name, v) in [
-            ("tau_max", &tau_max),
-            ("qd_max", &qd_max),
-            ("qdd_max", &qdd_max),
-        ] {
-            if let Some(j) = v.iter().position(|&x| x <= 0.0) {
-                return Err(Error::invalid(
-                    format!("{name}[{j}]"),
-                    format!("must be > 0, got {}", v[j]),
-                ));
-            }
-        }
-        if let Some(j) = tau_min.iter().position(|&x| x >= 0.0) {
-            return Err(Error::invalid(
-                format!("tau_min[{j}]"),
-                format!("must be < 0, got {}", tau_min[j]),
-            ));
-        }
-        if let Some(jerk) = &self.jerk_max {
-            validate::length("jerk_max", jerk, n)?;
-            validate::positive("jerk_max", jerk)?;
-        }
-        // Without any finite limit the time-optimal motion is instantaneous: say so rather
-        // than return a duration set by numerical caps.
-        let bounded = |v: &[f64]| v.iter().any(|x| x.is_finite());
-        if !(bounded(&tau_max) || bounded(&tau_min) || bounded(&qd_max) || bounded(&qdd_max)) {
-            return Err(Error::invalid(
-                "limits",
-                "no joint has a finite torque, velocity or acceleration limit (the URDF gives \
-                 none and none was passed), so nothing bounds the motion",
-            ));
-        }
-        Ok(Limits {
-            tau_min,
-            tau_max,
-            qd_max,
-            qdd_max,
+        // SAFETY: NULL or `dof` readable doubles by the caller's contract.
+        let array = |p: *const f64| unsafe { optional_input(p, dof) }.map(<[f64]>::to_vec);
+        Ok(PlanOptions {
+            method,
+            grid_points: self.grid_points as usize,
+            tau_min: array(self.tau_min),
+            tau_max: array(self.tau_max),
+            qd_max: array(self.qd_max),
+            qdd_max: array(self.qdd_max),
+            jerk_max: array(self.jerk_max),
+            sdot_start: self.sdot_start,
+            sdot_end: self.sdot_end,
+            servo_period: self.servo_period,
+            integration_step: self.integration_step,
         })
     }
-
-    /// The step of the jerk-limited integration, s: `integration_step`, or the servo
-    /// period where that is 0.
-    pub fn step(&self) -> f64 {
-        if self.integration_step == 0.0 {
-            self.servo_period
-        } else {
-            self.integration_step
-        }
-    }
-
-    fn check_scalars(&self) -> Result<()> {
-        // Rest to rest needs an interior grid point to move at all.
-        let least = if self.sdot_start == 0.0 && self.sdot_end == 0.0 {
-            3
-        } else {
-            2
-        };
-        if self.grid_points < least || self.grid_points > MAX_GRID_POINTS {
-            return Err(Error::invalid(
-                "grid_points",
-                format!(
-                    "must be in [{least}, {MAX_GRID_POINTS}]{}, got {}",
-                    if least == 3 {
-                        " for a rest-to-rest plan"
-                    } else {
-                        ""
-                    },
-                    self.grid_points
-                ),
-            ));
-        }
-        if !(self.servo_period.is_finite() && (1e-6..=1.0).contains(&self.servo_period)) {
-            return Err(Error::invalid(
-                "servo_period",
-                format!("must be in [1e-6, 1] s, got {}", self.servo_period),
-            ));
-        }
-        if self.integration_step != 0.0
-            && !(self.integration_step.is_finite()
-                && self.integration_step >= 1e-6
-                && self.integration_step <= self.servo_period)
-        {
-            return Err(Error::invalid(
-                "integration_step",
-                format!(
-                    "must be 0 (the servo period) or in [1e-6 s, servo_period = {} s], got {}",
-                    self.servo_period, self.integration_step
-                ),
-            ));
-        }
-        for (name, v) in [("sdot_start", self.sdot_start), ("sdot_end", self.sdot_end)] {
-            if !v.is_finite() || v < 0.0 {
-                return Err(Error::invalid(
-                    name,
-                    format!("must be finite and >= 0, got {v}"),
-                ));
-            }
-        }
-        Ok(())
-    }
 }
 
-/// What [`plan_details`] computed on the way to the trajectory, for plots and reports.
-#[derive(Debug, Clone)]
-pub struct PlanDetails {
-    /// The trajectory [`plan`] returns.
-    pub trajectory: Trajectory,
-    /// The constraint coefficients on the grid (for [`topp::accel_bounds`] and
-    /// [`topp::max_velocity_curve`]).
-    pub constraints: PathConstraints,
-    /// The torque-limited baseline: x = sdot^2 (1/s^2) at the grid points, sddot on the
-    /// segments. For [`Method::JerkConvex`] the tracked target was the convex profile.
-    pub baseline: Profile,
-    /// What the jerk-limited refinement did (its dents among it); `None` for
-    /// [`Method::Torque`].
-    pub refinement: Option<RefineStats>,
+/// Fills `*options` with the defaults (torque method, 500 grid points, URDF limits,
+/// rest to rest) and its `struct_size`.
+///
+/// # Safety
+/// `options` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_plan_options_default(options: *mut TpjPlanOptions) -> TpjStatus {
+    call("tpj_plan_options_default", || {
+        // SAFETY: checked for NULL; writable by the caller's contract.
+        *unsafe { reference_mut(options, "options") }? = TpjPlanOptions::default_value();
+        Ok(TpjStatus::TPJ_OK)
+    })
 }
 
-/// Plans a trajectory of `robot` along `path` under `options`.
-pub fn plan(robot: &Arc<Robot>, path: &Arc<Path>, options: &PlanOptions) -> Result<Trajectory> {
-    plan_details(robot, path, options).map(|d| d.trajectory)
-}
-
-/// [`plan`], returning with the trajectory the grid constraints, the baseline profile and
-/// the refinement's record. Errors as [`plan`].
-pub fn plan_details(
-    robot: &Arc<Robot>,
-    path: &Arc<Path>,
-    options: &PlanOptions,
-) -> Result<PlanDetails> {
-    let started = Instant::now();
-    options.check_scalars()?;
-    crate::validate::same_joints(path, robot)?;
-    let limits = options.limits(robot)?;
-    let jerk_max = match (options.method, &options.jerk_max) {
-        (Method::Torque, _) => None,
-        (_, None) => {
-            return Err(Error::invalid(
-                "jerk_max",
-                "is required by the jerk methods (one limit per joint, rad/s^3)",
-            ));
+/// Plans a trajectory of `robot` along `path` (`options` NULL = defaults). On success
+/// `*trajectory` is a new handle to free with `tpj_trajectory_free`; on failure it is NULL
+/// and `tpj_last_error` says why (for `TPJ_ERR_INFEASIBLE`: which grid point and joint).
+///
+/// # Safety
+/// `robot`, `path` are NULL or live handles; `options` is NULL or a filled struct whose
+/// arrays hold `dof` doubles; `trajectory` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_plan(
+    robot: *const TpjRobot,
+    path: *const TpjPath,
+    options: *const TpjPlanOptions,
+    trajectory: *mut *mut TpjTrajectory,
+) -> TpjStatus {
+    call("tpj_plan", || {
+        // SAFETY: `trajectory` is NULL or writable; the rest as documented above.
+        unsafe {
+            create(trajectory, "trajectory", || {
+                let (robot, path) = (reference(robot, "robot")?, reference(path, "path")?);
+                let c_options = if options.is_null() {
+                    TpjPlanOptions::default_value()
+                } else {
+                    check_struct_size(
+                        options,
+                        "options->struct_size",
+                        "fill the options with tpj_plan_options_default()",
+                    )?;
+                    *options
+                };
+                let options = c_options.to_options(robot.robot.dof())?;
+                let trajectory = tpj_core::plan(&robot.robot, &path.path, &options)?;
+                Ok(TpjTrajectory { trajectory })
+            })
         }
-        (_, Some(j)) => Some(j.clone()),
-    };
-    let constraints = PathConstraints::build(robot, path, &limits, options.grid_points)?;
-    let coefficients_done = Instant::now();
-    let profile = topp::reachability(
-        &constraints,
-        options.sdot_start * options.sdot_start,
-        options.sdot_end * options.sdot_end,
-    )?;
-    let passes_done = Instant::now();
-    let (trajectory, refinement) = match jerk_max {
-        None => (
-            Trajectory::from_profile(robot.clone(), path.clone(), &profile)?,
-            None,
-        ),
-        Some(jerk_max) => {
-            let convex;
-            let profile = match options.method {
-                Method::JerkConvex => {
-                    let (x0, x1) = (
-                        options.sdot_start * options.sdot_start,
-                        options.sdot_end * options.sdot_end,
-                    );
-                    convex = jerk::convex::solve(&constraints, path, &jerk_max, x0, x1)?.profile;
-                    &convex
-                }
-                _ => &profile,
-            };
-            let jerk_options = JerkOptions {
-                jerk_max,
-                dt: options.step(),
-                servo_period: options.servo_period,
-                sdot_start: options.sdot_start,
-                sdot_end: options.sdot_end,
-                baseline_jerk_limited: options.method == Method::JerkConvex,
-            };
-            let (trajectory, stats) = jerk::refine(robot, path, &limits, profile, &jerk_options)?;
-            (trajectory, Some(stats))
-        }
-    };
-    let timing = PlanTiming {
-        coefficients: (coefficients_done - started).as_secs_f64(),
-        passes: (passes_done - coefficients_done).as_secs_f64(),
-        total: started.elapsed().as_secs_f64(),
-    };
-    Ok(PlanDetails {
-        trajectory: trajectory.with_timing(timing),
-        constraints,
-        baseline: profile,
-        refinement,
     })
 }

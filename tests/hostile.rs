@@ -26,24 +26,24 @@ use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::test_runner::Config;
 
-use tpj::ffi::TpjStatus;
-use tpj::ffi::path::{
+use tpj::TpjStatus;
+use tpj::path::{
     TpjPath, tpj_path_dof, tpj_path_domain, tpj_path_eval, tpj_path_free, tpj_path_from_ppoly,
     tpj_path_from_waypoints,
 };
-use tpj::ffi::plan::{
+use tpj::plan::{
     TPJ_METHOD_JERK, TPJ_METHOD_JERK_CONVEX, TPJ_METHOD_TORQUE, TpjPlanOptions, tpj_plan,
     tpj_plan_options_default,
 };
-use tpj::ffi::robot::{
+use tpj::robot::{
     TpjRobot, tpj_robot_dof, tpj_robot_free, tpj_robot_inverse_dynamics, tpj_robot_limits,
     tpj_robot_parse_urdf, tpj_robot_set_gravity,
 };
-use tpj::ffi::stats::{
+use tpj::stats::{
     TPJ_MAX_DOF, TpjStatsOptions, TpjTrajectoryStats, tpj_stats_options_default,
     tpj_trajectory_stats,
 };
-use tpj::ffi::trajectory::{
+use tpj::trajectory::{
     TpjTrajectory, tpj_trajectory_dof, tpj_trajectory_duration, tpj_trajectory_free,
     tpj_trajectory_sample, tpj_trajectory_torque,
 };
@@ -1883,7 +1883,7 @@ fn regression_out_handle_is_null_after_an_early_failure() {
     let mut robot: *mut TpjRobot = garbage();
     // SAFETY: a NULL file name is allowed and rejected.
     let status = unsafe {
-        tpj::ffi::robot::tpj_robot_load_urdf(ptr::null(), ptr::null(), ptr::null(), &mut robot)
+        tpj::robot::tpj_robot_load_urdf(ptr::null(), ptr::null(), ptr::null(), &mut robot)
     };
     assert_eq!(status, TpjStatus::TPJ_ERR_NULL_POINTER);
     assert!(robot.is_null());

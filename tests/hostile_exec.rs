@@ -23,16 +23,16 @@ use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::test_runner::Config;
 
-use tpj::exec::cia402::State;
-use tpj::exec::{Executor, ExecutorConfig, JointDrive, StopReason};
-use tpj::ffi::TpjStatus;
-use tpj::ffi::exec::{
+use tpj::TpjStatus;
+use tpj::exec::{
     TpjExecReport, TpjExecutor, TpjExecutorConfig, TpjJointDrive, tpj_exec_report_init,
     tpj_execute, tpj_executor_close, tpj_executor_config_default, tpj_executor_open,
     tpj_executor_stop, tpj_joint_drive_default,
 };
-use tpj::ffi::trajectory::TpjTrajectory;
-use tpj::{PlanOptions, Trajectory};
+use tpj::trajectory::TpjTrajectory;
+use tpj_core::{PlanOptions, Trajectory};
+use tpj_ethercat::{ExecutorConfig, JointDrive, StopReason};
+use tpj_fieldbus::cia402::State;
 
 #[path = "support/boundary_contract.rs"]
 mod boundary_contract;
@@ -521,7 +521,7 @@ proptest! {
     ) {
         prop_assume!(!is_host_interface(&bytes));
         let valid_sim = std::str::from_utf8(&bytes)
-            .is_ok_and(|s| tpj::exec::emulator::SimSpec::parse(s).is_ok());
+            .is_ok_and(|s| tpj_emulator::SimSpec::parse(s).is_ok());
         prop_assume!(!valid_sim);
         let _turn = turn();
         check_refused_name(&bytes);
@@ -1155,7 +1155,7 @@ const STOP_STATUSES: [TpjStatus; 9] = [
 ];
 
 /// Runs the faults through the C functions (status, report) and through
-/// `tpj::exec::Executor` (the drives' final statuswords, which the C report does not
+/// `tpj_ethercat::Executor` (the drives' final statuswords, which the C report does not
 /// carry).
 fn check_faults(faults: &[String]) {
     let interface = sim_at_start(DOF, faults);
@@ -1207,7 +1207,7 @@ fn check_faults(faults: &[String]) {
         ..run_config_rust()
     };
     let executor =
-        Executor::open(&interface, &config).unwrap_or_else(|e| panic!("{interface}: {e}"));
+        industrial6::open_sim(&interface, &config).unwrap_or_else(|e| panic!("{interface}: {e}"));
     let report = executor
         .execute(trajectory(), 0)
         .unwrap_or_else(|e| panic!("{interface}: {e}"));

@@ -26,15 +26,15 @@ use std::sync::OnceLock;
 use common::{check_handle, ffi, garbage, number, numbers, succeeded};
 use libfuzzer_sys::arbitrary::{Result, Unstructured};
 use libfuzzer_sys::fuzz_target;
-use tpj::ffi::TpjStatus;
-use tpj::ffi::path::{TpjPath, tpj_path_free, tpj_path_from_waypoints};
-use tpj::ffi::plan::{
+use tpj::TpjStatus;
+use tpj::path::{TpjPath, tpj_path_free, tpj_path_from_waypoints};
+use tpj::plan::{
     TPJ_METHOD_JERK, TPJ_METHOD_JERK_CONVEX, TPJ_METHOD_TORQUE, TpjPlanOptions, tpj_plan,
     tpj_plan_options_default,
 };
-use tpj::ffi::robot::{TpjRobot, tpj_robot_limits, tpj_robot_parse_urdf};
-use tpj::ffi::stats::TPJ_MAX_DOF;
-use tpj::ffi::trajectory::{
+use tpj::robot::{TpjRobot, tpj_robot_limits, tpj_robot_parse_urdf};
+use tpj::stats::TPJ_MAX_DOF;
+use tpj::trajectory::{
     TpjTrajectory, tpj_trajectory_duration, tpj_trajectory_free, tpj_trajectory_sample,
     tpj_trajectory_torque,
 };

@@ -14,12 +14,12 @@ use std::ptr;
 
 use common::{check_handle, ffi, garbage, succeeded};
 use libfuzzer_sys::fuzz_target;
-use tpj::ffi::TpjStatus;
-use tpj::ffi::robot::{
+use tpj::TpjStatus;
+use tpj::robot::{
     TpjRobot, tpj_robot_dof, tpj_robot_free, tpj_robot_inverse_dynamics, tpj_robot_limits,
     tpj_robot_parse_urdf,
 };
-use tpj::ffi::stats::TPJ_MAX_DOF;
+use tpj::stats::TPJ_MAX_DOF;
 
 /// Plausible states (q, qd, qdd) every joint is put in, one value for all joints.
 const STATES: [(f64, f64, f64); 4] = [

@@ -7,9 +7,9 @@
 use std::ffi::{CStr, c_char};
 use std::ptr;
 
-use tpj::ffi::TpjStatus;
-use tpj::ffi::last_error::tpj_last_error;
-use tpj::ffi::path::tpj_path_dof;
+use tpj::TpjStatus;
+use tpj::last_error::tpj_last_error;
+use tpj::path::tpj_path_dof;
 
 /// The calling thread's last error message.
 pub fn last_error() -> String {

@@ -6,7 +6,7 @@
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use tpj::exec::{Executor, ExecutorConfig};
+use tpj_ethercat::{Executor, ExecutorConfig};
 
 /// Runs `ip` with `args`; true when it succeeded.
 fn ip(args: &[&str]) -> bool {

@@ -1,0 +1,850 @@
+//! Jerk-limited near-time-optimal planning: the refinement of the torque-limited baseline
+//! under joint jerk limits (Section III of the paper), applied to the whole profile.
+//!
+//! # Method
+//!
+//! 1. **Target.** The torque-limited baseline x*(s) bounds every torque-feasible profile
+//!    from above; it is the [`target::Target`] that the integration tracks. Where the
+//!    jerk limit costs much (`GUIDE_PENALTY`) other [`Guide`]s are planned too: the
+//!    convex reference on a coarse grid, and the baseline with its narrow humps cut off;
+//!    each gives up when it falls behind the best one so far, the shortest result is
+//!    kept.
+//! 2. **Bounded-jerk integration** ([`sweep`]): in time, with a constant path jerk on
+//!    every step of `dt` (by default the servo period), each step tracking the target
+//!    as closely as the torque interval [beta, alpha] and the jerk interval [eta, gamma]
+//!    (Eq. 7 and 13) allow, every step end checked against all limits. A *backward* sweep
+//!    runs from the end of the path (rest, zero path acceleration) until it has settled on
+//!    the target; the *forward* sweep runs from the start (rest, zero path acceleration)
+//!    and lands on the backward one, ending exactly on one of its knots.
+//! 3. **Shooting.** Tracking cannot anticipate: where the target turns faster than the
+//!    jerk limits can follow (every alpha->beta switch, MVC tangent points, torque arcs
+//!    whose own jerk exceeds the limit, a stationary joint whose jerk bounds the state),
+//!    a later step fails. The failed stretch is integrated again under a *dent*, a smooth
+//!    local lowering of the target around the failure, whose depth is found by bisection:
+//!    the shallowest dent under which the sweep passes the stretch, so the profile stays as
+//!    close to the baseline as the limits allow. Dents widen when no depth works.
+//! 4. **Verification and repair** ([`verify`]): the assembled trajectory is checked at
+//!    every servo sample, at every knot and at every path breakpoint, with RNEA for the
+//!    torque; every violation gets a dent of its own and the plan is integrated again,
+//!    until nothing is violated. Should some stretch admit no dent at all, the whole
+//!    target is lowered uniformly (`GLOBAL_SCALES`) and the refinement starts over; only
+//!    when that fails too is the plan infeasible.
+//!
+//! The paper's sigmoid fusion (Eq. 21-22) blends two profiles that meet at different
+//! accelerations and cannot by itself keep the jerk bounded; here the forward sweep
+//! instead tracks the backward one and joins it at equal s, sdot and sddot, so no blending
+//! is needed and the bounds hold by construction at every step.
+
+pub mod convex;
+pub mod sweep;
+pub mod target;
+pub mod verify;
+
+use std::sync::Arc;
+
+use crate::constraints::coefficient_table::CoefficientTable;
+use crate::constraints::{Limits, PathConstraints};
+use crate::error::{Error, Result};
+use crate::topp::Profile;
+use crate::trajectory::Knot;
+use crate::{LimitKind, Path, Robot, Trajectory};
+use sweep::{Cause, Direction, Failure, Landing, Outcome, Problem, Sample, Sweep};
+use target::{BRAKING_CORNERED, BRAKING_JERK_LIMITED, Dent, GuideSddot, Target};
+
+/// Relative margin of the limits the tracking law aims at (torque, velocity,
+/// acceleration), and of the jerk limits; a step fails at half of each.
+const LIMIT_MARGIN: f64 = 1e-4;
+const JERK_MARGIN: f64 = 1e-3;
+
+/// A dent of width w passes when the sweep gets this far beyond the failure it repairs,
+/// in units of w (a failure further on is repaired by a dent of its own).
+const PASS_MARGIN: f64 = 0.25;
+/// A profile the integration tracks (below the baseline; dents lower it further).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Guide {
+    /// The torque-limited baseline itself.
+    #[default]
+    Baseline,
+    /// The baseline with the humps cut off that the path covers in `time` s at its mean
+    /// velocity (a morphological opening, [`target::Target::new`]).
+    Opened { time: f64 },
+    /// The convex reference ([`convex`]) solved loosely on a coarse grid
+    /// (`CONVEX_GUIDE_POINTS`), below the baseline, tracked with the lookahead planning
+    /// with `braking` of the braking rate ([`Target::lookahead_braking`]).
+    CoarseConvex { braking: f64 },
+}
+
+/// The guides in the order they are tried. Which one is fastest depends on the path:
+/// tracking every hump pays on smooth paths, cutting narrow ones pays where joints stop
+/// and reverse (pick and place), and the outcome of the dents is sensitive enough to the
+/// guide that each often saves several percent there. Where joints reverse, the
+/// jerk-limited optimum crosses long stretches nearly flat, below every valley of the
+/// baseline, a shape that dents of the baseline do not find and the coarse convex
+/// profile has (11-12% shorter plans on the 6-axis arms' pick-and-place cubic splines).
+/// That profile is tracked twice, with the lookahead braking as on any jerk-limited
+/// profile and as on the baseline: the first wins on most shipped paths and jerk limits,
+/// the second where the tracking needs many dents (at 100 and 500 rad/s^3 on
+/// `industrial6_pick`, 3.0% and 4.6% above the converged reference against 6.1% and
+/// 5.8%). The SOCPs are solved once for both.
+const GUIDES: [Guide; 5] = [
+    Guide::Baseline,
+    Guide::CoarseConvex {
+        braking: BRAKING_JERK_LIMITED,
+    },
+    Guide::CoarseConvex {
+        braking: BRAKING_CORNERED,
+    },
+    Guide::Opened { time: 0.2 },
+    Guide::Opened { time: 0.3 },
+];
+/// The guides after the first are planned only when the first one comes out more than
+/// this factor slower than the baseline: where the jerk limit costs that much, the
+/// baseline has humps that the jerk-limited profile cannot follow, which is where the
+/// others have won (the shipped pick-and-place paths, 1.17-1.6x, 0.5-12% shorter plans).
+/// On smooth paths (56 random ones, 1.01-1.13x) they never won and doubled the planning
+/// time.
+const GUIDE_PENALTY: f64 = 1.15;
+/// Grid points of [`Guide::CoarseConvex`], where its jerk rows sit, the relative change
+/// of duration at which its sequential SOCPs stop (a guide needs the shape, not the last
+/// 1e-4) and how far each SOCP is solved (1e-7 without iterative refinement: the same
+/// guide duration to 1e-6 for 0.8 of the time of 1e-10). It is tried only where the
+/// best plan so far needed dents (a short path that the first guide follows without any
+/// is not helped by it, and the SOCPs would cost it 50x its time). On the shipped
+/// pick-and-place paths, 200 points put every plan within 2.1% of the converged
+/// reference, 150 and 250 within 2.9% and 2.6%, 100 points (with these rows) 3.4%; the
+/// 100 points with the segment midpoint rows that the guide had before needed a second
+/// guide beside it to stay within 3%.
+const CONVEX_GUIDE_POINTS: usize = 200;
+const CONVEX_GUIDE_ROWS: convex::JerkPoints = convex::JerkPoints::Segments;
+const CONVEX_GUIDE_TOLERANCE: f64 = 1e-2;
+const CONVEX_GUIDE_ACCURACY: convex::SolverAccuracy = convex::SolverAccuracy {
+    tolerance: 1e-7,
+    refinement: false,
+};
+/// See [`jerk_cap`].
+const JERK_CAP_FACTOR: f64 = 1e3;
+/// Deepest dent tried (relative lowering of x).
+const MAX_DEPTH: f64 = 0.6;
+/// Bisection steps on a dent's depth.
+const DEPTH_BISECTIONS: usize = 5;
+/// Times a dent is widened (x2) before the stretch is declared infeasible.
+const MAX_WIDENINGS: usize = 8;
+/// Verification rounds before giving up.
+const MAX_ROUNDS: usize = 8;
+/// Last resort: when no dent makes the integration pass, the whole target is lowered to
+/// these fractions of the baseline's x in turn (a uniform slow-down of the guide, not of
+/// the limits) and the refinement starts again.
+const GLOBAL_SCALES: [f64; 6] = [1.0, 0.9, 0.75, 0.5, 0.25, 0.1];
+/// Integration steps one guide may spend, trials included, in sweeps over the baseline
+/// (a plan that succeeds takes 3-35).
+const STEP_BUDGET: usize = 60;
+/// Longest sweep, in multiples of the baseline's duration.
+const MAX_SWEEP_LENGTH: usize = 20;
+/// Most integration steps a sweep over the baseline may take (1000 s of trajectory at the
+/// default step of 0.25 ms): time and memory grow with the baseline's duration over the
+/// step, and a longer plan is refused up front rather than left to run for hours and
+/// exhaust memory.
+const MAX_SWEEP_STEPS: f64 = 4e6;
+/// Total dents before giving up.
+const MAX_DENTS: usize = 2000;
+/// A baseline whose x at an interior grid point is at most this fraction of its largest
+/// x has come to rest there (see `check_no_interior_stop`).
+const STOP_FRACTION: f64 = 1e-9;
+
+/// Options of the jerk-limited refinement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JerkOptions {
+    /// Joint jerk limits, rad/s^3, one per joint, > 0.
+    pub jerk_max: Vec<f64>,
+    /// Integration step, s (> 0).
+    pub dt: f64,
+    /// Servo period at which the result is verified, s.
+    pub servo_period: f64,
+    /// Path velocity at the start and end, 1/s.
+    pub sdot_start: f64,
+    pub sdot_end: f64,
+    /// Whether the profile handed to [`refine`] is jerk-limited already (the converged
+    /// convex reference of [`crate::Method::JerkConvex`]) rather than the torque-limited
+    /// baseline: it sets how the lookahead brakes on it ([`target::BRAKING_JERK_LIMITED`]).
+    pub baseline_jerk_limited: bool,
+}
+
+/// What the refinement did, for reports.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RefineStats {
+    /// The dents of the target that produced the result, in the order they were added
+    /// (center and half-width in path units, depth relative to the guide's x).
+    pub dents: Vec<Dent>,
+    /// Integration and verification rounds of the last target tried.
+    pub rounds: usize,
+    /// Integration steps taken in all, trials included.
+    pub steps: usize,
+    /// The factor on the baseline's x of the target that produced the result (1 unless
+    /// the last resort of `GLOBAL_SCALES` was needed).
+    pub scale: f64,
+    /// The guide that produced the result.
+    pub guide: Guide,
+    /// The value of `steps` at which the guide being planned gives up: each gets
+    /// `STEP_BUDGET` times the steps of one sweep over the baseline, so that a plan that
+    /// cannot be repaired fails in bounded time.
+    pub step_limit: usize,
+}
+
+fn shrink(limits: &Limits, margin: f64) -> Limits {
+    let f = |v: &Vec<f64>| v.iter().map(|x| x * (1.0 - margin)).collect();
+    Limits {
+        tau_min: f(&limits.tau_min),
+        tau_max: f(&limits.tau_max),
+        qd_max: f(&limits.qd_max),
+        qdd_max: f(&limits.qdd_max),
+    }
+}
+
+/// The jerk-limited trajectory of `robot` along `path` from the torque-limited
+/// `baseline` (on the same limits). Errors: [`Error::Infeasible`] naming the path point,
+/// joint and limit where no dent makes the integration pass.
+pub fn refine(
+    robot: &Arc<Robot>,
+    path: &Arc<Path>,
+    limits: &Limits,
+    baseline: &Profile,
+    options: &JerkOptions,
+) -> Result<(Trajectory, RefineStats)> {
+    let sweep_steps = baseline.duration() / options.dt;
+    if sweep_steps.is_nan() || sweep_steps > MAX_SWEEP_STEPS {
+        return Err(Error::Unsupported {
+            option: "integration_step",
+            detail: format!(
+                "`integration_step`: the torque-limited baseline lasts {:.6e} s, {sweep_steps:.3e} \
+             steps of integration_step = {} s, more than the {MAX_SWEEP_STEPS:e} a \
+             jerk-limited plan may take (its time and memory grow with the duration over the \
+             step); plan a shorter path or use a larger integration_step",
+                baseline.duration(),
+                options.dt
+            ),
+        });
+    }
+    check_no_interior_stop(baseline)?;
+    let plan = shrink(limits, LIMIT_MARGIN);
+    let check = shrink(limits, 0.5 * LIMIT_MARGIN);
+    let jerk_of = |m: f64| -> Vec<f64> { options.jerk_max.iter().map(|j| j * (1.0 - m)).collect() };
+    let (plan_jerk, check_jerk) = (jerk_of(JERK_MARGIN), jerk_of(0.5 * JERK_MARGIN));
+    let table = CoefficientTable::new(robot, path);
+    let problem = Problem {
+        table: &table,
+        path,
+        plan: &plan,
+        plan_jerk: &plan_jerk,
+        check: &check,
+        check_jerk: &check_jerk,
+        dt: options.dt,
+        jerk_cap: jerk_cap(path, baseline, &options.jerk_max),
+        max_samples: MAX_SWEEP_LENGTH * sweep_steps as usize,
+    };
+    let mut stats = RefineStats::default();
+    let mut failure = None;
+    // The coarse convex profile, solved when a guide first needs it (None inside: it
+    // cannot be had).
+    let mut coarse_convex: Option<Option<Profile>> = None;
+    let baseline_braking = if options.baseline_jerk_limited {
+        BRAKING_JERK_LIMITED
+    } else {
+        BRAKING_CORNERED
+    };
+    for &scale in &GLOBAL_SCALES {
+        stats.scale = scale;
+        let scaled = Profile {
+            s: baseline.s.clone(),
+            x: baseline.x.iter().map(|x| x * scale).collect(),
+            u: baseline.u.iter().map(|u| u * scale).collect(),
+        };
+        // Every guide is planned and verified; the shortest result is kept, and a guide
+        // gives up as soon as it falls behind the best one so far (`Bound::behind`).
+        let mut best: Option<(Trajectory, RefineStats)> = None;
+        for guide in GUIDES {
+            if let Some((b, r)) = &best
+                && (b.duration() <= GUIDE_PENALTY * scaled.duration()
+                    || (matches!(guide, Guide::CoarseConvex { .. }) && r.dents.is_empty()))
+            {
+                continue;
+            }
+            let target = match guide {
+                Guide::Baseline => Target::new(&scaled, 0.0, baseline_braking),
+                Guide::Opened { time } => {
+                    Target::new(&scaled, time * mean_velocity(&scaled), BRAKING_CORNERED)
+                }
+                // A convex guide that cannot be had (the coarse problem fails) is skipped.
+                Guide::CoarseConvex { braking } => {
+                    let profile = coarse_convex.get_or_insert_with(|| {
+                        coarse_convex_profile(robot, path, limits, options).ok()
+                    });
+                    match profile {
+                        Some(profile) => convex_guide(profile, &scaled, braking),
+                        None => continue,
+                    }
+                }
+            };
+            let mut run = RefineStats {
+                guide,
+                ..stats.clone()
+            };
+            let best_law = best.as_ref().map_or(Vec::new(), |(b, _)| {
+                let knots = b.time_law().knots();
+                knots.iter().map(|kn| (kn.s, kn.t)).collect()
+            });
+            let bound = Bound {
+                baseline: &scaled,
+                best_law,
+            };
+            let result = refine_target(
+                robot, path, limits, &problem, &bound, target, options, &mut run,
+            );
+            stats.steps = run.steps;
+            match result {
+                Ok(t)
+                    if best
+                        .as_ref()
+                        .is_none_or(|(b, _)| t.duration() < b.duration()) =>
+                {
+                    best = Some((t, run));
+                }
+                Ok(_) => {}
+                // The first failure is reported: that of the full-scale baseline, where
+                // the limits bite (a scaled target below a moving start or end state fails
+                // right there, which says nothing).
+                Err(e @ Error::Infeasible { .. }) => {
+                    failure.get_or_insert(e);
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        if let Some((trajectory, mut run)) = best {
+            run.steps = stats.steps;
+            return Ok((trajectory, run));
+        }
+    }
+    Err(failure.expect("at least one scale is tried"))
+}
+
+/// Refuses a baseline that comes to rest at an interior grid point (x at most
+/// [`STOP_FRACTION`] of its largest x), naming the point: every target lies below the
+/// baseline, and the sweeps, which fail where the path velocity reaches zero before the
+/// end, cannot stop and restart there. Without this the refinement tried every guide and
+/// global scale before failing at that point (8 s on a 24-point grid of a 17 rad path,
+/// whose conservative segment constraints brought the baseline to x = 8e-12 mid-path).
+fn check_no_interior_stop(baseline: &Profile) -> Result<()> {
+    let n = baseline.x.len();
+    let fastest = baseline.x.iter().copied().fold(0.0f64, f64::max);
+    let Some(i) = (1..n.saturating_sub(1)).find(|&i| baseline.x[i] <= STOP_FRACTION * fastest)
+    else {
+        return Ok(());
+    };
+    Err(Error::Infeasible {
+        grid_point: i,
+        s: baseline.s[i],
+        joint: None,
+        limit: None,
+        detail: format!(
+            "the torque-limited profile comes to rest at grid point {i} (sdot^2 = {:.3e} \
+             1/s^2, {fastest:.3e} at its fastest), and the jerk-limited integration cannot \
+             stop and restart in the middle of the path; more grid points give a less \
+             conservative profile between them",
+            baseline.x[i]
+        ),
+    })
+}
+
+/// The baseline a guide is planned on, and the best trajectory planned so far, which the
+/// guide gives up on as soon as it falls behind it by more than [`BEHIND`] of its
+/// duration at the same path position (dents only ever lower the target, so a sweep
+/// that is behind rarely catches up; giving up early is what keeps a third guide cheap).
+struct Bound<'a> {
+    baseline: &'a Profile,
+    /// (s, t) at the knots of the best trajectory so far, s increasing; empty before the
+    /// first guide has been planned.
+    best_law: Vec<(f64, f64)>,
+}
+
+/// How far behind the best guide (relative to its duration) a guide may fall.
+const BEHIND: f64 = 0.02;
+
+impl Bound<'_> {
+    /// The best trajectory's time at path position s (linear between its knots).
+    fn best_time_at(&self, s: f64) -> f64 {
+        let law = &self.best_law;
+        let i = law
+            .partition_point(|&(p, _)| p <= s)
+            .clamp(1, law.len() - 1);
+        let ((s0, t0), (s1, t1)) = (law[i - 1], law[i]);
+        let w = if s1 > s0 {
+            ((s - s0) / (s1 - s0)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        t0 + w * (t1 - t0)
+    }
+
+    /// The best duration so far (infinite before the first guide).
+    fn best(&self) -> f64 {
+        self.best_law.last().map_or(f64::INFINITY, |&(_, t)| t)
+    }
+
+    /// Whether the sweep in `direction` that has reached sample `z` (at path position
+    /// `s`) is behind the best trajectory by more than [`BEHIND`]: forward, in the time
+    /// from the start to s; backward, in the time from s to the end.
+    fn behind(&self, direction: Direction, z: &Sample, s: f64) -> bool {
+        if self.best_law.is_empty() {
+            return false;
+        }
+        let (total, at) = (self.best(), self.best_time_at(s));
+        let best = match direction {
+            Direction::Forward => at,
+            Direction::Backward => total - at,
+        };
+        z.tau - best > BEHIND * total
+    }
+}
+
+/// Integration and verification rounds on `target`, a guide of `bound.baseline` (the
+/// baseline itself, or scaled down by [`refine`]'s last resort).
+#[allow(clippy::too_many_arguments)]
+fn refine_target(
+    robot: &Arc<Robot>,
+    path: &Arc<Path>,
+    limits: &Limits,
+    problem: &Problem,
+    bound: &Bound,
+    mut target: Target,
+    options: &JerkOptions,
+    stats: &mut RefineStats,
+) -> Result<Trajectory> {
+    let baseline = bound.baseline;
+    let sweep_steps = (baseline.duration() / options.dt).min(1e9) as usize;
+    stats.step_limit = stats.steps + STEP_BUDGET * sweep_steps.max(1);
+    let mut last = None;
+    for round in 0..MAX_ROUNDS {
+        stats.rounds = round + 1;
+        let knots = integrate(problem, &mut target, options, bound, stats)?;
+        let trajectory = Trajectory::from_segments(robot.clone(), path.clone(), knots)?;
+        let found =
+            verify::violations(&trajectory, limits, &options.jerk_max, options.servo_period);
+        stats.dents = target.dents().to_vec();
+        let Some(&first) = found.first() else {
+            return Ok(trajectory);
+        };
+        last = Some(first);
+        let mut last_s = f64::NEG_INFINITY;
+        for v in &found {
+            let width = (v.sd * 0.02).max(2.0 * grid_spacing(baseline));
+            if v.s - last_s < 0.5 * width {
+                continue;
+            }
+            last_s = v.s;
+            target.push(Dent {
+                center: v.s,
+                width,
+                depth: (4.0 * (v.ratio - 1.0) + 1e-3).min(0.2),
+            });
+        }
+    }
+    let v = last.expect("a round that found nothing has returned");
+    Err(infeasible(
+        baseline,
+        v.s,
+        Some(v.joint),
+        Some(v.kind),
+        format!(
+            "after {MAX_ROUNDS} rounds of repair the trajectory still reaches {:.6} of the \
+             limit at t = {:.6} s",
+            v.ratio, v.t
+        ),
+    ))
+}
+
+/// The convex reference on [`CONVEX_GUIDE_POINTS`] points, solved loosely.
+fn coarse_convex_profile(
+    robot: &Robot,
+    path: &Path,
+    limits: &Limits,
+    options: &JerkOptions,
+) -> Result<Profile> {
+    let coarse = PathConstraints::build(robot, path, limits, CONVEX_GUIDE_POINTS)?;
+    let solve_options = convex::ConvexJerkOptions {
+        tolerance: CONVEX_GUIDE_TOLERANCE,
+        jerk_points: CONVEX_GUIDE_ROWS,
+        accuracy: CONVEX_GUIDE_ACCURACY,
+        ..Default::default()
+    };
+    let (x0, x1) = (options.sdot_start.powi(2), options.sdot_end.powi(2));
+    Ok(convex::solve_with(&coarse, path, &options.jerk_max, x0, x1, &solve_options)?.profile)
+}
+
+/// The target of [`Guide::CoarseConvex`] on the grid of `baseline`: the coarse convex
+/// `profile`, linear between its grid points, capped by `baseline`, tracked with
+/// `braking`.
+fn convex_guide(profile: &Profile, baseline: &Profile, braking: f64) -> Target {
+    let (s, x) = (&profile.s, &profile.x);
+    let at = |p: f64| {
+        let i = s.partition_point(|&g| g <= p).clamp(1, s.len() - 1);
+        let w = ((p - s[i - 1]) / (s[i] - s[i - 1])).clamp(0.0, 1.0);
+        (x[i - 1] + w * (x[i] - x[i - 1])).max(0.0)
+    };
+    let guide = baseline
+        .s
+        .iter()
+        .zip(&baseline.x)
+        .map(|(&p, &xb)| at(p).min(xb))
+        .collect();
+    // Its sddot stays per segment: interpolated, one of the shipped plans (ur5e_pick,
+    // cubic spline) failed at a dent and came out 13% longer.
+    Target::with_guide(baseline, guide, GuideSddot::PerSegment, braking)
+}
+
+/// [`Problem::jerk_cap`]: [`JERK_CAP_FACTOR`] times the path jerk that the tightest
+/// jerk limit allows where the path moves fastest in s.
+fn jerk_cap(path: &Path, baseline: &Profile, jerk_max: &[f64]) -> f64 {
+    let n = path.dof();
+    let mut dq = vec![0.0; n];
+    let mut dq_max = 0.0f64;
+    for &s in &baseline.s {
+        path.eval(s, None, Some(&mut dq), None, None);
+        dq_max = dq.iter().fold(dq_max, |m, d| m.max(d.abs()));
+    }
+    let j_min = jerk_max.iter().copied().fold(f64::INFINITY, f64::min);
+    JERK_CAP_FACTOR * j_min / dq_max.max(f64::MIN_POSITIVE)
+}
+
+/// The s of the baseline's first interior local minimum (where the stretch that rises
+/// from the start ends), or the end of the path.
+fn first_valley(baseline: &Profile) -> f64 {
+    let x = &baseline.x;
+    (1..x.len() - 1)
+        .find(|&i| x[i] <= x[i - 1] && x[i] < x[i + 1])
+        .map_or(baseline.s[x.len() - 1], |i| baseline.s[i])
+}
+
+/// The mean path velocity of a profile, 1/s.
+fn mean_velocity(profile: &Profile) -> f64 {
+    profile.x.iter().map(|x| x.max(0.0).sqrt()).sum::<f64>() / profile.x.len() as f64
+}
+
+fn grid_spacing(baseline: &Profile) -> f64 {
+    let s = &baseline.s;
+    (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64
+}
+
+fn infeasible(
+    baseline: &Profile,
+    s: f64,
+    joint: Option<usize>,
+    limit: Option<LimitKind>,
+    detail: String,
+) -> Error {
+    let grid_point = baseline
+        .s
+        .partition_point(|&g| g < s)
+        .min(baseline.s.len() - 1);
+    Error::Infeasible {
+        grid_point,
+        s,
+        joint,
+        limit,
+        detail,
+    }
+}
+
+/// Backward sweep, forward sweep landing on it, assembled into knots.
+fn integrate(
+    problem: &Problem,
+    target: &mut Target,
+    options: &JerkOptions,
+    bound: &Bound,
+    stats: &mut RefineStats,
+) -> Result<Vec<Knot>> {
+    let path = problem.path;
+    let (backward, _) = sweep_with_repair(
+        problem,
+        Direction::Backward,
+        None,
+        options.sdot_end,
+        target,
+        bound,
+        stats,
+    )?;
+    let landing = Landing::from_backward(&backward, path.s_end());
+    let (forward, outcome) = sweep_with_repair(
+        problem,
+        Direction::Forward,
+        Some(&landing),
+        options.sdot_start,
+        target,
+        bound,
+        stats,
+    )?;
+    let Outcome::Landed { knot, h, jerks } = outcome else {
+        unreachable!("sweep_with_repair only returns a forward sweep that landed")
+    };
+    let mut knots: Vec<Knot> = forward
+        .iter()
+        .map(|z| Knot {
+            t: z.tau,
+            s: path.s_start() + z.sigma,
+            sd: z.v,
+            sdd: z.a,
+            sddd: z.j,
+        })
+        .collect();
+    let last = knots.last_mut().expect("a sweep has samples");
+    last.sddd = jerks[0];
+    let z = forward.last().expect("a sweep has samples");
+    let mid = Knot {
+        t: last.t + h,
+        s: last.s + h * (last.sd + h * (0.5 * last.sdd + h * jerks[0] / 6.0)),
+        sd: last.sd + h * (last.sdd + 0.5 * h * jerks[0]),
+        sdd: last.sdd + h * jerks[0],
+        sddd: jerks[1],
+    };
+    debug_assert_eq!(z.tau, last.t);
+    knots.push(mid);
+    let offset = mid.t + h - landing.knots[knot].t;
+    knots.extend(landing.knots[knot..].iter().map(|kn| Knot {
+        t: kn.t + offset,
+        ..*kn
+    }));
+    Ok(knots)
+}
+
+/// One sweep, with dents added to `target` wherever it fails, until it ends: a backward
+/// sweep settled on the target or at the start, a forward sweep landed. It gives up as
+/// soon as it is [`Bound::behind`] the best guide.
+fn sweep_with_repair(
+    problem: &Problem,
+    direction: Direction,
+    landing: Option<&Landing>,
+    v_start: f64,
+    target: &mut Target,
+    bound: &Bound,
+    stats: &mut RefineStats,
+) -> Result<(Vec<Sample>, Outcome)> {
+    let baseline = bound.baseline;
+    let mut samples = vec![Sample {
+        tau: 0.0,
+        sigma: 0.0,
+        v: v_start,
+        a: 0.0,
+        j: 0.0,
+    }];
+    loop {
+        let sweep = Sweep {
+            problem,
+            direction,
+            target,
+            landing,
+        };
+        let before = samples.len();
+        let result = sweep.run(&mut samples, f64::INFINITY);
+        stats.steps += samples.len() - before;
+        let s_last = sweep.s_of(samples.last().map_or(0.0, |z| z.sigma));
+        if let Some(z) = samples.last()
+            && bound.behind(direction, z, s_last)
+        {
+            return Err(infeasible(
+                baseline,
+                s_last,
+                None,
+                None,
+                format!(
+                    "this guide falls behind one already planned ({:.6} s)",
+                    bound.best()
+                ),
+            ));
+        }
+        if stats.steps > stats.step_limit {
+            let s = s_last;
+            return Err(infeasible(
+                baseline,
+                s,
+                None,
+                None,
+                format!(
+                    "jerk-limited integration gave up after {} steps of repair (the budget \
+                     is {STEP_BUDGET} sweeps over the path)",
+                    stats.steps
+                ),
+            ));
+        }
+        let failure = match result {
+            Ok(Outcome::Reached) if direction == Direction::Forward => Failure {
+                s: problem.path.s_end(),
+                cause: Cause::Ceiling,
+            },
+            Ok(outcome) => return Ok((samples, outcome)),
+            Err(f) => f,
+        };
+        if target.dents().len() >= MAX_DENTS {
+            return Err(failure_error(baseline, &failure, "too many repairs"));
+        }
+        // On the baseline's first rise from the start, the forward sweep takes over: it
+        // lands on the backward profile before this point (the paper's S*). Elsewhere a
+        // failure of the backward sweep is repaired like any other.
+        let ends_here = direction == Direction::Backward && failure.s <= first_valley(baseline);
+        if ends_here {
+            // A backward sweep that stalled on its way to the start (it braked to rest
+            // before s = 0 while tracking the vanishing target there) would leave the
+            // forward sweep a landing profile at rest to run into: it ends at its
+            // fastest sample instead, where the forward sweep lands from below.
+            if failure.cause == Cause::Stall {
+                let fastest = samples
+                    .iter()
+                    .enumerate()
+                    .max_by(|a, b| a.1.v.total_cmp(&b.1.v))
+                    .map_or(0, |(i, _)| i);
+                samples.truncate(fastest + 1);
+                if let Some(z) = samples.last_mut() {
+                    z.j = 0.0;
+                }
+            }
+            // A landing profile of one sample (the end state, where the sweep could not
+            // take a step) is one the forward sweep can never land on: `Sweep::try_land`
+            // bridges to a knot ahead of it. Without this it ran to the end of the path
+            // and was dented there, for every guide and scale (8.5 s on a 3-point grid
+            // with a moving end, found by the fuzzer); the backward failure is the cause.
+            if samples.len() < 2 {
+                return Err(failure_error(
+                    baseline,
+                    &failure,
+                    "the integration back from the end state cannot take a step, so no \
+                     forward integration can join it",
+                ));
+            }
+            return Ok((samples, Outcome::Reached));
+        }
+        let widenings = MAX_WIDENINGS;
+        dent(
+            problem,
+            direction,
+            landing,
+            target,
+            &mut samples,
+            &failure,
+            baseline,
+            stats,
+            widenings,
+        )?;
+    }
+}
+
+/// Adds the shallowest dent under which the sweep passes the stretch around `failure`,
+/// leaving in `samples` the sweep integrated to the end of that stretch; the dent's width
+/// doubles up to `widenings - 1` times when no depth works, and not beyond twice the
+/// path's length.
+#[allow(clippy::too_many_arguments)]
+fn dent(
+    problem: &Problem,
+    direction: Direction,
+    landing: Option<&Landing>,
+    target: &mut Target,
+    samples: &mut Vec<Sample>,
+    failure: &Failure,
+    baseline: &Profile,
+    stats: &mut RefineStats,
+    widenings: usize,
+) -> Result<()> {
+    let v_f = samples.last().map_or(0.0, |z| z.v);
+    let mut width = (0.05 * v_f).max(4.0 * grid_spacing(baseline));
+    for _ in 0..widenings {
+        let sigma_f = Sweep {
+            problem,
+            direction,
+            target,
+            landing,
+        }
+        .sigma_of(failure.s);
+        let keep = samples
+            .partition_point(|z| z.sigma < sigma_f - width)
+            .max(1);
+        let mut attempt = |target: &mut Target, depth: f64| -> Option<Vec<Sample>> {
+            if stats.steps > stats.step_limit {
+                return None;
+            }
+            target.push(Dent {
+                center: failure.s,
+                width,
+                depth,
+            });
+            // The trial continues from the last kept sample (which gets its step's jerk).
+            let mut trial = vec![samples[keep - 1]];
+            let sweep = Sweep {
+                problem,
+                direction,
+                target,
+                landing,
+            };
+            // A forward trial that runs to the end of the path without landing has not
+            // passed: that is the failure `sweep_with_repair` repairs there.
+            let ok = match sweep.run(&mut trial, sigma_f + PASS_MARGIN * width) {
+                Ok(Outcome::Reached) => {
+                    direction == Direction::Backward
+                        || trial.last().is_some_and(|z| z.sigma < sweep.length())
+                }
+                Ok(_) => true,
+                Err(_) => false,
+            };
+            stats.steps += trial.len() - 1;
+            target.pop();
+            ok.then_some(trial)
+        };
+        let Some(mut best) = attempt(target, MAX_DEPTH) else {
+            // A dent twice as wide as the path lowers all of it nearly uniformly: wider
+            // ones are the global scales' business ([`GLOBAL_SCALES`]).
+            if width >= 2.0 * (problem.path.s_end() - problem.path.s_start()) {
+                break;
+            }
+            width *= 2.0;
+            continue;
+        };
+        let (mut lo, mut hi) = (0.0, MAX_DEPTH);
+        for _ in 0..DEPTH_BISECTIONS {
+            let mid = 0.5 * (lo + hi);
+            match attempt(target, mid) {
+                Some(trial) => {
+                    hi = mid;
+                    best = trial;
+                }
+                None => lo = mid,
+            }
+        }
+        target.push(Dent {
+            center: failure.s,
+            width,
+            depth: hi,
+        });
+        samples.truncate(keep - 1);
+        samples.extend(best);
+        // The stretch's last step carries no jerk yet: the sweep continues from it.
+        if let Some(z) = samples.last_mut() {
+            z.j = 0.0;
+        }
+        return Ok(());
+    }
+    Err(failure_error(
+        baseline,
+        failure,
+        "no slow-down around this point keeps the jerk-limited profile within the limits",
+    ))
+}
+
+fn failure_error(baseline: &Profile, failure: &Failure, why: &str) -> Error {
+    let (joint, limit, what) = match failure.cause {
+        Cause::Limit(v) => (Some(v.joint), Some(v.kind), "a joint limit"),
+        Cause::Ceiling => (None, None, "the torque-limited velocity profile"),
+        Cause::Stall => (None, None, "a stop of the path velocity"),
+    };
+    infeasible(
+        baseline,
+        failure.s,
+        joint,
+        limit,
+        format!("jerk-limited integration meets {what}: {why}"),
+    )
+}
