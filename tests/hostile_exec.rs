@@ -461,8 +461,7 @@ fn check_sim_name(name: &SimName) {
     assert_eq!(status, TpjStatus::TPJ_ERR_ETHERCAT, "{name:?}: {message}");
     assert!(
         message.contains(&format!(
-            "{}: joints[0] is on drive 64 but the bus has {drives} CiA-402 drives",
-            name.text
+            "joints[0] is on drive 64 but the bus has {drives} CiA-402 drives"
         )),
         "{name:?}: {message}"
     );

@@ -6,6 +6,10 @@ use std::process::Command;
 #[test]
 fn compare_json_has_every_method_within_limits_and_ordered_durations() {
     let out = Command::new(env!("CARGO_BIN_EXE_tpj"))
+        .env(
+            "TPJ_ROBOTS_DIR",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots"),
+        )
         .args(["compare", "--format", "json", "--no-plots"])
         .output()
         .expect("tpj runs");
