@@ -658,6 +658,10 @@ fn threads() -> Option<usize> {
     line["Threads:".len()..].trim().parse().ok()
 }
 
+#[expect(
+    clippy::too_many_lines,
+    reason = "the report's tables, one after the other"
+)]
 fn main() {
     let args = args();
     let n = args.grid;
@@ -841,10 +845,10 @@ fn copp_version() -> String {
     let lock = std::fs::read_to_string(format!("{ROOT}/Cargo.lock")).unwrap_or_default();
     let mut lines = lock.lines();
     while let Some(l) = lines.next() {
-        if l == "name = \"copp\"" {
-            if let Some(v) = lines.next().and_then(|v| v.strip_prefix("version = ")) {
-                return v.trim_matches('"').to_string();
-            }
+        if l == "name = \"copp\""
+            && let Some(v) = lines.next().and_then(|v| v.strip_prefix("version = "))
+        {
+            return v.trim_matches('"').to_string();
         }
     }
     "(version unknown)".to_string()

@@ -274,9 +274,7 @@ mod tests {
         let full = "tpj_test: argument `q` is NULL";
         assert_eq!(n, full.len());
         // SAFETY: NUL-terminated within the buffer.
-        assert_eq!(
-            unsafe { CStr::from_ptr(buf.as_ptr()) }.to_str().unwrap(),
-            &full[..7]
-        );
+        let truncated = unsafe { CStr::from_ptr(buf.as_ptr()) };
+        assert_eq!(truncated.to_str().unwrap(), &full[..7]);
     }
 }

@@ -334,8 +334,8 @@ pub unsafe extern "C" fn tpj_executor_stop(executor: *const TpjExecutor) -> TpjS
 /// `executor` is NULL or a live handle not used by any other thread.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn tpj_executor_close(executor: *mut TpjExecutor) {
-    // SAFETY: forwarded to the caller.
     call("tpj_executor_close", || {
+        // SAFETY: forwarded to the caller.
         unsafe { free_handle(executor) };
         Ok(TpjStatus::TPJ_OK)
     });

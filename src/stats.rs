@@ -1,6 +1,6 @@
 //! `TpjStatsOptions`, `TpjTrajectoryStats` and `tpj_trajectory_stats`: per-joint
 //! statistics of a planned trajectory sampled at the servo rate (Table III of the paper),
-//! computed by [`crate::metrics::Stats`].
+//! computed by [`tpj_core::metrics::Stats`].
 
 use crate::TpjStatus;
 use crate::boundary::{Failure, call, check_struct_size, optional_input, reference, reference_mut};

@@ -787,6 +787,10 @@ fn weighted<T: std::fmt::Debug + 'static>(arms: Vec<(u32, BoxedStrategy<T>)>) ->
 }
 
 /// [`options`], all valid or (`hostile`) with invalid values mixed in.
+#[expect(
+    clippy::too_many_lines,
+    reason = "one test of every argument of one C function"
+)]
 fn options_of(
     dof: usize,
     weights: [u32; 4],

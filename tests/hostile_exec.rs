@@ -678,6 +678,10 @@ struct HostileConfig {
     invalid: Vec<String>,
 }
 
+#[expect(
+    clippy::too_many_lines,
+    reason = "one test of every argument of the executor's C functions"
+)]
 fn hostile_config() -> impl Strategy<Value = HostileConfig> {
     let struct_size = prop_oneof![
         30 => Just((std::mem::size_of::<TpjExecutorConfig>() as u32, None)),

@@ -18,7 +18,7 @@ use robots_dir::robots_dir;
 use tpj_core::metrics::{Peaks, servo_times};
 use tpj_core::{Error, Method, Path, PlanOptions, Robot, Trajectory};
 
-/// The default robot and path, in the robots directory ([`robots_dir`]).
+/// The default robot and path, in the robots directory ([`robots_dir()`]).
 const DEFAULT_URDF: &str = "industrial6.urdf";
 const DEFAULT_WAYPOINTS: &str = "paths/industrial6_fig6.csv";
 

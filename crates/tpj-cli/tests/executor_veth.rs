@@ -70,6 +70,10 @@ fn decode(file: &FsPath, filter: &str, fields: &[&str]) -> Vec<String> {
 }
 
 #[test]
+#[expect(
+    clippy::too_many_lines,
+    reason = "one end-to-end run and every check of its capture"
+)]
 fn the_shipped_path_executes_over_veth_and_the_frames_decode_as_ethercat() {
     let mut veth = match veth::Veth::create("tpj") {
         Ok(v) => v,

@@ -2,8 +2,6 @@
 //! continuity, clamping, validation), the chain rule to joint derivatives against finite
 //! differences, real-time safety (no allocation), and robot-based sampling and torques.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::sync::Arc;
 
 use tpj_core::Error;
@@ -11,29 +9,9 @@ use tpj_core::topp::Profile;
 use tpj_core::trajectory::{Knot, PathState, PlanTiming, TimeLaw, joint_state};
 use tpj_core::{Path, Robot, Trajectory};
 
-/// Counts the allocations of the current thread (tests run on several threads).
-struct CountingAlloc;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for CountingAlloc {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|a| a.set(a.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAlloc = CountingAlloc;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|a| a.get())
-}
+#[path = "../../../tests/support/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 /// Constant path acceleration `u` from rest over [0, len] on an n-point uniform grid:
 /// x = 2 u s exactly.

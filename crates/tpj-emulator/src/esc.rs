@@ -413,12 +413,12 @@ impl Esc {
                 }
             }
         }
-        if access.read {
-            if let Some(dc) = &self.dc {
-                if start <= u32::from(DC_LAST) && end > u32::from(DC_FIRST) {
-                    dc.refresh(&mut self.memory, timing.arrival);
-                }
-            }
+        if access.read
+            && let Some(dc) = &self.dc
+            && start <= u32::from(DC_LAST)
+            && end > u32::from(DC_FIRST)
+        {
+            dc.refresh(&mut self.memory, timing.arrival);
         }
         access
     }
@@ -473,10 +473,11 @@ impl Esc {
                 self.memory[usize::from(base + 5)] = 0;
             }
         }
-        if let Some(dc) = &mut self.dc {
-            if start <= u32::from(DC_LAST) && end > u32::from(DC_FIRST) {
-                dc.written(&mut self.memory, start as u16, arrived, timing);
-            }
+        if let Some(dc) = &mut self.dc
+            && start <= u32::from(DC_LAST)
+            && end > u32::from(DC_FIRST)
+        {
+            dc.written(&mut self.memory, start as u16, arrived, timing);
         }
     }
 
@@ -596,14 +597,14 @@ impl Esc {
                 self.mailbox
                     .request(&request, self.app.as_mut(), state, send.len as usize);
         }
-        if !full(&self.memory, &send) {
-            if let Some(response) = self.pending_response.take() {
-                let buffer = &mut self.memory[send.buffer()];
-                let len = response.len().min(buffer.len());
-                buffer[..len].copy_from_slice(&response[..len]);
-                buffer[len..].fill(0);
-                self.memory[usize::from(send.status)] |= SM_MAILBOX_FULL;
-            }
+        if !full(&self.memory, &send)
+            && let Some(response) = self.pending_response.take()
+        {
+            let buffer = &mut self.memory[send.buffer()];
+            let len = response.len().min(buffer.len());
+            buffer[..len].copy_from_slice(&response[..len]);
+            buffer[len..].fill(0);
+            self.memory[usize::from(send.status)] |= SM_MAILBOX_FULL;
         }
     }
 

@@ -11,25 +11,25 @@
 //! - The bus is reached through [`in_process::run`] (ethercrab's PDU loop in a thread of
 //!   this process) or [`raw_socket::serve`] (a real network interface).
 
-pub mod al;
+mod al;
 pub mod application;
 pub mod bus;
-pub mod coe;
-pub mod dc;
-pub mod esc;
+mod coe;
+mod dc;
+mod esc;
 pub mod faults;
-pub mod frame;
+mod frame;
 pub mod in_process;
 pub mod io_device;
-pub mod mailbox;
-pub mod object_dictionary;
-pub mod pdo_mapping;
+mod mailbox;
+mod object_dictionary;
+mod pdo_mapping;
 pub mod raw_socket;
-pub mod registers;
+mod registers;
 pub mod servo;
-pub mod servo_model;
-pub mod servo_state;
-pub mod sii;
+mod servo_model;
+mod servo_state;
+mod sii;
 
 pub use bus::EmulatedBus;
 pub use faults::{BusFaults, ServoFaults, SimSpec, SpecError};

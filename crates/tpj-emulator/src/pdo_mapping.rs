@@ -257,7 +257,8 @@ impl PdoMapping {
         }
     }
 
-    /// The mapped objects of a direction, in image order.
+    /// The mapped objects of a direction, in image order (the tests read them).
+    #[cfg(test)]
     pub fn objects(&self, direction: PdoDirection) -> &[MappedObject] {
         match direction {
             PdoDirection::Rx => &self.rx,

@@ -142,15 +142,16 @@ impl Servo {
         if self.control.state() == State::OperationEnabled && self.first_enabled_cycle.is_none() {
             self.first_enabled_cycle = Some(cycle);
         }
-        if let (Some(at), Some(first)) = (self.faults.fault_at, self.first_enabled_cycle) {
-            if !self.injected && cycle.saturating_sub(first) >= at {
-                self.injected = true;
-                let code = match self.faults.fault_code {
-                    0 => error_code::COMMUNICATION,
-                    code => code,
-                };
-                self.control.fault(code, false);
-            }
+        if let (Some(at), Some(first)) = (self.faults.fault_at, self.first_enabled_cycle)
+            && !self.injected
+            && cycle.saturating_sub(first) >= at
+        {
+            self.injected = true;
+            let code = match self.faults.fault_code {
+                0 => error_code::COMMUNICATION,
+                code => code,
+            };
+            self.control.fault(code, false);
         }
 
         let state = self.control.state();

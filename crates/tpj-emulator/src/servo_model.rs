@@ -16,7 +16,7 @@
 //!
 //! For a target ramp of slope v the position settles to lag the target by
 //! `2ζ (v − v_ff) / ω` counts (≈ 7.96 ms of travel without feed-forward, none with
-//! v_ff = v), see [`ServoModel::ramp_lag`]; a step settles without overshoot (≈ 99 % after
+//! v_ff = v); a step settles without overshoot (≈ 99 % after
 //! 6.6/ω ≈ 26 ms). The master, reading the inputs one cycle later, sees one more cycle of
 //! travel on top.
 //!
@@ -80,7 +80,8 @@ impl ServoModel {
 
     /// The steady-state lag (counts) of the position behind a target ramp of slope
     /// `velocity` (counts/s) with velocity offset `velocity_offset` (counts/s):
-    /// `2ζ (velocity − velocity_offset) / ω`.
+    /// `2ζ (velocity − velocity_offset) / ω`. The tests' reference.
+    #[cfg(test)]
     pub fn ramp_lag(velocity: f64, velocity_offset: f64) -> f64 {
         2.0 * DAMPING_RATIO * (velocity - velocity_offset) / omega()
     }

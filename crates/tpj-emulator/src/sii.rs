@@ -21,8 +21,6 @@ pub const MAILBOX_SIZE: u16 = 128;
 pub const OUTPUTS_START: u16 = 0x1100;
 /// Physical start address of the inputs (SM3, TxPDO image).
 pub const INPUTS_START: u16 = 0x1800;
-/// Largest process image per direction, bytes (SM2 ends where SM3 begins).
-pub const MAX_PROCESS_IMAGE: u16 = INPUTS_START - OUTPUTS_START;
 
 /// SII category types (ETG.2010 Table 4).
 const CATEGORY_STRINGS: u16 = 10;

@@ -398,7 +398,7 @@ pub fn interpolation_period(ns: u64) -> (u8, i8) {
     let unit = |exponent: i8| 10u64.pow((9 + i32::from(exponent)) as u32);
     if let Some(e) = (-9i8..=0)
         .rev()
-        .find(|&e| ns % unit(e) == 0 && ns / unit(e) <= 255)
+        .find(|&e| ns.is_multiple_of(unit(e)) && ns / unit(e) <= 255)
     {
         return ((ns / unit(e)) as u8, e);
     }

@@ -166,7 +166,8 @@ fn saturate_i32(x: f64) -> i32 {
 impl ExecutorConfig {
     /// Checks every field. With `dof` (the trajectory's joint count) also checks that an
     /// explicit joint map has one entry per joint. Errors are
-    /// [`Error::InvalidArgument`] naming the field, e.g. `joints[2].counts_per_unit`.
+    /// [`Error::Core`] around an `InvalidArgument` naming the field, e.g.
+    /// `joints[2].counts_per_unit`.
     pub fn validate(&self, dof: Option<usize>) -> Result<()> {
         let positive = |name: &str, v: f64| {
             if v.is_finite() && v > 0.0 {

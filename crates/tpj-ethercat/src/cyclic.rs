@@ -123,6 +123,10 @@ pub fn disable_all(maindevice: &MainDevice<'_>, bus: &Bus, config: &ExecutorConf
 /// is in OP. Returns when the loop ends, with whether frames still came back (the
 /// caller takes the bus down only then). The running request lives in `job`, outside
 /// the loop, so that the caller can still answer it when the loop panics.
+#[expect(
+    clippy::too_many_lines,
+    reason = "the cyclic loop's one cycle, in the order of the cycle"
+)]
 pub fn run(
     maindevice: &MainDevice<'_>,
     bus: &Bus,

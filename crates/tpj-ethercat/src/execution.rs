@@ -289,6 +289,10 @@ impl Execution {
     /// recording the first `record_cycles` cycles (0: none). Errors: a trajectory with no joints or more
     /// than tpj supports, a joint map of the wrong length, or (with the default map) a
     /// bus with a different number of CiA-402 drives than the trajectory has joints.
+    #[expect(
+        clippy::too_many_lines,
+        reason = "the execution's set-up checks, in the order they are reported"
+    )]
     pub fn new(
         trajectory: &Trajectory,
         config: &ExecutorConfig,

@@ -122,6 +122,10 @@ fn sleep_until(instant: Instant) {
 }
 
 #[test]
+#[expect(
+    clippy::too_many_lines,
+    reason = "one allocation-counted execution and its checks"
+)]
 fn steady_state_cycles_do_not_allocate_in_any_thread() {
     let options = PlanOptions {
         grid_points: 200,

@@ -5,8 +5,8 @@
 use plotters::chart::SeriesLabelPosition;
 use plotters::style::RGBColor;
 use tpj_core::LimitKind;
+use tpj_core::jerk::Dent;
 use tpj_core::jerk::Guide;
-use tpj_core::jerk::target::Dent;
 use tpj_core::plan::PlanDetails;
 use tpj_core::topp::{accel_bounds, max_velocity_curve};
 
@@ -105,6 +105,10 @@ fn dent_windows(dents: &[Dent], s_range: (f64, f64)) -> Vec<(f64, f64)> {
 }
 
 /// The figure `path_velocity` of the three plans (the same path and limits).
+#[expect(
+    clippy::too_many_lines,
+    reason = "one figure's series, axes and legend"
+)]
 pub fn figure(torque: &PlanDetails, jerk: &PlanDetails, convex: &PlanDetails) -> Figure {
     let pc = &torque.constraints;
     let s = pc.grid();

@@ -49,9 +49,9 @@
 //! ([`crate::Path::from_ppoly`]), so q, q', q'' and hence a, b, c are continuous across a
 //! breakpoint, and a uniform grid keeps N equal to what the caller asked for.
 
-pub mod coefficient_table;
-pub mod jerk;
-pub mod point;
+pub(crate) mod coefficient_table;
+pub(crate) mod jerk;
+pub(crate) mod point;
 
 use crate::error::{Error, LimitKind, Result};
 use crate::{Path, Robot};

@@ -1,12 +1,13 @@
 //! The limits at one arbitrary path point: what an integrator in time needs when its
 //! steps land between grid points. The path derivatives are exact at that s; the
-//! torque coefficients come from RNEA there ([`PointData::new`]) or from the
-//! interpolating [`super::coefficient_table::CoefficientTable`].
+//! torque coefficients come from the interpolating
+//! [`super::coefficient_table::CoefficientTable`] (its tests check it against RNEA at
+//! the same s).
 
 use super::Limits;
 use super::jerk::{STATE_ROW_EPS, StateViolation, path_jerk_bounds};
+use crate::LimitKind;
 use crate::robot::MAX_DOF;
-use crate::{LimitKind, Path, Robot};
 
 /// The path and its dynamics at one s: q and its first three derivatives, and the torque
 /// coefficients a = M q', b = M q'' + C q', c = g + F sign(q') (Eq. 3-4), each `dof` long.
@@ -60,9 +61,11 @@ impl PointData {
         }
     }
 
-    /// Evaluates `path` and the path dynamics of `robot` at `s` (clamped to the domain).
+    /// Evaluates `path` and the path dynamics of `robot` at `s` (clamped to the domain)
+    /// directly by RNEA: the reference the coefficient table's tests check it against.
     /// Never allocates.
-    pub fn new(robot: &Robot, path: &Path, s: f64) -> PointData {
+    #[cfg(test)]
+    pub fn new(robot: &crate::Robot, path: &crate::Path, s: f64) -> PointData {
         let n = path.dof();
         let mut p = PointData::zeroed(s, n);
         let mut q = [0.0; MAX_DOF];

@@ -36,9 +36,11 @@
 //! is needed and the bounds hold by construction at every step.
 
 pub mod convex;
-pub mod sweep;
-pub mod target;
-pub mod verify;
+mod sweep;
+mod target;
+
+pub use target::Dent;
+mod verify;
 
 use std::sync::Arc;
 
@@ -49,7 +51,7 @@ use crate::topp::Profile;
 use crate::trajectory::Knot;
 use crate::{LimitKind, Path, Robot, Trajectory};
 use sweep::{Cause, Direction, Failure, Landing, Outcome, Problem, Sample, Sweep};
-use target::{BRAKING_CORNERED, BRAKING_JERK_LIMITED, Dent, GuideSddot, Target};
+use target::{BRAKING_CORNERED, BRAKING_JERK_LIMITED, GuideSddot, Target};
 
 /// Relative margin of the limits the tracking law aims at (torque, velocity,
 /// acceleration), and of the jerk limits; a step fails at half of each.
@@ -203,6 +205,10 @@ fn shrink(limits: &Limits, margin: f64) -> Limits {
 /// The jerk-limited trajectory of `robot` along `path` from the torque-limited
 /// `baseline` (on the same limits). Errors: [`Error::Infeasible`] naming the path point,
 /// joint and limit where no dent makes the integration pass.
+#[expect(
+    clippy::too_many_lines,
+    reason = "the jerk method's stages in order, read in one place"
+)]
 pub fn refine(
     robot: &Arc<Robot>,
     path: &Arc<Path>,

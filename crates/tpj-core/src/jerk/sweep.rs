@@ -509,6 +509,10 @@ impl Sweep<'_> {
     /// step before has them): the state it ends in, its jerk and the intervals at its end
     /// when they hold for the next step, with the path data to start the next step from
     /// written to `p1` (`scratch` is overwritten); or why it fails.
+    #[expect(
+        clippy::too_many_lines,
+        reason = "one bounded-jerk integration step and its checks, read in one place"
+    )]
     fn step(
         &self,
         z: &Sample,

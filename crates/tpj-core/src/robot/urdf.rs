@@ -288,6 +288,10 @@ impl<'a> Tree<'a> {
 
 /// Builds the chain from `base` (default: the root link) to `tip` (default: the only leaf
 /// reached through a moving joint).
+#[expect(
+    clippy::too_many_lines,
+    reason = "the chain walk from base to tip, one joint type per arm of one match"
+)]
 pub(crate) fn build(
     model: &urdf_rs::Robot,
     base: Option<&str>,

@@ -153,6 +153,10 @@ impl Stage {
 
     /// Loads stage i: rows (all, or only `only`) on segment i, the box, and
     /// x + 2 Δ u in `next` = [lo, hi]. Errs when a constant row fails or the box is empty.
+    #[expect(
+        clippy::too_many_lines,
+        reason = "the backward and forward reachability passes share their per-stage state"
+    )]
     fn load(
         &mut self,
         pc: &PathConstraints,
