@@ -20,7 +20,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use tpj::path::TpjPath;
-use tpj::plan::{TpjPlanOptions, tpj_plan, tpj_plan_options_default};
+use tpj::plan::{TpjPlanOptions, tpj_plan, tpj_plan_options_init};
 use tpj::robot::TpjRobot;
 use tpj::trajectory::{TpjTrajectory, tpj_trajectory_free};
 use tpj::{TpjStatus, path::tpj_path_from_waypoints, robot::tpj_robot_load_urdf};
@@ -126,7 +126,7 @@ fn torque_table(
         let mut options = std::mem::MaybeUninit::<TpjPlanOptions>::uninit();
         // SAFETY: the default function fills the struct.
         let mut options = unsafe {
-            tpj_plan_options_default(options.as_mut_ptr());
+            tpj_plan_options_init(options.as_mut_ptr(), std::mem::size_of::<TpjPlanOptions>());
             options.assume_init()
         };
         options.grid_points = n as u32;
@@ -174,7 +174,7 @@ fn jerk_table(
         let mut options = std::mem::MaybeUninit::<TpjPlanOptions>::uninit();
         // SAFETY: the default function fills the struct.
         let mut options = unsafe {
-            tpj_plan_options_default(options.as_mut_ptr());
+            tpj_plan_options_init(options.as_mut_ptr(), std::mem::size_of::<TpjPlanOptions>());
             options.assume_init()
         };
         options.grid_points = n as u32;

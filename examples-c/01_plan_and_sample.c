@@ -25,10 +25,10 @@ int main(int argc, char **argv) {
 
     /* Four waypoints of a 6-axis arm, row-major (n_waypoints x dof), rad. */
     const double waypoints[4 * 6] = {
-        0.0, -0.6, 0.9, 0.0, 0.5, 0.0,
-        0.5, -0.9, 1.2, 0.3, 0.2, 0.4,
-        1.0, -0.5, 0.7, -0.2, 0.6, 0.8,
-        1.4, -0.8, 1.0, 0.1, 0.3, 1.2,
+        0.0, 0.3, -0.9, 0.0, 0.5, 0.0,
+        0.5, 0.6, -1.2, 0.3, 0.2, 0.4,
+        1.0, 0.2, -0.7, -0.2, 0.6, 0.8,
+        1.4, 0.4, -0.5, 0.1, 0.3, 1.2,
     };
     size_t dof = 0;
     tpj_robot_dof(robot, &dof);

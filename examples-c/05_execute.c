@@ -56,9 +56,9 @@ int main(int argc, char **argv) {
     TpjStatus st = tpj_robot_load_urdf(argv[1], NULL, NULL, &robot);
     if (st != TPJ_OK) return fail("tpj_robot_load_urdf", st);
     const double waypoints[3 * DOF] = {
-        0.0, -0.6, 0.9, 0.0, 0.5, 0.0,
-        0.5, -0.9, 1.2, 0.3, 0.2, 0.4,
-        1.0, -0.5, 0.7, -0.2, 0.6, 0.8,
+        0.0, 0.3, -0.9, 0.0, 0.5, 0.0,
+        0.5, 0.6, -1.2, 0.3, 0.2, 0.4,
+        1.0, 0.2, -0.7, -0.2, 0.6, 0.8,
     };
     TpjPath *path = NULL;
     st = tpj_path_from_waypoints(waypoints, 3, DOF, &path);
@@ -113,7 +113,7 @@ int main(int argc, char **argv) {
     double *record = malloc(capacity * (1 + 2 * DOF) * sizeof(double));
     if (!record) return EXIT_FAILURE;
     TpjExecReport report;
-    tpj_exec_report_init(&report);
+    tpj_exec_report_setup(&report);
     report.record_capacity = capacity;
     report.time = record;
     report.commanded_position = record + capacity;

@@ -33,6 +33,17 @@
 
 #include <stddef.h>
 #include <stdint.h>
+/* Set up a struct of this header's size: each passes `sizeof *(p)` to its init function.
+ * A program built against this header and run with a newer libtpj gets that library's
+ * defaults for the fields this header lacks; run with an older libtpj, it works while it
+ * leaves the fields that library does not know at 0 (a field set there is refused, naming
+ * its byte). docs/c-api.md, "struct_size". */
+#define tpj_plan_options_default(options) tpj_plan_options_init((options), sizeof *(options))
+#define tpj_stats_options_default(options) tpj_stats_options_init((options), sizeof *(options))
+#define tpj_executor_config_default(config) tpj_executor_config_init((config), sizeof *(config))
+#define tpj_exec_report_setup(report) tpj_exec_report_init((report), sizeof *(report))
+#define tpj_trajectory_stats_setup(stats) tpj_trajectory_stats_init((stats), sizeof *(stats))
+
 
 // Torque-limited time-optimal baseline (TOPP-RA with Seidel LPs): bang-bang torque.
 #define TPJ_METHOD_TORQUE 0
@@ -53,7 +64,7 @@
 #define TPJ_VERSION_MAJOR 0
 
 // Minor version: additions that keep the ABI.
-#define TPJ_VERSION_MINOR 1
+#define TPJ_VERSION_MINOR 2
 
 // Patch version.
 #define TPJ_VERSION_PATCH 0
@@ -141,10 +152,11 @@ typedef struct TpjJointDrive {
   double torque_per_unit;
 } TpjJointDrive;
 
-// Executor settings. Fill with `tpj_executor_config_default`, then change fields.
+// Executor settings. Fill with `tpj_executor_config_init` (or the header's
+// `tpj_executor_config_default(config)`), then change fields.
 typedef struct TpjExecutorConfig {
-  // `sizeof(TpjExecutorConfig)`; set by the default function. Any other size is
-  // `TPJ_ERR_INVALID_ARGUMENT` (nothing beyond it is read).
+  // `sizeof(TpjExecutorConfig)` as the caller's tpj.h has it, set by
+  // `tpj_executor_config_init` (docs/c-api.md, "struct_size"): nothing beyond it is read.
   uint32_t struct_size;
   // Try a fault reset when a drive is found in Fault before enabling (default 1).
   int32_t fault_reset;
@@ -186,12 +198,13 @@ typedef struct TpjExecutorConfig {
   double start_blend_time;
 } TpjExecutorConfig;
 
-// What `tpj_execute` hands back. The caller sets `struct_size` (with
-// `tpj_exec_report_init`) and, to record every cycle, `record_capacity` and any of the
+// What `tpj_execute` hands back. The caller sets it up with `tpj_exec_report_init` (or
+// the header's `tpj_exec_report_setup(report)`) and, to record every cycle, `record_capacity` and any of the
 // record buffers (each `record_capacity * dof` doubles, joint-major within a cycle, or
 // NULL to skip it); tpj fills everything else.
 typedef struct TpjExecReport {
-  // `sizeof(TpjExecReport)`; any other size is `TPJ_ERR_INVALID_ARGUMENT`.
+  // `sizeof(TpjExecReport)` as the caller's tpj.h has it, set by `tpj_exec_report_init`:
+  // nothing beyond it is read or written.
   uint32_t struct_size;
   // Status of the end of the execution: `TPJ_OK` when it completed, otherwise the
   // same value `tpj_execute` returned (`TPJ_ERR_DRIVE_FAULT`, ...).
@@ -244,10 +257,8 @@ typedef struct TpjExecReport {
 // URDF velocity limit,
 // NULL `qdd_max` and `jerk_max` no limit. Arrays are read during `tpj_plan` only.
 typedef struct TpjPlanOptions {
-  // `sizeof(TpjPlanOptions)` as the caller knows it; set by the default function. Any
-  // size but this library's is `TPJ_ERR_INVALID_ARGUMENT` (nothing beyond it is read):
-  // a caller built against another tpj.h fills the struct with this library's
-  // `tpj_plan_options_default`.
+  // `sizeof(TpjPlanOptions)` as the caller's tpj.h has it, set by
+  // `tpj_plan_options_init` (docs/c-api.md, "struct_size"): nothing beyond it is read.
   uint32_t struct_size;
   // `TPJ_METHOD_TORQUE`, `TPJ_METHOD_JERK` or `TPJ_METHOD_JERK_CONVEX`; any other value
   // is `TPJ_ERR_UNSUPPORTED`.
@@ -276,6 +287,17 @@ typedef struct TpjPlanOptions {
   // Step of the jerk-limited integration, s, at most `servo_period`; 0 (the default)
   // means `servo_period`.
   double integration_step;
+  // Lowest joint positions, rad (m), `dof` values (NULL: the URDF's lower limits;
+  // -INFINITY for none). The path is checked against them, at its waypoints and wherever
+  // it extremizes between them; leaving the range is `TPJ_ERR_PATH` naming the joint,
+  // s and the amount. Added in 0.2: a 0.1 caller's smaller struct gets the defaults.
+  const double *q_min;
+  // Highest joint positions, rad (m), `dof` values (NULL: the URDF's upper limits;
+  // INFINITY for none).
+  const double *q_max;
+  // 1 (the default): check the path against the position limits; 0: do not (the arm
+  // must then keep the path within its range some other way).
+  int32_t check_position_limits;
 } TpjPlanOptions;
 
 // Options of `tpj_trajectory_stats`. Fill with `tpj_stats_options_default`, then change
@@ -284,10 +306,8 @@ typedef struct TpjPlanOptions {
 // `tau_min` means -tau_max, NULL `qd_max` the URDF velocity limit, NULL `jerk_max` no
 // jerk limit (the jerk fractions are then NaN). Arrays are read during the call only.
 typedef struct TpjStatsOptions {
-  // `sizeof(TpjStatsOptions)` as the caller knows it; set by the default function. Any
-  // size but this library's is `TPJ_ERR_INVALID_ARGUMENT` (nothing beyond it is read):
-  // a caller built against another tpj.h fills the struct with this library's
-  // `tpj_stats_options_default`.
+  // `sizeof(TpjStatsOptions)` as the caller's tpj.h has it, set by
+  // `tpj_stats_options_init` (docs/c-api.md, "struct_size"): nothing beyond it is read.
   uint32_t struct_size;
   // Sampling period, s, finite and in [1e-6, 1] (default 0.001: 1 kHz).
   double dt;
@@ -301,14 +321,15 @@ typedef struct TpjStatsOptions {
   const double *jerk_max;
 } TpjStatsOptions;
 
-// Per-joint statistics of a trajectory sampled at t_k = 0, dt, 2 dt, ..., T (the last
-// interval may be shorter than dt), filled by `tpj_trajectory_stats`. Torques are by RNEA
+// Per-joint statistics of a trajectory sampled at the servo cycles t_k = 0, dt, 2 dt, ...
+// up to the first at or after T (where a rest-to-rest plan is at rest), filled by
+// `tpj_trajectory_stats`. Torques are by RNEA
 // (as `tpj_trajectory_torque`). With h_k = t_{k+1} - t_k and tau_k = tau(t_k), the
 // torque rate of interval k is taudot_k = (tau_{k+1} - tau_k) / h_k. Entries `dof` and
 // beyond of every array are NaN.
 typedef struct TpjTrajectoryStats {
-  // Set by the caller to `sizeof(TpjTrajectoryStats)` before the call; checked: any
-  // other size (also a larger struct of a newer tpj.h) is `TPJ_ERR_INVALID_ARGUMENT`.
+  // `sizeof(TpjTrajectoryStats)` as the caller's tpj.h has it, set by
+  // `tpj_trajectory_stats_init`: nothing beyond it is written.
   uint32_t struct_size;
   // Number of joints: the valid length of each array.
   uint32_t dof;
@@ -346,11 +367,13 @@ typedef struct TpjTrajectoryStats {
 extern "C" {
 #endif // __cplusplus
 
-// Fills `*config` with the defaults and its `struct_size`.
+// Fills the caller's `size` bytes at `config` with the defaults and `struct_size = size`,
+// never writing past them; pass `sizeof *config` (the header's
+// `tpj_executor_config_default(config)` does).
 //
 // # Safety
-// `config` is NULL or writable.
-enum TpjStatus tpj_executor_config_default(struct TpjExecutorConfig *config);
+// `config` is NULL or `size` writable bytes aligned for `TpjExecutorConfig`.
+enum TpjStatus tpj_executor_config_init(struct TpjExecutorConfig *config, size_t size);
 
 // Fills `*joint` with the default joint settings for drive `drive`.
 //
@@ -358,12 +381,13 @@ enum TpjStatus tpj_executor_config_default(struct TpjExecutorConfig *config);
 // `joint` is NULL or writable.
 enum TpjStatus tpj_joint_drive_default(uint32_t drive, struct TpjJointDrive *joint);
 
-// Sets `report->struct_size`, clears its outputs and sets no recording
-// (`record_capacity` 0, every buffer NULL).
+// Sets up the caller's `size` bytes at `report`: `struct_size = size`, outputs cleared,
+// no recording (`record_capacity` 0, every buffer NULL), never writing past them; pass
+// `sizeof *report` (the header's `tpj_exec_report_setup(report)` does).
 //
 // # Safety
-// `report` is NULL or writable.
-enum TpjStatus tpj_exec_report_init(struct TpjExecReport *report);
+// `report` is NULL or `size` writable bytes aligned for `TpjExecReport`.
+enum TpjStatus tpj_exec_report_init(struct TpjExecReport *report, size_t size);
 
 // Opens the EtherCAT bus on `interface` (a network interface name such as `"eth1"`,
 // opened as a raw socket, which needs CAP_NET_RAW; or `"sim:N"` for N emulated drives
@@ -490,12 +514,14 @@ enum TpjStatus tpj_path_eval(const struct TpjPath *path,
 // `path` is NULL or a live handle, not used after this call.
 void tpj_path_free(struct TpjPath *path);
 
-// Fills `*options` with the defaults (torque method, 500 grid points, URDF limits,
-// rest to rest) and its `struct_size`.
+// Fills the caller's `size` bytes at `options` with the defaults (torque method, 500 grid
+// points, URDF limits, rest to rest) and `struct_size = size`, never writing past them;
+// pass `sizeof *options` (the header's `tpj_plan_options_default(options)` does). A size
+// below the first release's is `TPJ_ERR_INVALID_ARGUMENT`.
 //
 // # Safety
-// `options` is NULL or writable.
-enum TpjStatus tpj_plan_options_default(struct TpjPlanOptions *options);
+// `options` is NULL or `size` writable bytes aligned for `TpjPlanOptions`.
+enum TpjStatus tpj_plan_options_init(struct TpjPlanOptions *options, size_t size);
 
 // Plans a trajectory of `robot` along `path` (`options` NULL = defaults). On success
 // `*trajectory` is a new handle to free with `tpj_trajectory_free`; on failure it is NULL
@@ -577,18 +603,27 @@ enum TpjStatus tpj_robot_inverse_dynamics(const struct TpjRobot *robot,
 // `robot` is NULL or a live handle, not used after this call.
 void tpj_robot_free(struct TpjRobot *robot);
 
-// Fills `*options` with the defaults (dt = 0.001 s, URDF limits, no jerk limit) and its
-// `struct_size`.
+// Fills the caller's `size` bytes at `options` with the defaults (dt = 0.001 s, URDF
+// limits, no jerk limit) and `struct_size = size`, never writing past them; pass
+// `sizeof *options` (the header's `tpj_stats_options_default(options)` does).
 //
 // # Safety
-// `options` is NULL or writable.
-enum TpjStatus tpj_stats_options_default(struct TpjStatsOptions *options);
+// `options` is NULL or `size` writable bytes aligned for `TpjStatsOptions`.
+enum TpjStatus tpj_stats_options_init(struct TpjStatsOptions *options, size_t size);
+
+// Sets up the caller's `size` bytes at `stats` for `tpj_trajectory_stats`: zeroed, with
+// `struct_size = size`, never writing past them; pass `sizeof *stats` (the header's
+// `tpj_trajectory_stats_setup(stats)` macro does).
+//
+// # Safety
+// `stats` is NULL or `size` writable bytes aligned for `TpjTrajectoryStats`.
+enum TpjStatus tpj_trajectory_stats_init(struct TpjTrajectoryStats *stats, size_t size);
 
 // Samples `trajectory` every `options->dt` and writes its per-joint statistics to
 // `*stats` (`options` NULL = defaults): peak torque, velocity and jerk as fractions of
 // their limits, the RMS torque rate and the ISTR (see `TpjTrajectoryStats`), the
-// duration and the planning time. The caller sets `stats->struct_size =
-// sizeof(TpjTrajectoryStats)` first; a wrong size, a `dt` that is not finite or outside
+// duration and the planning time, no further than `stats->struct_size` (set up with
+// `tpj_trajectory_stats_init`); a bad size, a `dt` that is not finite or outside
 // [1e-6, 1] s, or a bad limit is `TPJ_ERR_INVALID_ARGUMENT` naming it, and `*stats` is
 // then left as it was (only its `struct_size` is read).
 //
@@ -606,6 +641,28 @@ enum TpjStatus tpj_trajectory_stats(const struct TpjTrajectory *trajectory,
 // for a value that is not a `TpjStatus`. The string is static: never free it.
 const char *tpj_status_name(int32_t status);
 
+// The path state at time `t` (s): `s` (path units), `sdot` (1/s), `sddot` (1/s^2),
+// `sdddot` (1/s^3); any output may be NULL. The end-state rule and the clamping of
+// `tpj_trajectory_sample` apply (`TPJ_CLAMPED` outside [0, T]). Real-time safe.
+//
+// # Safety
+// `trajectory` is NULL or a live handle; each non-NULL output is one writable double.
+enum TpjStatus tpj_trajectory_path_state(const struct TpjTrajectory *trajectory,
+                                         double t,
+                                         double *s,
+                                         double *sdot,
+                                         double *sddot,
+                                         double *sdddot);
+
+// The first time `*t` (s) at which the path reaches `s` (path units): the monotone
+// inverse of s(t). `s` outside the path's domain is clamped (t = 0 before it, T after
+// it) and `TPJ_CLAMPED` returned; where the path rests at `s` for a while, the earliest
+// such time. NaN `s` is `TPJ_ERR_INVALID_ARGUMENT`. Real-time safe, O(log n).
+//
+// # Safety
+// `trajectory` is NULL or a live handle; `t` is NULL or one writable double.
+enum TpjStatus tpj_trajectory_time_at(const struct TpjTrajectory *trajectory, double s, double *t);
+
 // Writes the duration T of the trajectory, s.
 //
 // # Safety
@@ -620,6 +677,10 @@ enum TpjStatus tpj_trajectory_dof(const struct TpjTrajectory *trajectory, size_t
 
 // Joint position, velocity, acceleration and jerk at time `t` (s), each `dof` doubles;
 // any output may be NULL. `t` outside [0, T] is clamped and `TPJ_CLAMPED` returned.
+// End-state rule: at t <= 0 and t >= T the trajectory holds its start and its end, with
+// zero path acceleration and jerk; a plan from rest to rest (the default) is at rest
+// there, qd = qdd = qddd = 0, and `tpj_trajectory_torque` gives the static torque (as
+// `tpj_robot_inverse_dynamics` with zero velocity and acceleration).
 // Real-time safe: no allocation, lock or I/O on success; O(log n) in the trajectory
 // length. Safe to call from several threads on one handle.
 //
@@ -631,6 +692,26 @@ enum TpjStatus tpj_trajectory_sample(const struct TpjTrajectory *trajectory,
                                      double *qd,
                                      double *qdd,
                                      double *qddd);
+
+// `n` samples at t_i = t0 + i * dt (s), i = 0 .. n-1, the same values as `n` calls of
+// `tpj_trajectory_sample` and `tpj_trajectory_torque` at those times: each output is NULL
+// (skipped) or `n * dof` doubles, row-major (sample i's joint j at `i * dof + j`).
+// Returns `TPJ_CLAMPED` when any t_i was clamped. Real-time safe: no allocation.
+// `t0` NaN, `dt` not finite, or `n * dof` beyond the address space is
+// `TPJ_ERR_INVALID_ARGUMENT`.
+//
+// # Safety
+// `trajectory` is NULL or a live handle; each non-NULL array has `n * dof` writable
+// doubles.
+enum TpjStatus tpj_trajectory_sample_n(const struct TpjTrajectory *trajectory,
+                                       double t0,
+                                       double dt,
+                                       size_t n,
+                                       double *q,
+                                       double *qd,
+                                       double *qdd,
+                                       double *qddd,
+                                       double *tau);
 
 // Joint torques at time `t` (s), N*m, by RNEA on the planned robot (gravity and Coulomb
 // friction included); `dof` doubles. Clamping as in `tpj_trajectory_sample`. Real-time

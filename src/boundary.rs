@@ -212,33 +212,6 @@ pub(crate) unsafe fn free_handle<T>(ptr: *mut T) {
     }
 }
 
-/// Rejects a struct whose leading `uint32_t struct_size` (the argument `name`) is not this
-/// library's `size_of::<T>()` (one layout so far), telling the caller how to fill it.
-/// Only that field is read: a caller built against another layout may have passed a
-/// smaller struct.
-///
-/// # Safety
-/// `ptr` is non-NULL and points to a readable struct that starts with a `u32`.
-pub(crate) unsafe fn check_struct_size<T>(
-    ptr: *const T,
-    name: &str,
-    how: &str,
-) -> Result<(), Failure> {
-    // SAFETY: the caller's contract.
-    let size = unsafe { std::ptr::read(ptr.cast::<u32>()) };
-    let expected = std::mem::size_of::<T>();
-    if size as usize == expected {
-        return Ok(());
-    }
-    Err(Error::invalid(
-        name,
-        format!(
-            "is {size} but this libtpj expects {expected}: {how} from the tpj.h this library ships"
-        ),
-    )
-    .into())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,9 +6,8 @@
 use std::ffi::c_char;
 
 use crate::TpjStatus;
-use crate::boundary::{
-    Failure, call, check_struct_size, clear_out, create, free_handle, reference, reference_mut,
-};
+use crate::boundary::{Failure, call, clear_out, create, free_handle, reference, reference_mut};
+use crate::struct_size::{self, Versioned};
 use crate::trajectory::TpjTrajectory;
 
 #[cfg(feature = "ethercat")]
@@ -42,12 +41,13 @@ pub struct TpjJointDrive {
     pub torque_per_unit: f64,
 }
 
-/// Executor settings. Fill with `tpj_executor_config_default`, then change fields.
+/// Executor settings. Fill with `tpj_executor_config_init` (or the header's
+/// `tpj_executor_config_default(config)`), then change fields.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct TpjExecutorConfig {
-    /// `sizeof(TpjExecutorConfig)`; set by the default function. Any other size is
-    /// `TPJ_ERR_INVALID_ARGUMENT` (nothing beyond it is read).
+    /// `sizeof(TpjExecutorConfig)` as the caller's tpj.h has it, set by
+    /// `tpj_executor_config_init` (docs/c-api.md, "struct_size"): nothing beyond it is read.
     pub struct_size: u32,
     /// Try a fault reset when a drive is found in Fault before enabling (default 1).
     pub fault_reset: i32,
@@ -89,14 +89,15 @@ pub struct TpjExecutorConfig {
     pub start_blend_time: f64,
 }
 
-/// What `tpj_execute` hands back. The caller sets `struct_size` (with
-/// `tpj_exec_report_init`) and, to record every cycle, `record_capacity` and any of the
+/// What `tpj_execute` hands back. The caller sets it up with `tpj_exec_report_init` (or
+/// the header's `tpj_exec_report_setup(report)`) and, to record every cycle, `record_capacity` and any of the
 /// record buffers (each `record_capacity * dof` doubles, joint-major within a cycle, or
 /// NULL to skip it); tpj fills everything else.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct TpjExecReport {
-    /// `sizeof(TpjExecReport)`; any other size is `TPJ_ERR_INVALID_ARGUMENT`.
+    /// `sizeof(TpjExecReport)` as the caller's tpj.h has it, set by `tpj_exec_report_init`:
+    /// nothing beyond it is read or written.
     pub struct_size: u32,
     /// Status of the end of the execution: `TPJ_OK` when it completed, otherwise the
     /// same value `tpj_execute` returned (`TPJ_ERR_DRIVE_FAULT`, ...).
@@ -175,15 +176,40 @@ impl TpjExecReport {
     }
 }
 
-/// Fills `*config` with the defaults and its `struct_size`.
+// SAFETY: repr(C), begins with `struct_size: u32`; integers, floats and raw pointers.
+unsafe impl Versioned for TpjExecutorConfig {
+    const RELEASED_SIZES: &'static [usize] = &[std::mem::size_of::<TpjExecutorConfig>()];
+    const ARGUMENT: &'static str = "config";
+    const INIT: &'static str = "tpj_executor_config_init";
+}
+
+// SAFETY: repr(C), begins with `struct_size: u32`; integers, floats and raw pointers.
+unsafe impl Versioned for TpjExecReport {
+    const RELEASED_SIZES: &'static [usize] = &[std::mem::size_of::<TpjExecReport>()];
+    const ARGUMENT: &'static str = "report";
+    const INIT: &'static str = "tpj_exec_report_init";
+    // A newer header's report fields are outputs it reads back: left alone.
+    const TAIL_IS_INPUT: bool = false;
+}
+
+/// Fills the caller's `size` bytes at `config` with the defaults and `struct_size = size`,
+/// never writing past them; pass `sizeof *config` (the header's
+/// `tpj_executor_config_default(config)` does).
 ///
 /// # Safety
-/// `config` is NULL or writable.
+/// `config` is NULL or `size` writable bytes aligned for `TpjExecutorConfig`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn tpj_executor_config_default(config: *mut TpjExecutorConfig) -> TpjStatus {
-    call("tpj_executor_config_default", || {
-        // SAFETY: checked for NULL; writable by the caller's contract.
-        *unsafe { reference_mut(config, "config") }? = backend::default_config()?;
+pub unsafe extern "C" fn tpj_executor_config_init(
+    config: *mut TpjExecutorConfig,
+    size: usize,
+) -> TpjStatus {
+    call("tpj_executor_config_init", || {
+        if config.is_null() {
+            return Err(Failure::Null("config"));
+        }
+        let defaults = backend::default_config()?;
+        // SAFETY: non-NULL, `size` writable bytes by the caller's contract.
+        unsafe { struct_size::init(config, size, &defaults) }?;
         Ok(TpjStatus::TPJ_OK)
     })
 }
@@ -205,16 +231,23 @@ pub unsafe extern "C" fn tpj_joint_drive_default(
     })
 }
 
-/// Sets `report->struct_size`, clears its outputs and sets no recording
-/// (`record_capacity` 0, every buffer NULL).
+/// Sets up the caller's `size` bytes at `report`: `struct_size = size`, outputs cleared,
+/// no recording (`record_capacity` 0, every buffer NULL), never writing past them; pass
+/// `sizeof *report` (the header's `tpj_exec_report_setup(report)` does).
 ///
 /// # Safety
-/// `report` is NULL or writable.
+/// `report` is NULL or `size` writable bytes aligned for `TpjExecReport`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn tpj_exec_report_init(report: *mut TpjExecReport) -> TpjStatus {
+pub unsafe extern "C" fn tpj_exec_report_init(
+    report: *mut TpjExecReport,
+    size: usize,
+) -> TpjStatus {
     call("tpj_exec_report_init", || {
-        // SAFETY: checked for NULL; writable by the caller's contract.
-        *unsafe { reference_mut(report, "report") }? = TpjExecReport::empty();
+        if report.is_null() {
+            return Err(Failure::Null("report"));
+        }
+        // SAFETY: non-NULL, `size` writable bytes by the caller's contract.
+        unsafe { struct_size::init(report, size, &TpjExecReport::empty()) }?;
         Ok(TpjStatus::TPJ_OK)
     })
 }
@@ -247,15 +280,10 @@ pub unsafe extern "C" fn tpj_executor_open(
                 let config = if config.is_null() {
                     None
                 } else {
-                    check_struct_size(
-                        config,
-                        "config->struct_size",
-                        "fill the config with tpj_executor_config_default()",
-                    )?;
-                    Some(&*config)
+                    Some(struct_size::read(config, backend::default_config()?)?)
                 };
                 Ok(TpjExecutor {
-                    executor: backend::open(interface, config)?,
+                    executor: backend::open(interface, config.as_ref())?,
                 })
             })
         }
@@ -296,18 +324,15 @@ pub unsafe extern "C" fn tpj_execute(
         if report.is_null() {
             return Err(Failure::Null("report"));
         }
-        // SAFETY: non-NULL, starts with a u32 by the contract.
-        unsafe {
-            check_struct_size(
-                report,
-                "report->struct_size",
-                "set the report up with tpj_exec_report_init()",
-            )
-        }?;
-        // SAFETY: non-NULL and of this library's size.
-        let report = unsafe { &mut *report };
+        // SAFETY: non-NULL; its `struct_size` bytes readable and writable by the contract.
+        let mut ours = unsafe { struct_size::read(report, TpjExecReport::empty()) }?;
         // SAFETY: the buffers' sizes are the caller's contract.
-        unsafe { backend::execute(&executor.executor, &trajectory.trajectory, report) }
+        let status =
+            unsafe { backend::execute(&executor.executor, &trajectory.trajectory, &mut ours) };
+        // The report is filled whenever the execution started, also when it then failed.
+        // SAFETY: as above.
+        unsafe { struct_size::write(report, &ours) }?;
+        status
     })
 }
 

@@ -16,6 +16,8 @@ pub mod plan;
 pub mod robot;
 pub mod stats;
 pub mod status;
+mod struct_size;
+pub mod time_law;
 pub mod trajectory;
 pub mod version;
 

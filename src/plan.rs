@@ -1,11 +1,10 @@
 //! `TpjPlanOptions` and `tpj_plan`.
 
 use crate::TpjStatus;
-use crate::boundary::{
-    Failure, call, check_struct_size, create, optional_input, reference, reference_mut,
-};
+use crate::boundary::{Failure, call, create, optional_input, reference};
 use crate::path::TpjPath;
 use crate::robot::TpjRobot;
+use crate::struct_size::{self, Versioned};
 use crate::trajectory::TpjTrajectory;
 use tpj_core::Error;
 use tpj_core::plan::{
@@ -28,10 +27,8 @@ pub const TPJ_METHOD_JERK_CONVEX: i32 = 2;
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct TpjPlanOptions {
-    /// `sizeof(TpjPlanOptions)` as the caller knows it; set by the default function. Any
-    /// size but this library's is `TPJ_ERR_INVALID_ARGUMENT` (nothing beyond it is read):
-    /// a caller built against another tpj.h fills the struct with this library's
-    /// `tpj_plan_options_default`.
+    /// `sizeof(TpjPlanOptions)` as the caller's tpj.h has it, set by
+    /// `tpj_plan_options_init` (docs/c-api.md, "struct_size"): nothing beyond it is read.
     pub struct_size: u32,
     /// `TPJ_METHOD_TORQUE`, `TPJ_METHOD_JERK` or `TPJ_METHOD_JERK_CONVEX`; any other value
     /// is `TPJ_ERR_UNSUPPORTED`.
@@ -60,6 +57,17 @@ pub struct TpjPlanOptions {
     /// Step of the jerk-limited integration, s, at most `servo_period`; 0 (the default)
     /// means `servo_period`.
     pub integration_step: f64,
+    /// Lowest joint positions, rad (m), `dof` values (NULL: the URDF's lower limits;
+    /// -INFINITY for none). The path is checked against them, at its waypoints and wherever
+    /// it extremizes between them; leaving the range is `TPJ_ERR_PATH` naming the joint,
+    /// s and the amount. Added in 0.2: a 0.1 caller's smaller struct gets the defaults.
+    pub q_min: *const f64,
+    /// Highest joint positions, rad (m), `dof` values (NULL: the URDF's upper limits;
+    /// INFINITY for none).
+    pub q_max: *const f64,
+    /// 1 (the default): check the path against the position limits; 0: do not (the arm
+    /// must then keep the path within its range some other way).
+    pub check_position_limits: i32,
 }
 
 impl TpjPlanOptions {
@@ -77,6 +85,9 @@ impl TpjPlanOptions {
             sdot_end: 0.0,
             servo_period: DEFAULT_SERVO_PERIOD,
             integration_step: DEFAULT_INTEGRATION_STEP,
+            q_min: std::ptr::null(),
+            q_max: std::ptr::null(),
+            check_position_limits: 1,
         }
     }
 
@@ -115,20 +126,52 @@ impl TpjPlanOptions {
             sdot_end: self.sdot_end,
             servo_period: self.servo_period,
             integration_step: self.integration_step,
+            q_min: array(self.q_min),
+            q_max: array(self.q_max),
+            check_position_limits: match self.check_position_limits {
+                0 => false,
+                1 => true,
+                other => {
+                    return Err(Error::invalid(
+                        "options->check_position_limits",
+                        format!("is {other}; it must be 0 or 1"),
+                    )
+                    .into());
+                }
+            },
         })
     }
 }
 
-/// Fills `*options` with the defaults (torque method, 500 grid points, URDF limits,
-/// rest to rest) and its `struct_size`.
+// SAFETY: repr(C), begins with `struct_size: u32`; integers, floats and raw pointers.
+unsafe impl Versioned for TpjPlanOptions {
+    // 0.1.0 ended before `q_min`; 0.2.0 added the position limits.
+    const RELEASED_SIZES: &'static [usize] = &[
+        std::mem::offset_of!(TpjPlanOptions, q_min),
+        std::mem::size_of::<TpjPlanOptions>(),
+    ];
+    const ARGUMENT: &'static str = "options";
+    const INIT: &'static str = "tpj_plan_options_init";
+}
+
+/// Fills the caller's `size` bytes at `options` with the defaults (torque method, 500 grid
+/// points, URDF limits, rest to rest) and `struct_size = size`, never writing past them;
+/// pass `sizeof *options` (the header's `tpj_plan_options_default(options)` does). A size
+/// below the first release's is `TPJ_ERR_INVALID_ARGUMENT`.
 ///
 /// # Safety
-/// `options` is NULL or writable.
+/// `options` is NULL or `size` writable bytes aligned for `TpjPlanOptions`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn tpj_plan_options_default(options: *mut TpjPlanOptions) -> TpjStatus {
-    call("tpj_plan_options_default", || {
-        // SAFETY: checked for NULL; writable by the caller's contract.
-        *unsafe { reference_mut(options, "options") }? = TpjPlanOptions::default_value();
+pub unsafe extern "C" fn tpj_plan_options_init(
+    options: *mut TpjPlanOptions,
+    size: usize,
+) -> TpjStatus {
+    call("tpj_plan_options_init", || {
+        if options.is_null() {
+            return Err(Failure::Null("options"));
+        }
+        // SAFETY: non-NULL, `size` writable bytes by the caller's contract.
+        unsafe { struct_size::init(options, size, &TpjPlanOptions::default_value()) }?;
         Ok(TpjStatus::TPJ_OK)
     })
 }
@@ -155,12 +198,7 @@ pub unsafe extern "C" fn tpj_plan(
                 let c_options = if options.is_null() {
                     TpjPlanOptions::default_value()
                 } else {
-                    check_struct_size(
-                        options,
-                        "options->struct_size",
-                        "fill the options with tpj_plan_options_default()",
-                    )?;
-                    *options
+                    struct_size::read(options, TpjPlanOptions::default_value())?
                 };
                 let options = c_options.to_options(robot.robot.dof())?;
                 let trajectory = tpj_core::plan(&robot.robot, &path.path, &options)?;

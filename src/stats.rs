@@ -3,7 +3,8 @@
 //! computed by [`tpj_core::metrics::Stats`].
 
 use crate::TpjStatus;
-use crate::boundary::{Failure, call, check_struct_size, optional_input, reference, reference_mut};
+use crate::boundary::{Failure, call, optional_input, reference};
+use crate::struct_size::{self, Versioned};
 use crate::trajectory::TpjTrajectory;
 use tpj_core::PlanOptions;
 use tpj_core::metrics::{Stats, check_sample_count, check_sample_period};
@@ -24,10 +25,8 @@ const _: () = assert!(TPJ_MAX_DOF == tpj_core::robot::MAX_DOF);
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct TpjStatsOptions {
-    /// `sizeof(TpjStatsOptions)` as the caller knows it; set by the default function. Any
-    /// size but this library's is `TPJ_ERR_INVALID_ARGUMENT` (nothing beyond it is read):
-    /// a caller built against another tpj.h fills the struct with this library's
-    /// `tpj_stats_options_default`.
+    /// `sizeof(TpjStatsOptions)` as the caller's tpj.h has it, set by
+    /// `tpj_stats_options_init` (docs/c-api.md, "struct_size"): nothing beyond it is read.
     pub struct_size: u32,
     /// Sampling period, s, finite and in [1e-6, 1] (default 0.001: 1 kHz).
     pub dt: f64,
@@ -41,16 +40,17 @@ pub struct TpjStatsOptions {
     pub jerk_max: *const f64,
 }
 
-/// Per-joint statistics of a trajectory sampled at t_k = 0, dt, 2 dt, ..., T (the last
-/// interval may be shorter than dt), filled by `tpj_trajectory_stats`. Torques are by RNEA
+/// Per-joint statistics of a trajectory sampled at the servo cycles t_k = 0, dt, 2 dt, ...
+/// up to the first at or after T (where a rest-to-rest plan is at rest), filled by
+/// `tpj_trajectory_stats`. Torques are by RNEA
 /// (as `tpj_trajectory_torque`). With h_k = t_{k+1} - t_k and tau_k = tau(t_k), the
 /// torque rate of interval k is taudot_k = (tau_{k+1} - tau_k) / h_k. Entries `dof` and
 /// beyond of every array are NaN.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct TpjTrajectoryStats {
-    /// Set by the caller to `sizeof(TpjTrajectoryStats)` before the call; checked: any
-    /// other size (also a larger struct of a newer tpj.h) is `TPJ_ERR_INVALID_ARGUMENT`.
+    /// `sizeof(TpjTrajectoryStats)` as the caller's tpj.h has it, set by
+    /// `tpj_trajectory_stats_init`: nothing beyond it is written.
     pub struct_size: u32,
     /// Number of joints: the valid length of each array.
     pub dof: u32,
@@ -128,16 +128,60 @@ impl TpjTrajectoryStats {
     }
 }
 
-/// Fills `*options` with the defaults (dt = 0.001 s, URDF limits, no jerk limit) and its
-/// `struct_size`.
+// SAFETY: repr(C), begins with `struct_size: u32`; integers, floats and raw pointers.
+unsafe impl Versioned for TpjStatsOptions {
+    const RELEASED_SIZES: &'static [usize] = &[std::mem::size_of::<TpjStatsOptions>()];
+    const ARGUMENT: &'static str = "options";
+    const INIT: &'static str = "tpj_stats_options_init";
+}
+
+// SAFETY: repr(C), begins with `struct_size: u32`; integers and floats.
+unsafe impl Versioned for TpjTrajectoryStats {
+    const RELEASED_SIZES: &'static [usize] = &[std::mem::size_of::<TpjTrajectoryStats>()];
+    const ARGUMENT: &'static str = "stats";
+    const INIT: &'static str = "tpj_trajectory_stats_init";
+}
+
+/// Fills the caller's `size` bytes at `options` with the defaults (dt = 0.001 s, URDF
+/// limits, no jerk limit) and `struct_size = size`, never writing past them; pass
+/// `sizeof *options` (the header's `tpj_stats_options_default(options)` does).
 ///
 /// # Safety
-/// `options` is NULL or writable.
+/// `options` is NULL or `size` writable bytes aligned for `TpjStatsOptions`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn tpj_stats_options_default(options: *mut TpjStatsOptions) -> TpjStatus {
-    call("tpj_stats_options_default", || {
-        // SAFETY: checked for NULL; writable by the caller's contract.
-        *unsafe { reference_mut(options, "options") }? = TpjStatsOptions::default_value();
+pub unsafe extern "C" fn tpj_stats_options_init(
+    options: *mut TpjStatsOptions,
+    size: usize,
+) -> TpjStatus {
+    call("tpj_stats_options_init", || {
+        if options.is_null() {
+            return Err(Failure::Null("options"));
+        }
+        // SAFETY: non-NULL, `size` writable bytes by the caller's contract.
+        unsafe { struct_size::init(options, size, &TpjStatsOptions::default_value()) }?;
+        Ok(TpjStatus::TPJ_OK)
+    })
+}
+
+/// Sets up the caller's `size` bytes at `stats` for `tpj_trajectory_stats`: zeroed, with
+/// `struct_size = size`, never writing past them; pass `sizeof *stats` (the header's
+/// `tpj_trajectory_stats_setup(stats)` macro does).
+///
+/// # Safety
+/// `stats` is NULL or `size` writable bytes aligned for `TpjTrajectoryStats`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_trajectory_stats_init(
+    stats: *mut TpjTrajectoryStats,
+    size: usize,
+) -> TpjStatus {
+    call("tpj_trajectory_stats_init", || {
+        if stats.is_null() {
+            return Err(Failure::Null("stats"));
+        }
+        // SAFETY: all-zero is a valid TpjTrajectoryStats (integers and floats).
+        let zeroed: TpjTrajectoryStats = unsafe { std::mem::zeroed() };
+        // SAFETY: non-NULL, `size` writable bytes by the caller's contract.
+        unsafe { struct_size::init(stats, size, &zeroed) }?;
         Ok(TpjStatus::TPJ_OK)
     })
 }
@@ -145,8 +189,8 @@ pub unsafe extern "C" fn tpj_stats_options_default(options: *mut TpjStatsOptions
 /// Samples `trajectory` every `options->dt` and writes its per-joint statistics to
 /// `*stats` (`options` NULL = defaults): peak torque, velocity and jerk as fractions of
 /// their limits, the RMS torque rate and the ISTR (see `TpjTrajectoryStats`), the
-/// duration and the planning time. The caller sets `stats->struct_size =
-/// sizeof(TpjTrajectoryStats)` first; a wrong size, a `dt` that is not finite or outside
+/// duration and the planning time, no further than `stats->struct_size` (set up with
+/// `tpj_trajectory_stats_init`); a bad size, a `dt` that is not finite or outside
 /// [1e-6, 1] s, or a bad limit is `TPJ_ERR_INVALID_ARGUMENT` naming it, and `*stats` is
 /// then left as it was (only its `struct_size` is read).
 ///
@@ -168,28 +212,14 @@ pub unsafe extern "C" fn tpj_trajectory_stats(
         if stats.is_null() {
             return Err(Failure::Null("stats"));
         }
-        // SAFETY: non-NULL and, by the caller's contract, a (possibly smaller) struct that
-        // starts with its `uint32_t struct_size`.
-        unsafe {
-            check_struct_size(
-                stats.cast_const(),
-                "stats->struct_size",
-                "set it to sizeof(TpjTrajectoryStats)",
-            )
-        }?;
+        // SAFETY: non-NULL and, by the caller's contract, a struct that starts with its
+        // `uint32_t struct_size`: checked now, written only after everything succeeded.
+        unsafe { struct_size::caller_size(stats.cast_const()) }?;
         let options = if options.is_null() {
             TpjStatsOptions::default_value()
         } else {
-            // SAFETY: as for `stats` above.
-            unsafe {
-                check_struct_size(
-                    options,
-                    "options->struct_size",
-                    "fill the options with tpj_stats_options_default()",
-                )
-            }?;
-            // SAFETY: the size matches this layout; readable by the caller's contract.
-            unsafe { *options }
+            // SAFETY: non-NULL; its `struct_size` bytes readable by the caller's contract.
+            unsafe { struct_size::read(options, TpjStatsOptions::default_value()) }?
         };
         check_sample_period("options->dt", options.dt)?;
         check_sample_count("options->dt", traj.duration(), options.dt)?;
@@ -205,8 +235,8 @@ pub unsafe extern "C" fn tpj_trajectory_stats(
         }
         .limits(robot)?;
         let measured = Stats::measure(traj, &limits, array(options.jerk_max), options.dt)?;
-        // SAFETY: non-NULL, and its struct_size says it is a whole writable struct.
-        *unsafe { reference_mut(stats, "stats") }? = TpjTrajectoryStats::from_stats(&measured);
+        // SAFETY: non-NULL; its `struct_size` bytes writable by the caller's contract.
+        unsafe { struct_size::write(stats, &TpjTrajectoryStats::from_stats(&measured)) }?;
         Ok(TpjStatus::TPJ_OK)
     })
 }

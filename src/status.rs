@@ -122,7 +122,7 @@ impl From<&Error> for TpjStatus {
             Error::Io { .. } => TpjStatus::TPJ_ERR_IO,
             Error::Urdf { .. } => TpjStatus::TPJ_ERR_URDF,
             Error::UnknownLink { .. } => TpjStatus::TPJ_ERR_UNKNOWN_LINK,
-            Error::Path { .. } => TpjStatus::TPJ_ERR_PATH,
+            Error::Path { .. } | Error::PositionLimit { .. } => TpjStatus::TPJ_ERR_PATH,
             Error::Infeasible { .. } => TpjStatus::TPJ_ERR_INFEASIBLE,
             Error::Unsupported { .. } => TpjStatus::TPJ_ERR_UNSUPPORTED,
             Error::Solver { .. } => TpjStatus::TPJ_ERR_SOLVER,

@@ -19,7 +19,7 @@ impl From<Trajectory> for TpjTrajectory {
     }
 }
 
-fn clamped_status(clamped: bool) -> TpjStatus {
+pub(crate) fn clamped_status(clamped: bool) -> TpjStatus {
     if clamped {
         TpjStatus::TPJ_CLAMPED
     } else {
@@ -27,7 +27,7 @@ fn clamped_status(clamped: bool) -> TpjStatus {
     }
 }
 
-fn check_time(t: f64) -> Result<(), Failure> {
+pub(crate) fn check_time(t: f64) -> Result<(), Failure> {
     if t.is_nan() {
         return Err(Error::invalid("t", "is NaN").into());
     }
@@ -80,6 +80,10 @@ pub unsafe extern "C" fn tpj_trajectory_dof(
 
 /// Joint position, velocity, acceleration and jerk at time `t` (s), each `dof` doubles;
 /// any output may be NULL. `t` outside [0, T] is clamped and `TPJ_CLAMPED` returned.
+/// End-state rule: at t <= 0 and t >= T the trajectory holds its start and its end, with
+/// zero path acceleration and jerk; a plan from rest to rest (the default) is at rest
+/// there, qd = qdd = qddd = 0, and `tpj_trajectory_torque` gives the static torque (as
+/// `tpj_robot_inverse_dynamics` with zero velocity and acceleration).
 /// Real-time safe: no allocation, lock or I/O on success; O(log n) in the trajectory
 /// length. Safe to call from several threads on one handle.
 ///
@@ -110,6 +114,71 @@ pub unsafe extern "C" fn tpj_trajectory_sample(
         };
         Ok(clamped_status(traj.sample(t, q, qd, qdd, qddd)))
     })
+}
+
+/// `n` samples at t_i = t0 + i * dt (s), i = 0 .. n-1, the same values as `n` calls of
+/// `tpj_trajectory_sample` and `tpj_trajectory_torque` at those times: each output is NULL
+/// (skipped) or `n * dof` doubles, row-major (sample i's joint j at `i * dof + j`).
+/// Returns `TPJ_CLAMPED` when any t_i was clamped. Real-time safe: no allocation.
+/// `t0` NaN, `dt` not finite, or `n * dof` beyond the address space is
+/// `TPJ_ERR_INVALID_ARGUMENT`.
+///
+/// # Safety
+/// `trajectory` is NULL or a live handle; each non-NULL array has `n * dof` writable
+/// doubles.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn tpj_trajectory_sample_n(
+    trajectory: *const TpjTrajectory,
+    t0: f64,
+    dt: f64,
+    n: usize,
+    q: *mut f64,
+    qd: *mut f64,
+    qdd: *mut f64,
+    qddd: *mut f64,
+    tau: *mut f64,
+) -> TpjStatus {
+    call("tpj_trajectory_sample_n", || {
+        // SAFETY: checked for NULL; live by the caller's contract.
+        let traj = &unsafe { reference(trajectory, "trajectory") }?.trajectory;
+        if t0.is_nan() {
+            return Err(Error::invalid("t0", "is NaN").into());
+        }
+        if !dt.is_finite() {
+            return Err(Error::invalid("dt", format!("must be finite, got {dt}")).into());
+        }
+        let dof = traj.dof();
+        let len = n.checked_mul(dof).ok_or_else(|| {
+            Error::invalid(
+                "n",
+                format!("{n} samples of {dof} joints overflow the address space"),
+            )
+        })?;
+        // SAFETY: NULL or `n * dof` writable doubles by the caller's contract.
+        let [mut q, mut qd, mut qdd, mut qddd, mut tau] =
+            unsafe { [q, qd, qdd, qddd, tau].map(|p| optional_output(p, len)) };
+        let mut clamped = false;
+        for i in 0..n {
+            let t = t0 + i as f64 * dt;
+            clamped |= traj.sample(
+                t,
+                row(&mut q, i, dof),
+                row(&mut qd, i, dof),
+                row(&mut qdd, i, dof),
+                row(&mut qddd, i, dof),
+            );
+            if let Some(tau) = row(&mut tau, i, dof) {
+                traj.torque(t, tau);
+            }
+        }
+        Ok(clamped_status(clamped))
+    })
+}
+
+/// Row `i` (`dof` values) of an optional row-major output.
+fn row<'a>(out: &'a mut Option<&mut [f64]>, i: usize, dof: usize) -> Option<&'a mut [f64]> {
+    out.as_deref_mut().map(|o| &mut o[i * dof..(i + 1) * dof])
 }
 
 /// Joint torques at time `t` (s), N*m, by RNEA on the planned robot (gravity and Coulomb

@@ -6,11 +6,11 @@ use std::ffi::c_char;
 /// change of `tpj.h`.
 pub const TPJ_VERSION_MAJOR: u32 = 0;
 /// Minor version: additions that keep the ABI.
-pub const TPJ_VERSION_MINOR: u32 = 1;
+pub const TPJ_VERSION_MINOR: u32 = 2;
 /// Patch version.
 pub const TPJ_VERSION_PATCH: u32 = 0;
 
-const VERSION_STRING: &std::ffi::CStr = c"0.1.0";
+const VERSION_STRING: &std::ffi::CStr = c"0.2.0";
 
 // The constants above are what the header exports; they must equal Cargo's version.
 const _: () = {

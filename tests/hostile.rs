@@ -33,15 +33,14 @@ use tpj::path::{
 };
 use tpj::plan::{
     TPJ_METHOD_JERK, TPJ_METHOD_JERK_CONVEX, TPJ_METHOD_TORQUE, TpjPlanOptions, tpj_plan,
-    tpj_plan_options_default,
+    tpj_plan_options_init,
 };
 use tpj::robot::{
     TpjRobot, tpj_robot_dof, tpj_robot_free, tpj_robot_inverse_dynamics, tpj_robot_limits,
     tpj_robot_parse_urdf, tpj_robot_set_gravity,
 };
 use tpj::stats::{
-    TPJ_MAX_DOF, TpjStatsOptions, TpjTrajectoryStats, tpj_stats_options_default,
-    tpj_trajectory_stats,
+    TPJ_MAX_DOF, TpjStatsOptions, TpjTrajectoryStats, tpj_stats_options_init, tpj_trajectory_stats,
 };
 use tpj::trajectory::{
     TpjTrajectory, tpj_trajectory_dof, tpj_trajectory_duration, tpj_trajectory_free,
@@ -658,16 +657,19 @@ struct Options {
     sdot_end: f64,
     servo_period: f64,
     integration_step: f64,
+    /// `check_position_limits` (on but in the regressions about other checks, whose paths
+    /// leave their robots' range).
+    check_position_limits: bool,
 }
 
 impl Options {
-    /// The C struct, from `tpj_plan_options_default` and the fields of `self`.
+    /// The C struct, from `tpj_plan_options_init` and the fields of `self`.
     fn to_c(&self) -> TpjPlanOptions {
         // SAFETY: all-zero bytes are a valid TpjPlanOptions (numbers and NULL pointers).
         let mut c = unsafe { std::mem::zeroed::<TpjPlanOptions>() };
-        let status = ffi("tpj_plan_options_default", || {
+        let status = ffi("tpj_plan_options_init", || {
             // SAFETY: writable struct.
-            unsafe { tpj_plan_options_default(&mut c) }
+            unsafe { tpj_plan_options_init(&mut c, std::mem::size_of::<TpjPlanOptions>()) }
         });
         assert_eq!(status, TpjStatus::TPJ_OK);
         assert_eq!(
@@ -689,6 +691,7 @@ impl Options {
         c.sdot_end = self.sdot_end;
         c.servo_period = self.servo_period;
         c.integration_step = self.integration_step;
+        c.check_position_limits = i32::from(self.check_position_limits);
         c
     }
 
@@ -708,6 +711,7 @@ impl Options {
             sdot_end: 0.0,
             servo_period: 0.0,
             integration_step: 0.0,
+            check_position_limits: true,
         }
     }
 
@@ -750,15 +754,18 @@ impl Options {
 }
 
 /// A struct size other than the real one: smaller, larger, 0 or huge.
+/// A `struct_size` the library must refuse: below its struct and no released size. (A
+/// larger size would claim memory this struct does not have: the C suite's struct_sizes
+/// test gives real larger structs.)
 fn wrong_size() -> impl Strategy<Value = u32> {
     let real = std::mem::size_of::<TpjPlanOptions>() as u32;
+    let first = std::mem::offset_of!(TpjPlanOptions, q_min) as u32;
     prop_oneof![
         Just(0u32),
-        1..real,
-        real + 1..real + 64,
-        Just(u32::MAX),
+        1..first,
+        first + 1..real,
+        Just(first - 8),
         Just(real - 8),
-        Just(real + 8),
     ]
 }
 
@@ -907,6 +914,7 @@ fn options_of(
                     sdot_end,
                     servo_period,
                     integration_step: servo_period * fraction,
+                    check_position_limits: true,
                 };
                 if o.is_jerk() {
                     o.keep_jerk_plans_cheap();
@@ -1314,8 +1322,8 @@ fn stats_options(dof: usize) -> impl Strategy<Value = StatsOptions> {
     let size = |real: usize| {
         prop_oneof![
             12 => Just(None),
-            1 => prop_oneof![Just(0u32), 1..real as u32, Just(real as u32 + 8), Just(u32::MAX)]
-                .prop_map(Some),
+            // Refused sizes only: a larger one would claim memory the struct does not have.
+            1 => prop_oneof![Just(0u32), 1..real as u32].prop_map(Some),
         ]
     };
     (
@@ -1351,8 +1359,8 @@ fn check_stats(traj: &Traj, dof: usize, s: &StatsOptions) {
     // SAFETY: zeroed then filled by the default function.
     let mut c = unsafe { std::mem::zeroed::<TpjStatsOptions>() };
     // SAFETY: writable struct.
-    let status = ffi("tpj_stats_options_default", || unsafe {
-        tpj_stats_options_default(&mut c)
+    let status = ffi("tpj_stats_options_init", || unsafe {
+        tpj_stats_options_init(&mut c, std::mem::size_of::<TpjStatsOptions>())
     });
     assert_eq!(status, TpjStatus::TPJ_OK);
     let array = |v: &Option<Vec<f64>>| v.as_ref().map_or(ptr::null(), |v| v.as_ptr());
@@ -1985,6 +1993,8 @@ fn regression_a_huge_upper_torque_limit_keeps_the_lower_one() {
         sdot_end: 0.0,
         servo_period: 1e-3,
         integration_step: 2.5e-4,
+        // Its path leaves the robot's range; this regression is about another check.
+        check_position_limits: false,
     };
     let robot = Which::Arm3.load();
     let path = path_from_waypoints(&w);
@@ -2019,6 +2029,8 @@ fn regression_a_jerk_plan_too_long_to_integrate_is_refused() {
         sdot_end: 0.6005,
         servo_period: 1e-3,
         integration_step: 2.68e-4,
+        // Its path leaves the robot's range; this regression is about another check.
+        check_position_limits: false,
     };
     let status = within_deadline(DEADLINE, "a 1e10 rad path", move || {
         let robot = Which::Arm3.load();
@@ -2071,7 +2083,15 @@ fn regression_statistics_of_a_huge_trajectory_are_refused() {
             null: false,
         };
         let path = path_from_waypoints(&w);
-        let (status, traj) = plan(&robot, &path, &Options::defaults());
+        // Its path leaves the robot's range; this regression is about the statistics.
+        let unchecked = Options {
+            null: false,
+            grid_points: 500,
+            servo_period: 1e-3,
+            check_position_limits: false,
+            ..Options::defaults()
+        };
+        let (status, traj) = plan(&robot, &path, &unchecked);
         assert_eq!(status, TpjStatus::TPJ_OK, "{}", last_error());
         // SAFETY: all-zero bytes are a valid TpjTrajectoryStats.
         let mut stats = unsafe { std::mem::zeroed::<TpjTrajectoryStats>() };
@@ -2112,6 +2132,8 @@ fn regression_a_landing_of_one_knot_does_not_panic() {
         sdot_end: 1.2990275427062967,
         servo_period: 1e-3,
         integration_step: 2.5e-4,
+        // Its path leaves the robot's range; this regression is about another check.
+        check_position_limits: false,
     };
     let robot = Which::Arm2.load();
     let path = path_from_ppoly(&p);

@@ -26,7 +26,7 @@ use proptest::test_runner::Config;
 use tpj::TpjStatus;
 use tpj::exec::{
     TpjExecReport, TpjExecutor, TpjExecutorConfig, TpjJointDrive, tpj_exec_report_init,
-    tpj_execute, tpj_executor_close, tpj_executor_config_default, tpj_executor_open,
+    tpj_execute, tpj_executor_close, tpj_executor_config_init, tpj_executor_open,
     tpj_executor_stop, tpj_joint_drive_default,
 };
 use tpj::trajectory::TpjTrajectory;
@@ -110,7 +110,9 @@ fn execute(
 fn default_config() -> TpjExecutorConfig {
     let mut c = std::mem::MaybeUninit::<TpjExecutorConfig>::uninit();
     // SAFETY: a writable struct, filled whole on TPJ_OK.
-    let status = unsafe { tpj_executor_config_default(c.as_mut_ptr()) };
+    let status = unsafe {
+        tpj_executor_config_init(c.as_mut_ptr(), std::mem::size_of::<TpjExecutorConfig>())
+    };
     assert_eq!(status, TpjStatus::TPJ_OK);
     // SAFETY: filled above.
     unsafe { c.assume_init() }
@@ -128,7 +130,8 @@ fn default_joint(drive: u32) -> TpjJointDrive {
 fn report_init() -> TpjExecReport {
     let mut r = std::mem::MaybeUninit::<TpjExecReport>::uninit();
     // SAFETY: a writable struct, filled whole on TPJ_OK.
-    let status = unsafe { tpj_exec_report_init(r.as_mut_ptr()) };
+    let status =
+        unsafe { tpj_exec_report_init(r.as_mut_ptr(), std::mem::size_of::<TpjExecReport>()) };
     assert_eq!(status, TpjStatus::TPJ_OK);
     // SAFETY: filled above.
     unsafe { r.assume_init() }
@@ -685,11 +688,14 @@ struct HostileConfig {
 fn hostile_config() -> impl Strategy<Value = HostileConfig> {
     let struct_size = prop_oneof![
         30 => Just((std::mem::size_of::<TpjExecutorConfig>() as u32, None)),
-        1 => prop_oneof![Just(0u32), Just(4), Just(u32::MAX), Just(136), Just(128)]
-            .prop_filter("a wrong size", |s| {
-                *s as usize != std::mem::size_of::<TpjExecutorConfig>()
-            })
-            .prop_map(|s| (s, Some("config->struct_size"))),
+        // Refused sizes only: a larger one would claim memory the struct does not have.
+        1 => prop_oneof![
+            Just(0u32),
+            Just(4),
+            Just(64),
+            Just(std::mem::size_of::<TpjExecutorConfig>() as u32 - 8)
+        ]
+        .prop_map(|s| (s, Some("config->struct_size"))),
     ];
     // Periods that open quickly; longer valid ones (up to 4.29 s) take that long per
     // cycle of the bring-up.
@@ -910,9 +916,11 @@ fn null_arguments_are_named() {
     });
     assert_eq!(status, TpjStatus::TPJ_ERR_NULL_POINTER);
     assert!(last_error().contains("`executor`"), "{}", last_error());
-    let status = ffi("tpj_executor_config_default", || {
+    let status = ffi("tpj_executor_config_init", || {
         // SAFETY: NULL is allowed and rejected.
-        unsafe { tpj_executor_config_default(ptr::null_mut()) }
+        unsafe {
+            tpj_executor_config_init(ptr::null_mut(), std::mem::size_of::<TpjExecutorConfig>())
+        }
     });
     assert_eq!(status, TpjStatus::TPJ_ERR_NULL_POINTER);
     let status = ffi("tpj_joint_drive_default", || {
@@ -922,7 +930,7 @@ fn null_arguments_are_named() {
     assert_eq!(status, TpjStatus::TPJ_ERR_NULL_POINTER);
     let status = ffi("tpj_exec_report_init", || {
         // SAFETY: NULL is allowed and rejected.
-        unsafe { tpj_exec_report_init(ptr::null_mut()) }
+        unsafe { tpj_exec_report_init(ptr::null_mut(), std::mem::size_of::<TpjExecReport>()) }
     });
     assert_eq!(status, TpjStatus::TPJ_ERR_NULL_POINTER);
     let t = c_trajectory();
@@ -993,7 +1001,13 @@ fn hostile_report() -> impl Strategy<Value = HostileReport> {
     (
         prop_oneof![
             3 => Just(None),
-            1 => prop_oneof![Just(0u32), Just(8), Just(u32::MAX), Just(1 << 20)].prop_map(Some),
+            // Refused sizes only: a larger one would claim memory the report does not have.
+            1 => prop_oneof![
+                Just(0u32),
+                Just(8),
+                Just(std::mem::size_of::<TpjExecReport>() as u32 - 8)
+            ]
+            .prop_map(Some),
         ],
         prop_oneof![
             1 => Just(0usize),

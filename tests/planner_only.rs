@@ -7,7 +7,7 @@ use std::ffi::{CStr, c_char};
 use tpj::TpjStatus;
 use tpj::exec::{
     TpjExecReport, TpjExecutor, TpjExecutorConfig, TpjJointDrive, tpj_exec_report_init,
-    tpj_executor_close, tpj_executor_config_default, tpj_executor_open, tpj_joint_drive_default,
+    tpj_executor_close, tpj_executor_config_init, tpj_executor_open, tpj_joint_drive_default,
 };
 use tpj::last_error::tpj_last_error;
 
@@ -25,7 +25,12 @@ fn last_error() -> String {
 fn the_executor_is_unsupported_and_says_why() {
     let mut config = std::mem::MaybeUninit::<TpjExecutorConfig>::zeroed();
     // SAFETY: a writable config.
-    let status = unsafe { tpj_executor_config_default(config.as_mut_ptr()) };
+    let status = unsafe {
+        tpj_executor_config_init(
+            config.as_mut_ptr(),
+            std::mem::size_of::<TpjExecutorConfig>(),
+        )
+    };
     assert_eq!(status, TpjStatus::TPJ_ERR_UNSUPPORTED);
     assert!(
         last_error().contains("`ethercat` feature"),
@@ -57,6 +62,7 @@ fn the_executor_is_unsupported_and_says_why() {
     // What needs no executor still works: a report can be set up.
     let mut report = std::mem::MaybeUninit::<TpjExecReport>::zeroed();
     // SAFETY: a writable report.
-    let status = unsafe { tpj_exec_report_init(report.as_mut_ptr()) };
+    let status =
+        unsafe { tpj_exec_report_init(report.as_mut_ptr(), std::mem::size_of::<TpjExecReport>()) };
     assert_eq!(status, TpjStatus::TPJ_OK);
 }

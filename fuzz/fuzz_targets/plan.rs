@@ -30,7 +30,7 @@ use tpj::TpjStatus;
 use tpj::path::{TpjPath, tpj_path_free, tpj_path_from_waypoints};
 use tpj::plan::{
     TPJ_METHOD_JERK, TPJ_METHOD_JERK_CONVEX, TPJ_METHOD_TORQUE, TpjPlanOptions, tpj_plan,
-    tpj_plan_options_default,
+    tpj_plan_options_init,
 };
 use tpj::robot::{TpjRobot, tpj_robot_limits, tpj_robot_parse_urdf};
 use tpj::stats::TPJ_MAX_DOF;
@@ -206,13 +206,13 @@ fn decode(u: &mut Unstructured) -> Result<Case> {
     })
 }
 
-/// The options `tpj_plan_options_default` fills.
+/// The options `tpj_plan_options_init` fills.
 fn unsafe_default() -> TpjPlanOptions {
     // SAFETY: all-zero bytes are a valid TpjPlanOptions (numbers and NULL pointers); the
     // default function then fills it.
     let mut c = unsafe { std::mem::zeroed::<TpjPlanOptions>() };
     // SAFETY: a writable struct.
-    let status = unsafe { tpj_plan_options_default(&mut c) };
+    let status = unsafe { tpj_plan_options_init(&mut c, std::mem::size_of::<TpjPlanOptions>()) };
     assert_eq!(status, TpjStatus::TPJ_OK);
     c
 }

@@ -18,7 +18,7 @@ set(TPJ_REQUIRE_KDL ON CACHE BOOL "fail when KDL or kdl_parser is missing" FORCE
 add_subdirectory("${TPJ_ROOT}/examples-c" examples)
 enable_testing()
 
-foreach(test plan_limits errors stats null_arguments nonfinite sizes struct_sizes plan_options last_error threads executor)
+foreach(test plan_limits errors stats null_arguments nonfinite sizes struct_sizes plan_options last_error threads executor end_state time_law position_limits)
   add_executable(${test} ${test}.c)
   target_include_directories(${test} PRIVATE "${TPJ_ROOT}/examples-c")
   target_compile_options(${test} PRIVATE -Wall -Wextra -Werror -pedantic)
@@ -44,6 +44,9 @@ add_test(NAME plan_options COMMAND plan_options ${R}/industrial6.urdf)
 add_test(NAME last_error COMMAND last_error)
 add_test(NAME threads COMMAND threads ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv)
 add_test(NAME executor COMMAND executor ${R}/industrial6.urdf)
+add_test(NAME end_state COMMAND end_state ${R}/industrial6.urdf)
+add_test(NAME time_law COMMAND time_law ${R}/industrial6.urdf)
+add_test(NAME position_limits COMMAND position_limits ${R}/ur5e.urdf)
 add_test(NAME example_plan_and_sample COMMAND 01_plan_and_sample ${R}/industrial6.urdf)
 add_test(NAME example_controller_loop COMMAND 03_controller_loop ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv --no-sleep)
 # One second of the real 1 ms loop (sleeping to deadlines, SCHED_FIFO where permitted).

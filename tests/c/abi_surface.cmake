@@ -23,7 +23,10 @@ foreach(line IN LISTS symbol_lines)
 endforeach()
 
 file(READ "${HEADER}" header)
-string(REGEX MATCHALL "(tpj_[a-z0-9_]+)\\(" calls "${header}")
+# Declarations only: lines that start with a type. Comments and the convenience macros
+# (#define tpj_plan_options_default(...)) name functions too, but are no symbols.
+string(REGEX MATCHALL "\n[A-Za-z][^\n(]*tpj_[a-z0-9_]+\\(" declarations "${header}")
+string(REGEX MATCHALL "tpj_[a-z0-9_]+\\(" calls "${declarations}")
 set(declared "")
 foreach(call IN LISTS calls)
   string(REPLACE "(" "" name "${call}")

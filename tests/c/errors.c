@@ -76,7 +76,7 @@ int main(int argc, char **argv) {
     double wp[2 * 6] = {0.0, -0.5, 0.5, 0.0, 0.5, 0.0, 0.6, -0.8, 0.9, 0.3, 0.2, 0.5};
     CHECK_ERROR(tpj_path_from_waypoints(wp, 2, 6, &path), TPJ_OK, "");
     TpjPlanOptions opt;
-    CHECK_ERROR(tpj_plan_options_default(NULL), TPJ_ERR_NULL_POINTER, "options");
+    CHECK_ERROR(tpj_plan_options_init(NULL, sizeof(TpjPlanOptions)), TPJ_ERR_NULL_POINTER, "options");
     tpj_plan_options_default(&opt);
     CHECK_ERROR(tpj_plan(NULL, path, &opt, &traj), TPJ_ERR_NULL_POINTER, "robot");
     CHECK_ERROR(tpj_plan(robot, NULL, &opt, &traj), TPJ_ERR_NULL_POINTER, "path");

@@ -50,12 +50,12 @@ static void defaults_and_nulls(const Fixture *f) {
     CHECK(j.drive == 3 && j.direction == 1 && fabs(j.counts_per_unit - 1048576.0 / 6.283185307179586) < 1e-9,
           "joint default: drive %u direction %d counts %g", j.drive, j.direction, j.counts_per_unit);
     TpjExecReport r;
-    CHECK_OK(tpj_exec_report_init(&r));
+    CHECK_OK(tpj_exec_report_setup(&r));
     CHECK(r.struct_size == sizeof r && r.record_capacity == 0 && r.fault_drive == -1, "report init");
 
-    CHECK_NULL(tpj_executor_config_default(NULL), "config");
+    CHECK_NULL(tpj_executor_config_init(NULL, sizeof c), "config");
     CHECK_NULL(tpj_joint_drive_default(0, NULL), "joint");
-    CHECK_NULL(tpj_exec_report_init(NULL), "report");
+    CHECK_NULL(tpj_exec_report_init(NULL, sizeof r), "report");
     TpjExecutor *ex = POISON(TpjExecutor);
     CHECK_NULL(tpj_executor_open(NULL, NULL, &ex), "interface");
     CHECK_RESET(ex);
@@ -124,7 +124,7 @@ static void full_run(const Fixture *f) {
     size_t capacity = (size_t)((f->duration + c.settle_time) * 1000.0) + 100;
     double *buf = calloc(capacity * (1 + 6 * N), sizeof(double));
     TpjExecReport r;
-    tpj_exec_report_init(&r);
+    tpj_exec_report_setup(&r);
     r.record_capacity = capacity;
     r.time = buf;
     r.commanded_position = buf + capacity;
@@ -189,7 +189,7 @@ static void start_mismatch(const Fixture *f) {
     CHECK_OK(tpj_executor_open("sim:6", &c, &ex));
     if (!ex) return;
     TpjExecReport r;
-    tpj_exec_report_init(&r);
+    tpj_exec_report_setup(&r);
     CHECK_ERROR(tpj_execute(ex, f->traj, &r), TPJ_ERR_SAFETY, "joint");
     CHECK(r.cycles == 0 && r.stop_status == TPJ_ERR_SAFETY, "%llu cycles, stop %s",
           (unsigned long long)r.cycles, tpj_status_name(r.stop_status));
@@ -204,7 +204,7 @@ static void drive_fault(const Fixture *f) {
     CHECK_OK(tpj_executor_open(name, &c, &ex));
     if (!ex) return;
     TpjExecReport r;
-    tpj_exec_report_init(&r);
+    tpj_exec_report_setup(&r);
     CHECK_ERROR(tpj_execute(ex, f->traj, &r), TPJ_ERR_DRIVE_FAULT, "drive 2");
     CHECK(r.fault_drive == 2 && r.fault_error_code == 0x7500 && (r.fault_statusword & 0x8),
           "fault drive %d code %#x statusword %#x", r.fault_drive, r.fault_error_code, r.fault_statusword);
@@ -234,7 +234,7 @@ static void *execute_too(void *arg) {
     Other *o = arg;
     sleep_ms(200);
     TpjExecReport r;
-    tpj_exec_report_init(&r);
+    tpj_exec_report_setup(&r);
     o->status = tpj_execute(o->ex, o->traj, &r);
     char msg[256];
     tpj_last_error(msg, sizeof msg);
@@ -273,7 +273,7 @@ static void stop_and_busy(const Fixture *f) {
     pthread_create(&a, NULL, stop_later, &stopper);
     pthread_create(&b, NULL, execute_too, &second);
     TpjExecReport r;
-    tpj_exec_report_init(&r);
+    tpj_exec_report_setup(&r);
     CHECK_ERROR(tpj_execute(ex, slow, &r), TPJ_ERR_STOPPED, "stop");
     pthread_join(a, NULL);
     pthread_join(b, NULL);
@@ -284,7 +284,7 @@ static void stop_and_busy(const Fixture *f) {
           (unsigned long long)r.cycles, full);
     /* The executor is usable again after a stop; the drives stand where the ramp left
      * them, away from the start, so a run from the start is refused, safely. */
-    tpj_exec_report_init(&r);
+    tpj_exec_report_setup(&r);
     TpjStatus again = tpj_execute(ex, slow, &r);
     CHECK(again == TPJ_ERR_SAFETY, "execute after a stop returned %s", tpj_status_name(again));
     tpj_executor_close(ex);

@@ -24,12 +24,12 @@ static inline void *fixture_poison(void) {
 
 #define CHECK_OK(call) CHECK_ERROR(call, TPJ_OK, "")
 
-/* Three waypoints of the 6-axis arm, rad (row-major, 3 x 6). */
+/* Three waypoints of the 6-axis arm, rad (row-major, 3 x 6), within its URDF range. */
 static inline const double *fixture_waypoints(void) {
     static const double w[3 * FIXTURE_DOF] = {
-        0.0, -0.5, 0.5, 0.0, 0.5, 0.0,
-        0.3, -0.7, 0.8, 0.2, 0.3, 0.3,
-        0.6, -0.8, 0.9, 0.3, 0.2, 0.5,
+        0.0, 0.5, -0.5, 0.0, 0.5, 0.0,
+        0.3, 0.7, -0.8, 0.2, 0.3, 0.3,
+        0.6, 0.8, -0.9, 0.3, 0.2, 0.5,
     };
     return w;
 }

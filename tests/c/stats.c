@@ -34,16 +34,18 @@ typedef struct {
 static void reference(const TpjTrajectory *traj, size_t dof, double duration, const double *tau_max,
                       Reference *r) {
     memset(r, 0, sizeof *r);
-    /* t_k = k dt for k < steps, and t_steps = T exactly (unless T is on the grid). */
-    long full = (long)floor(duration / DT);
-    int last_is_grid = fabs(full * DT - duration) <= 1e-12 * fmax(duration, 1.0);
-    long steps = last_is_grid ? full : full + 1;
+    /* The servo cycles t_k = k dt up to the first at or after T (T itself when a whole
+     * number of periods, within rounding); past T the trajectory holds its end state. */
+    long steps = (long)ceil(duration / DT);
+    if (steps > 0 && fabs((steps - 1) * DT - duration) <= 1e-12 * fmax(duration, 1.0)) --steps;
+    int last_is_t = fabs(steps * DT - duration) <= 1e-12 * fmax(duration, 1.0);
     double tau[TPJ_MAX_DOF], tau_prev[TPJ_MAX_DOF], qdd[TPJ_MAX_DOF], qdd_prev[TPJ_MAX_DOF], qddd[TPJ_MAX_DOF];
     double sum[TPJ_MAX_DOF] = {0}, t_prev = 0.0;
     for (long k = 0; k <= steps; ++k) {
-        double t = k == steps ? duration : k * DT;
-        CHECK(tpj_trajectory_torque(traj, t, tau) == TPJ_OK, "torque at t=%g", t);
-        CHECK(tpj_trajectory_sample(traj, t, NULL, NULL, qdd, qddd) == TPJ_OK, "sample at t=%g", t);
+        double t = k == steps && last_is_t ? duration : k * DT;
+        TpjStatus in_time = t > duration ? TPJ_CLAMPED : TPJ_OK;
+        CHECK(tpj_trajectory_torque(traj, t, tau) == in_time, "torque at t=%g", t);
+        CHECK(tpj_trajectory_sample(traj, t, NULL, NULL, qdd, qddd) == in_time, "sample at t=%g", t);
         for (size_t j = 0; j < dof; ++j) {
             r->tau_abs[j] = fmax(r->tau_abs[j], fabs(tau[j]));
             r->tau_fraction[j] = fmax(r->tau_fraction[j], fabs(tau[j]) / tau_max[j]); /* tau_min = -tau_max */
@@ -90,7 +92,7 @@ int main(int argc, char **argv) {
     memset(&st, 0, sizeof st);
     st.struct_size = (uint32_t)sizeof st;
     TpjStatsOptions opt;
-    CHECK_ERROR(tpj_stats_options_default(NULL), TPJ_ERR_NULL_POINTER, "options");
+    CHECK_ERROR(tpj_stats_options_init(NULL, sizeof(TpjStatsOptions)), TPJ_ERR_NULL_POINTER, "options");
     CHECK_ERROR(tpj_stats_options_default(&opt), TPJ_OK, "");
     CHECK(opt.struct_size == sizeof opt && opt.dt == 0.001 && !opt.tau_max && !opt.jerk_max, "defaults");
     CHECK_ERROR(tpj_trajectory_stats(NULL, &opt, &st), TPJ_ERR_NULL_POINTER, "trajectory");
@@ -98,7 +100,7 @@ int main(int argc, char **argv) {
     st.struct_size = (uint32_t)sizeof st - 8;
     st.duration = -7.0;
     CHECK_ERROR(tpj_trajectory_stats(traj, &opt, &st), TPJ_ERR_INVALID_ARGUMENT, "stats->struct_size");
-    CHECK_ERROR(tpj_trajectory_stats(traj, &opt, &st), TPJ_ERR_INVALID_ARGUMENT, "sizeof(TpjTrajectoryStats)");
+    CHECK_ERROR(tpj_trajectory_stats(traj, &opt, &st), TPJ_ERR_INVALID_ARGUMENT, "tpj_trajectory_stats_init");
     st.struct_size = 0;
     CHECK_ERROR(tpj_trajectory_stats(traj, &opt, &st), TPJ_ERR_INVALID_ARGUMENT, "stats->struct_size");
     st.struct_size = (uint32_t)sizeof st;
@@ -154,10 +156,13 @@ int main(int argc, char **argv) {
         CHECK(st.qd_fraction[j] >= 0.0 && st.qd_fraction[j] <= 1.0 + 1e-4, "joint %zu qd fraction %g", j,
               st.qd_fraction[j]);
         CHECK(isnan(st.jerk_fraction[j]), "joint %zu jerk fraction %g without a jerk limit", j, st.jerk_fraction[j]);
-        /* Units: the ISTR is about RMS^2 * T (N^2 m^2 / s), the intervals being uniform
-         * but for the last. */
-        CHECK(close_rel(st.istr[j], st.rms_torque_rate[j] * st.rms_torque_rate[j] * duration, 0.01),
-              "joint %zu ISTR %g vs RMS^2 T %g", j, st.istr[j], st.rms_torque_rate[j] * st.rms_torque_rate[j] * duration);
+        /* Units: the ISTR is RMS^2 * M dt (N^2 m^2 / s) over the M uniform intervals of
+         * the servo cycles, M dt within one period of T. */
+        const double cycles_time = (double)(st.samples - 1) * DT;
+        CHECK(close_rel(st.istr[j], st.rms_torque_rate[j] * st.rms_torque_rate[j] * cycles_time, 1e-9),
+              "joint %zu ISTR %g vs RMS^2 M dt %g", j, st.istr[j],
+              st.rms_torque_rate[j] * st.rms_torque_rate[j] * cycles_time);
+        CHECK(cycles_time >= duration && cycles_time < duration + DT, "M dt %g for T %g", cycles_time, duration);
     }
     /* Time-optimal: some joint rides its torque limit. */
     CHECK(worst > 0.999, "peak torque fraction %g: not time-optimal?", worst);

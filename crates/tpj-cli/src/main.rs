@@ -164,6 +164,15 @@ struct PlanArgs {
     /// Joint jerk limits, rad/s^3 (method jerk).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     jerk_max: Option<Vec<f64>>,
+    /// Lowest joint positions, rad (default: URDF lower limits; inf for none).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    q_min: Option<Vec<f64>>,
+    /// Highest joint positions, rad (default: URDF upper limits).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    q_max: Option<Vec<f64>>,
+    /// Plan without checking the path against the position limits.
+    #[arg(long)]
+    no_position_check: bool,
     /// Number of grid points along the path.
     #[arg(long, default_value_t = tpj_core::plan::DEFAULT_GRID_POINTS)]
     gridpoints: usize,
@@ -257,6 +266,9 @@ fn options(args: &PlanArgs, dof: usize) -> Result<PlanOptions, Error> {
         jerk_max: per_joint("jerk-max", &args.jerk_max, dof)?,
         servo_period: args.dt,
         integration_step: args.integration_step.unwrap_or(0.0),
+        q_min: per_joint("q-min", &args.q_min, dof)?,
+        q_max: per_joint("q-max", &args.q_max, dof)?,
+        check_position_limits: !args.no_position_check,
         ..PlanOptions::default()
     })
 }

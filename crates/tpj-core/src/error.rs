@@ -61,6 +61,21 @@ pub enum Error {
         detail: String,
     },
 
+    /// The path takes joint `joint` to `position` at `s`, beyond its position limit
+    /// `limit` (the lower one when `position < limit`). Shown as a path error.
+    #[error(
+        "path: joint {joint} reaches {position} at s = {s:.6}, {} its position limit {limit} \
+         by {:.3e} (the path overshoots between waypoints, or a waypoint is outside the range)",
+        if .position < .limit { "below" } else { "above" },
+        (.position - .limit).abs()
+    )]
+    PositionLimit {
+        joint: usize,
+        s: f64,
+        position: f64,
+        limit: f64,
+    },
+
     /// No parameterization satisfies the limits. `grid_point` is the first grid index
     /// (in planning order) where the feasible set is empty, `joint` the limiting joint.
     #[error(

@@ -15,6 +15,7 @@ pub mod jerk;
 pub mod metrics;
 pub mod path;
 pub mod plan;
+pub mod position_limits;
 pub mod robot;
 pub mod topp;
 pub mod trajectory;

@@ -2,9 +2,9 @@
 //! and velocity per joint as fractions of their limits, peak acceleration and jerk
 //! ([`Peaks`]), and the torque-rate statistics of Table III of the paper ([`Stats`]).
 //!
-//! Everything is computed on the samples t_0 = 0, t_1 = dt, ..., t_M = T of
-//! [`servo_times`] (the last interval may be shorter than dt), with torques by RNEA
-//! ([`Trajectory::torque`]).
+//! Everything is computed on the servo cycles t_k = k dt, k = 0 .. M, of [`servo_times`]
+//! (uniform intervals; t_M the first cycle at or after T, where the trajectory holds its
+//! end state), with torques by RNEA ([`Trajectory::torque`]).
 //!
 //! Two jerks are reported. The *servo-rate* jerk is the difference of consecutive joint
 //! accelerations divided by the sample interval: for a trajectory whose acceleration jumps
@@ -23,14 +23,30 @@ pub const MIN_SAMPLE_PERIOD: f64 = 1e-6;
 /// Largest sampling period [`Stats::measure`] accepts, s.
 pub const MAX_SAMPLE_PERIOD: f64 = 1.0;
 
-/// Sample times 0, dt, 2 dt, ... up to and including exactly `duration` (the last interval
-/// may be shorter than dt). `dt` > 0 and `duration` >= 0 finite; the caller keeps
-/// duration / dt to a number of samples it can afford (the CLI allows dt >= 1e-6 s).
+/// The servo cycles of an execution of a trajectory of `duration`: 0, dt, 2 dt, ..., up to
+/// the first cycle at or after `duration` (that one is `duration` exactly when it lies
+/// within 1e-12 of it). The intervals are uniform; a last cycle past the end samples the
+/// end state the trajectory holds there. `dt` > 0 and `duration` >= 0 finite; the caller
+/// keeps duration / dt to a number of samples it can afford (the CLI allows dt >= 1e-6 s).
 pub fn servo_times(duration: f64, dt: f64) -> impl Iterator<Item = f64> {
-    let full = (duration / dt).floor() as usize;
-    let last_is_grid = (full as f64 * dt - duration).abs() <= 1e-12 * duration.max(1.0);
-    let steps = if last_is_grid { full } else { full + 1 };
-    (0..=steps).map(move |k| if k == steps { duration } else { k as f64 * dt })
+    let steps = (duration / dt).ceil() as usize;
+    let snap = move |t: f64| {
+        if (t - duration).abs() <= 1e-12 * duration.max(1.0) {
+            duration
+        } else {
+            t
+        }
+    };
+    // A ratio a rounding above a whole number of periods: that whole number.
+    let steps = if steps > 0 && snap((steps - 1) as f64 * dt) == duration {
+        steps - 1
+    } else {
+        steps
+    };
+    (0..=steps).map(move |k| {
+        let t = k as f64 * dt;
+        if k == steps { snap(t) } else { t }
+    })
 }
 
 /// Checks a sampling period: finite and in [[`MIN_SAMPLE_PERIOD`], [`MAX_SAMPLE_PERIOD`]]
@@ -106,13 +122,17 @@ impl Peaks {
 /// (RMS torque rate and integrated squared torque rate), with the [`Peaks`] of the same
 /// samples.
 ///
-/// With samples t_0 = 0 < t_1 < ... < t_M = T ([`servo_times`]), h_k = t_{k+1} - t_k and
+/// With the servo cycles t_0 = 0 < t_1 < ... < t_M ([`servo_times`]: t_M the first at or
+/// after T), h_k = t_{k+1} - t_k (dt, but for a last cycle that lands exactly on T) and
 /// tau_k = tau(t_k) by RNEA, the torque rate on interval k is the finite difference
 /// taudot_k = (tau_{k+1} - tau_k) / h_k (N·m/s), and per joint
 ///
-/// - RMS torque rate = sqrt((1/M) sum_k taudot_k^2), N·m/s (the unweighted mean over the
-///   M intervals; with uniform intervals, RMS^2 T = ISTR);
-/// - ISTR = sum_k taudot_k^2 h_k, N^2·m^2/s (the integral of taudot^2 over [0, T]).
+/// - RMS torque rate = sqrt((1/M) sum_k taudot_k^2), N·m/s (the mean over the M
+///   intervals; RMS^2 M dt = ISTR where the intervals are all dt);
+/// - ISTR = sum_k taudot_k^2 h_k, N^2·m^2/s (the integral of taudot^2 over the cycles).
+///
+/// The cycles past the motion see its end state, at rest for a rest-to-rest plan: the
+/// step from a braking torque to the static one at T counts like any other switch.
 ///
 /// Where the torque jumps (a bang-bang profile switching), taudot_k ~ jump / dt, so both
 /// grow without bound as dt shrinks; for a trajectory with continuous torque (bounded
@@ -259,12 +279,18 @@ mod tests {
     use super::{check_sample_period, servo_times};
 
     #[test]
-    fn servo_times_end_exactly_at_the_duration() {
+    fn servo_times_are_uniform_cycles_up_to_the_first_at_or_after_the_end() {
         let t: Vec<f64> = servo_times(0.0025, 0.001).collect();
-        assert_eq!(t, vec![0.0, 0.001, 0.002, 0.0025]);
+        assert_eq!(t, vec![0.0, 0.001, 0.002, 0.003]);
         let t: Vec<f64> = servo_times(0.003, 0.001).collect();
         assert_eq!(t.len(), 4);
         assert_eq!(*t.last().unwrap(), 0.003);
+        // A duration a rounding off a whole number of periods ends on it exactly.
+        for duration in [0.3, 0.7, 1.1, 3.0000000000000004, 2.9999999999999996] {
+            let t: Vec<f64> = servo_times(duration, 0.1).collect();
+            assert_eq!(*t.last().unwrap(), duration, "{duration}: {t:?}");
+            assert!(t[t.len() - 2] < duration - 0.05, "{duration}: {t:?}");
+        }
         assert_eq!(servo_times(0.0, 0.001).collect::<Vec<_>>(), vec![0.0]);
     }
 

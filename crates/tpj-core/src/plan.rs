@@ -70,6 +70,13 @@ pub struct PlanOptions {
     /// Path velocity sdot at the start and at the end (0 = rest).
     pub sdot_start: f64,
     pub sdot_end: f64,
+    /// Lowest and highest joint positions, rad (m) (default: the URDF's lower and upper
+    /// limits; infinite for continuous joints and where the URDF gives none).
+    pub q_min: Option<Vec<f64>>,
+    pub q_max: Option<Vec<f64>>,
+    /// Whether the path is checked against the position limits before planning (default
+    /// true; see [`crate::position_limits`]).
+    pub check_position_limits: bool,
 }
 
 impl Default for PlanOptions {
@@ -86,11 +93,40 @@ impl Default for PlanOptions {
             integration_step: DEFAULT_INTEGRATION_STEP,
             sdot_start: 0.0,
             sdot_end: 0.0,
+            q_min: None,
+            q_max: None,
+            check_position_limits: true,
         }
     }
 }
 
 impl PlanOptions {
+    /// The position range these options give on `robot`: `q_min`, `q_max` or the URDF's,
+    /// checked (n values each, not NaN, q_min[j] < q_max[j]; infinite values allowed).
+    pub fn position_range(&self, robot: &Robot) -> Result<(Vec<f64>, Vec<f64>)> {
+        let n = robot.dof();
+        let urdf = robot.limits();
+        let given = |name: &str, v: &Option<Vec<f64>>, default: &dyn Fn(usize) -> f64| match v {
+            Some(v) => {
+                validate::length(name, v, n)?;
+                if let Some(j) = v.iter().position(|x| x.is_nan()) {
+                    return Err(Error::invalid(format!("{name}[{j}]"), "is NaN"));
+                }
+                Ok(v.clone())
+            }
+            None => Ok((0..n).map(default).collect::<Vec<f64>>()),
+        };
+        let lower = given("q_min", &self.q_min, &|j| urdf[j].lower)?;
+        let upper = given("q_max", &self.q_max, &|j| urdf[j].upper)?;
+        if let Some(j) = (0..n).find(|&j| lower[j] >= upper[j]) {
+            return Err(Error::invalid(
+                format!("q_min[{j}]"),
+                format!("{} is not below q_max[{j}] = {}", lower[j], upper[j]),
+            ));
+        }
+        Ok((lower, upper))
+    }
+
     /// The per-joint limits these options give on `robot`, checked: each array has n
     /// finite values (defaults from the URDF may be infinite), maxima > 0, minima < 0.
     pub fn limits(&self, robot: &Robot) -> Result<Limits> {
@@ -241,6 +277,10 @@ pub fn plan_details(
     let started = Instant::now();
     options.check_scalars()?;
     crate::validate::same_joints(path, robot)?;
+    if options.check_position_limits {
+        let (lower, upper) = options.position_range(robot)?;
+        crate::position_limits::check(path, &lower, &upper)?;
+    }
     let limits = options.limits(robot)?;
     let jerk_max = match (options.method, &options.jerk_max) {
         (Method::Torque, _) => None,

@@ -248,29 +248,81 @@ impl TimeLaw {
         self.knots[self.knots.len() - 1].t
     }
 
-    /// The path state at `t`; `t` outside [0, T] is clamped, and the bool says so (a NaN
-    /// `t` gives the start state, clamped). At a knot the segment starting there is used;
-    /// at T the last knot's (s, sd, sdd) exactly, with the last segment's jerk. O(log n),
-    /// no allocation.
+    /// The path state at `t`, O(log n), no allocation. Inside (0, T), the constant-jerk
+    /// segment that holds `t` (at a knot, the segment starting there). At and outside the
+    /// ends the boundary is held: for `t <= 0` (and NaN) the start's (s, sd), for `t >= T`
+    /// the end's, with sdd = sddd = 0, so that a plan from rest to rest is at rest there
+    /// (no braking acceleration held past the end, no starting one before it). The bool
+    /// says that `t` was outside [0, T] (or NaN) and clamped.
     pub fn state(&self, t: f64) -> (PathState, bool) {
         let last = self.knots.len() - 1;
         let end = self.knots[last].t;
+        let held = |k: &Knot| PathState {
+            s: k.s,
+            sd: k.sd,
+            sdd: 0.0,
+            sddd: 0.0,
+        };
         if t >= end {
-            let k = &self.knots[last];
-            let state = PathState {
-                s: k.s,
-                sd: k.sd,
-                sdd: k.sdd,
-                sddd: self.knots[last - 1].sddd,
-            };
-            return (state, t > end);
+            return (held(&self.knots[last]), t > end);
         }
-        if t.is_nan() || t < 0.0 {
-            return (eval_segment(&self.knots[0], 0.0), true);
+        if t.is_nan() || t <= 0.0 {
+            return (held(&self.knots[0]), t != 0.0);
         }
         let k = self.knots[1..last].partition_point(|kn| kn.t <= t);
         (eval_segment(&self.knots[k], t - self.knots[k].t), false)
     }
+
+    /// The first time at which the path reaches `s` (path units): the inverse of s(t),
+    /// which never decreases. `s` outside [s(0), s(T)] is clamped (t = 0 or T) and the
+    /// bool says so; NaN gives t = 0, clamped. Where the path rests at `s` for a while
+    /// (sd = 0 over an interval) the earliest such time. O(log n) plus a bracketed Newton
+    /// iteration on one cubic segment; no allocation.
+    pub fn time_at(&self, s: f64) -> (f64, bool) {
+        let last = self.knots.len() - 1;
+        let (first, end) = (&self.knots[0], &self.knots[last]);
+        if s.is_nan() || s < first.s {
+            return (0.0, true);
+        }
+        if s > end.s {
+            return (end.t, true);
+        }
+        if s == first.s {
+            return (0.0, false);
+        }
+        // The first segment whose end reaches s.
+        let k = self.knots[1..].partition_point(|kn| kn.s < s);
+        let knot = &self.knots[k];
+        let length = self.knots[k + 1].t - knot.t;
+        (knot.t + segment_time_at(knot, length, s), false)
+    }
+}
+
+/// The τ in [0, `length`] at which `knot`'s segment reaches `s` (s(0) < s <= s(length),
+/// s non-decreasing on the segment): Newton steps kept inside a shrinking bracket,
+/// bisection where a step would leave it.
+fn segment_time_at(knot: &Knot, length: f64, s: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, length);
+    let mut tau = 0.5 * length;
+    for _ in 0..100 {
+        let st = eval_segment(knot, tau);
+        let residual = st.s - s;
+        if residual < 0.0 {
+            lo = tau;
+        } else {
+            hi = tau;
+        }
+        if residual == 0.0 || hi - lo <= f64::EPSILON * length.max(f64::MIN_POSITIVE) {
+            break;
+        }
+        let newton = tau - residual / st.sd;
+        tau = if st.sd > 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+    }
+    hi.min(tau.max(lo))
 }
 
 /// The state `tau` seconds after `knot`, on its constant-jerk segment.
@@ -429,6 +481,11 @@ impl Trajectory {
     /// The path state at `t`; `t` outside [0, T] is clamped, and the bool says so.
     pub fn path_state(&self, t: f64) -> (PathState, bool) {
         self.law.state(t)
+    }
+
+    /// The first time at which the path reaches `s`; see [`TimeLaw::time_at`].
+    pub fn time_at(&self, s: f64) -> (f64, bool) {
+        self.law.time_at(s)
     }
 
     /// Joint q, qd, qdd, qddd at `t` (any output may be `None`); returns true when `t`

@@ -499,6 +499,8 @@ fn a_baseline_at_rest_mid_path_is_named() {
         grid_points,
         tau_min: Some(vec![-26.14, -5.077, -75.59, -75.59, -75.59, -75.59]),
         jerk_max: Some(vec![862.6, 1344.7, 170.1, 164.7, 164.7, 164.7]),
+        // A fuzz-found path that leaves the arm's range; this test is about the stop.
+        check_position_limits: false,
         ..jerk_options(6, JERK)
     };
     match tpj_core::plan(&robot, &path, &options(24)) {

@@ -70,13 +70,19 @@ fn smooth(robot: &Arc<Robot>, path: &Arc<Path>, duration: f64) -> Trajectory {
     Trajectory::from_segments(robot.clone(), path.clone(), knots).unwrap()
 }
 
-/// Sample times 0, dt, 2 dt, ... and exactly T, computed here without `servo_times`.
+/// The servo cycles 0, dt, 2 dt, ... up to the first at or after T, computed here without
+/// `servo_times`.
 fn times(duration: f64, dt: f64) -> Vec<f64> {
     let mut t: Vec<f64> = (0..)
         .map(|k| k as f64 * dt)
         .take_while(|&t| t < duration * (1.0 - 1e-12))
         .collect();
-    t.push(duration);
+    let next = t.len() as f64 * dt;
+    t.push(if next - duration <= 1e-12 * duration {
+        duration
+    } else {
+        next
+    });
     t
 }
 
@@ -159,9 +165,9 @@ fn rms_squared_times_duration_is_the_istr_for_uniform_intervals() {
         let r = s.rms_torque_rate[j];
         assert_rel(&format!("joint {j}"), r * r * s.duration, s.istr[j], 1e-9);
     }
-    // The plan's T is not a multiple of dt: M dt exceeds T by less than dt and the short
-    // last interval weighs less in the ISTR than in the mean, so the two differ, by less
-    // than dt / T plus what the last interval can account for.
+    // The plan's T is not a multiple of dt: the cycles still are, M dt exceeds T by less
+    // than dt, and RMS^2 T differs from the ISTR by less than dt / T of it (the bound
+    // below keeps a one-interval margin as well).
     let tr = planned(&robot, &path);
     let dt = 1e-3;
     let s = Stats::measure(&tr, &lim, None, dt).unwrap();
@@ -215,8 +221,7 @@ fn torque_jumps_of_the_bang_bang_plan_make_the_istr_grow_as_one_over_dt() {
     let tr = planned(&robot, &path);
     // Grid segments last about T / N = 0.8 ms; well below that every torque jump at a grid
     // point lands in one interval and contributes jump^2 / dt to the ISTR, which then
-    // doubles when dt halves; the RMS, sqrt(ISTR / T) up to the last interval, grows by
-    // sqrt(2).
+    // doubles when dt halves; the RMS, sqrt(ISTR / (M dt)), grows by sqrt(2).
     let a = Stats::measure(&tr, &lim, None, 1e-4).unwrap();
     let b = Stats::measure(&tr, &lim, None, 5e-5).unwrap();
     for j in 0..tr.dof() {

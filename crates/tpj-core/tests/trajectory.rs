@@ -51,7 +51,9 @@ fn constant_acceleration_has_the_closed_form() {
         assert!(!clamped);
         assert!((st.s - 0.5 * u * t * t).abs() < 1e-12, "s at t={t}");
         assert!((st.sd - u * t).abs() < 1e-12, "sd at t={t}");
-        assert!((st.sdd - u).abs() < 1e-9, "sdd at t={t}: {}", st.sdd);
+        // At t = 0 the start is held (sdd = 0); after it the law accelerates.
+        let sdd = if i == 0 { 0.0 } else { u };
+        assert!((st.sdd - sdd).abs() < 1e-9, "sdd at t={t}: {}", st.sdd);
         assert_eq!(st.sddd, 0.0);
     }
     // The end is met exactly.
@@ -81,9 +83,15 @@ fn bang_bang_rest_to_rest_has_the_closed_form() {
             "t={t}"
         );
     }
+    // At T the end is held at rest; just before it the law still brakes.
     let (end, _) = law.state(law.duration());
-    assert_eq!((end.s, end.sd), (len, 0.0));
-    assert!((end.sdd + u).abs() < 1e-9, "end sdd is the left limit");
+    assert_eq!((end.s, end.sd, end.sdd, end.sddd), (len, 0.0, 0.0, 0.0));
+    let (before, _) = law.state(law.duration() - 1e-9);
+    assert!(
+        (before.sdd + u).abs() < 1e-9,
+        "sdd before T is -u: {}",
+        before.sdd
+    );
 }
 
 #[test]
@@ -124,19 +132,28 @@ fn s_and_sd_are_continuous_at_knots() {
 fn clamping_outside_the_duration() {
     let law = TimeLaw::from_profile(&bang_bang_profile(1.0, 1.0, 11)).unwrap();
     let t_end = law.duration();
+    // At and outside the ends: held at rest, although this bang-bang law accelerates
+    // (sdd = +1) from its start and brakes (sdd = -1) into its end.
+    let rest = |s: f64| PathState {
+        s,
+        sd: 0.0,
+        sdd: 0.0,
+        sddd: 0.0,
+    };
     let (start, clamped) = law.state(-0.5);
     assert!(clamped);
-    assert_eq!((start.s, start.sd, start.sddd), (0.0, 0.0, 0.0));
-    assert!((start.sdd - 1.0).abs() < 1e-12);
+    assert_eq!(start, rest(0.0));
     let (at0, clamped) = law.state(0.0);
     assert!(!clamped);
-    assert_eq!(at0, start);
+    assert_eq!(at0, rest(0.0));
+    assert!((law.state(1e-9).0.sdd - 1.0).abs() < 1e-12);
     let (end, clamped) = law.state(t_end + 10.0);
     assert!(clamped);
     let (at_end, clamped) = law.state(t_end);
     assert!(!clamped);
     assert_eq!(end, at_end);
-    assert_eq!((end.s, end.sd), (1.0, 0.0));
+    assert_eq!(end, rest(1.0));
+    assert!((law.state(t_end - 1e-9).0.sdd + 1.0).abs() < 1e-12);
     assert!(law.state(f64::INFINITY).1 && law.state(f64::NEG_INFINITY).1);
     let (nan, clamped) = law.state(f64::NAN);
     assert!(clamped);
@@ -617,4 +634,60 @@ fn stretched(knots: Vec<Knot>, s_end: f64) -> Vec<Knot> {
             ..k
         })
         .collect()
+}
+
+/// `time_at` inverts s(t): the closed form sqrt(2 s / u) under constant acceleration, and
+/// t(s(t)) = t on a bang-bang law (both halves, across the knots); outside the domain it
+/// clamps, and on a segment where the path rests the earliest time is taken.
+#[test]
+fn time_at_is_the_inverse_of_s_of_t() {
+    let (len, u) = (2.5, 3.0);
+    let law = TimeLaw::from_profile(&constant_u_profile(len, u, 101)).unwrap();
+    for i in 0..=400 {
+        let s = len * i as f64 / 400.0;
+        let (t, clamped) = law.time_at(s);
+        assert!(!clamped);
+        let exact = (2.0 * s / u).sqrt();
+        assert!((t - exact).abs() < 1e-12, "s = {s}: t = {t}, exact {exact}");
+    }
+    let law = TimeLaw::from_profile(&bang_bang_profile(1.2, 0.8, 201)).unwrap();
+    for i in 0..=997 {
+        let t = law.duration() * i as f64 / 997.0;
+        let s = law.state(t).0.s;
+        let (back, clamped) = law.time_at(s);
+        assert!(!clamped);
+        assert!(
+            (law.state(back).0.s - s).abs() < 1e-12,
+            "t = {t}: s(t(s)) off"
+        );
+        // Where sd > 0 the time itself comes back.
+        if law.state(t).0.sd > 1e-3 {
+            assert!((back - t).abs() < 1e-9, "t = {t}: back {back}");
+        }
+    }
+    assert_eq!(law.time_at(-1.0), (0.0, true));
+    assert_eq!(law.time_at(f64::NAN), (0.0, true));
+    assert_eq!(law.time_at(5.0), (law.duration(), true));
+    // The path reaches its end within rounding of T (s(t) is flat there: sd -> 0).
+    let (t_end, clamped) = law.time_at(1.2);
+    assert!(!clamped && (t_end - law.duration()).abs() < 1e-6, "{t_end}");
+    // A rest in the middle: s stays 1 on [1, 2]; the earliest time is 1.
+    let knot = |t, s, sd, sdd, sddd| Knot {
+        t,
+        s,
+        sd,
+        sdd,
+        sddd,
+    };
+    let knots = vec![
+        knot(0.0, 0.0, 1.5, 0.0, -3.0),
+        knot(1.0, 1.0, 0.0, 0.0, 0.0),
+        knot(2.0, 1.0, 0.0, 0.0, 6.0),
+        knot(3.0, 2.0, 3.0, 6.0, 0.0),
+    ];
+    let law = TimeLaw::from_knots(knots).unwrap();
+    let (t, clamped) = law.time_at(1.0);
+    assert!(!clamped && (t - 1.0).abs() < 1e-6, "{t}");
+    let (t, _) = law.time_at(1.0 + 1e-6);
+    assert!(t > 2.0 && t < 2.02, "{t}");
 }

@@ -165,6 +165,32 @@ fn executes_start_to_end_and_the_drives_follow_with_their_lag() {
         );
         assert!(last.actual_torque.is_finite() && last.actual_velocity.is_finite());
     }
+    // Through the settle time the arm is at rest: the feed-forward is the static torque
+    // (gravity and friction at rest), not the braking torque of the plan's last instant,
+    // and the commanded velocity is zero.
+    let mut tau_static = [0.0; 6];
+    t.robot()
+        .inverse_dynamics(&q_end, &[0.0; 6], &[0.0; 6], &mut tau_static);
+    // (The cycles after the settle time disable the drives and command no torque.)
+    let settling: Vec<usize> = (0..rec.cycles)
+        .filter(|&c| rec.time[c] > t.duration() && rec.time[c] < end - config.period())
+        .collect();
+    assert!(
+        settling.len() > 10,
+        "{} settle cycles recorded",
+        settling.len()
+    );
+    for &c in &settling {
+        for (j, tau) in tau_static.iter().enumerate() {
+            let cmd = rec.sample(c, j).unwrap();
+            assert!(
+                (cmd.commanded_torque - tau).abs() <= 1e-9 * (1.0 + tau.abs()),
+                "cycle {c} joint {j}: commanded torque {} after T, static {tau}",
+                cmd.commanded_torque
+            );
+            assert_eq!(cmd.commanded_velocity, 0.0, "cycle {c} joint {j}");
+        }
+    }
     // Mid-motion, actual velocity and torque come back from the drives.
     let mid = rec.cycles / 3;
     assert!((0..6).any(|j| rec.sample(mid, j).unwrap().actual_velocity.abs() > 1e-3));

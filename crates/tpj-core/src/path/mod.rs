@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 use crate::robot::MAX_DOF;
 use crate::validate;
 
-pub use ppoly::MAX_DEGREE;
+pub use ppoly::{Extremes, MAX_DEGREE};
 
 /// Relative distance (of the path length) from a breakpoint at which the piece on one
 /// side of it is evaluated, or within which a point counts as on the breakpoint (where a
@@ -158,6 +158,12 @@ impl Path {
     /// Last path coordinate s_K.
     pub fn s_end(&self) -> f64 {
         *self.pieces.breaks().last().expect("at least two breaks")
+    }
+
+    /// The lowest and highest position of joint `j` over the domain, with the s of each
+    /// (the segment ends and the zeros of q'_j between them). Not real-time safe.
+    pub fn joint_extremes(&self, j: usize) -> Extremes {
+        self.pieces.joint_extremes(j)
     }
 
     /// Breakpoints s_0 < ... < s_K.

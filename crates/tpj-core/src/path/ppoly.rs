@@ -150,6 +150,74 @@ impl Pieces {
     }
 }
 
+impl Pieces {
+    /// The lowest and highest q_j over the whole domain, each with the s where it occurs:
+    /// on every segment the ends and the zeros of q'_j inside it, each found by bisection
+    /// of a sign change of q'_j on a subdivision of the segment into 8 x degree parts
+    /// (two zeros closer than one part, a bump of second order in its width, can be
+    /// missed). Not for the real-time path: O(segments x degree) evaluations.
+    pub(crate) fn joint_extremes(&self, j: usize) -> Extremes {
+        let mut e = Extremes {
+            min: (f64::INFINITY, self.breaks[0]),
+            max: (f64::NEG_INFINITY, self.breaks[0]),
+        };
+        let parts = 8 * self.degree.max(1);
+        for k in 0..self.breaks.len() - 1 {
+            let h = self.breaks[k + 1] - self.breaks[k];
+            let eval = |t: f64, order: usize| -> f64 {
+                let mut outs: [Option<&mut [f64]>; ORDERS] = [None, None, None, None];
+                let mut v = [0.0; crate::robot::MAX_DOF];
+                outs[order] = Some(&mut v[..self.dof]);
+                self.eval_piece(k, t, outs);
+                v[j]
+            };
+            let mut consider = |t: f64| e.consider(eval(t, 0), self.breaks[k] + t);
+            consider(0.0);
+            consider(h);
+            let mut t0 = 0.0;
+            let mut d0 = eval(0.0, 1);
+            for i in 1..=parts {
+                let t1 = h * i as f64 / parts as f64;
+                let d1 = eval(t1, 1);
+                if d1 == 0.0 {
+                    consider(t1);
+                } else if d0 * d1 < 0.0 {
+                    let (mut lo, mut hi, dlo) = (t0, t1, d0);
+                    for _ in 0..60 {
+                        let mid = 0.5 * (lo + hi);
+                        if eval(mid, 1) * dlo > 0.0 {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    consider(0.5 * (lo + hi));
+                }
+                (t0, d0) = (t1, d1);
+            }
+        }
+        e
+    }
+}
+
+/// The range of one joint over a path: (value, s) of its lowest and highest position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extremes {
+    pub min: (f64, f64),
+    pub max: (f64, f64),
+}
+
+impl Extremes {
+    fn consider(&mut self, q: f64, s: f64) {
+        if q < self.min.0 {
+            self.min = (q, s);
+        }
+        if q > self.max.0 {
+            self.max = (q, s);
+        }
+    }
+}
+
 /// sum_p a[p] b[p], in two interleaved partial sums (shorter dependency chain).
 #[inline(always)]
 fn dot(a: &[f64; CELL], b: &[f64; CELL]) -> f64 {

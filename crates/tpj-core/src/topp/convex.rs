@@ -75,14 +75,14 @@ pub(crate) fn push_time_cones(
         rows.push(&[], 2.0 * bound(i).sqrt());
         rows.push(&[(t, -1.0), (y0, 1.0), (y1, 1.0)], 0.0);
     }
-    let mut cones = vec![
-        SupportedConeT::ZeroConeT(n_zero),
-        SupportedConeT::NonnegativeConeT(n_nonneg),
-    ];
-    cones.extend(std::iter::repeat_n(
-        SupportedConeT::SecondOrderConeT(3),
-        2 * n - 1,
-    ));
+    let mut cones = Vec::with_capacity(2 * n + 1);
+    cones.push(SupportedConeT::ZeroConeT(n_zero));
+    cones.push(SupportedConeT::NonnegativeConeT(n_nonneg));
+    // Pushed one by one: memcheck reports the optimized copy loop of
+    // `extend(repeat_n(..))` over this enum as branching on its uninitialised padding.
+    for _ in 0..2 * n - 1 {
+        cones.push(SupportedConeT::SecondOrderConeT(3));
+    }
     cones
 }
 
