@@ -3,12 +3,13 @@
  * sample it at the 1 kHz servo rate, and print a summary of its peaks as fractions of
  * the limits (exit 1 if any is above its limit). This is the README's example.
  *
- *   01_plan_and_sample [robot.urdf]      (default robots/industrial6.urdf)
+ *   01_plan_and_sample [robot.urdf]      (default: industrial6.urdf of the installed robots)
  */
 #include <stdio.h>
 #include <stdlib.h>
 
 #include "tpj.h"
+#include "robots_dir.h"
 
 static int fail(const char *what, TpjStatus status) {
     char message[512];
@@ -18,7 +19,7 @@ static int fail(const char *what, TpjStatus status) {
 }
 
 int main(int argc, char **argv) {
-    const char *urdf = argc > 1 ? argv[1] : "robots/industrial6.urdf";
+    const char *urdf = argc > 1 ? argv[1] : TPJ_ROBOTS_DIR "/industrial6.urdf";
     TpjRobot *robot = NULL;
     TpjStatus st = tpj_robot_load_urdf(urdf, NULL, NULL, &robot); /* root -> single leaf */
     if (st != TPJ_OK) return fail("tpj_robot_load_urdf", st);

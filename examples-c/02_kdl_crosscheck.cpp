@@ -41,6 +41,7 @@
 #include <kdl_parser/kdl_parser.hpp>
 
 #include "tpj.hpp"
+#include "robots_dir.h"
 #include "waypoints_csv.h"
 
 namespace {
@@ -78,11 +79,11 @@ bool parse(int argc, char **argv, Args &a) {
             positional.push_back(arg);
         }
     }
-    if (positional.empty() || positional.size() > 2 || a.base.empty() != a.tip.empty() || a.samples < 0 ||
-        !(a.jerk > 0.0))
+    if (positional.size() > 2 || a.base.empty() != a.tip.empty() || a.samples < 0 || !(a.jerk > 0.0))
         return false;
-    a.urdf = positional[0];
+    a.urdf = positional.empty() ? TPJ_ROBOTS_DIR "/industrial6.urdf" : positional[0];
     if (positional.size() == 2) a.csv = positional[1];
+    if (positional.empty()) a.csv = TPJ_ROBOTS_DIR "/paths/industrial6_fig6.csv";
     return true;
 }
 

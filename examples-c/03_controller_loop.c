@@ -52,6 +52,7 @@
 #include <time.h>
 
 #include "tpj.h"
+#include "robots_dir.h"
 #include "waypoints_csv.h"
 
 #define PERIOD_NS 1000000L /* 1 ms servo cycle */
@@ -335,15 +336,19 @@ static int self_test(const TpjTrajectory *traj) {
 }
 
 static int usage(const char *argv0) {
-    fprintf(stderr, "usage: %s robot.urdf path.csv [--no-sleep] [--cycles N] [--priority P] [--no-mlock]\n", argv0);
+    fprintf(stderr, "usage: %s [robot.urdf path.csv] [--no-sleep] [--cycles N] [--priority P] [--no-mlock]\n",
+            argv0);
     return 2;
 }
 
 int main(int argc, char **argv) {
-    if (argc < 3) return usage(argv[0]);
+    /* The robot and the path, or neither: the installed robots' industrial6 on its short path. */
+    const int given = argc >= 3 && strncmp(argv[1], "--", 2) != 0;
+    const char *urdf = given ? argv[1] : TPJ_ROBOTS_DIR "/industrial6.urdf";
+    const char *csv = given ? argv[2] : TPJ_ROBOTS_DIR "/paths/industrial6_short.csv";
     int sleeping = 1, priority = 80, lock = 1;
     long cycles = -1;
-    for (int i = 3; i < argc; ++i) {
+    for (int i = given ? 3 : 1; i < argc; ++i) {
         if (strcmp(argv[i], "--no-sleep") == 0) sleeping = 0;
         else if (strcmp(argv[i], "--no-mlock") == 0) lock = 0;
         else if (strcmp(argv[i], "--cycles") == 0 && i + 1 < argc) cycles = atol(argv[++i]);
@@ -355,8 +360,8 @@ int main(int argc, char **argv) {
     /* Planning: allocates, takes milliseconds to seconds, so before the loop. */
     static double waypoints[WAYPOINTS_MAX_ROWS * WAYPOINTS_MAX_JOINTS];
     size_t n = 0, dof = 0;
-    if (waypoints_read_csv(argv[2], waypoints, &n, &dof) != 0) {
-        fprintf(stderr, "cannot read waypoints from %s\n", argv[2]);
+    if (waypoints_read_csv(csv, waypoints, &n, &dof) != 0) {
+        fprintf(stderr, "cannot read waypoints from %s\n", csv);
         return 2;
     }
     static Loop loop;
@@ -370,7 +375,7 @@ int main(int argc, char **argv) {
     options.method = TPJ_METHOD_JERK;
     options.jerk_max = jerk_max;
     options.servo_period = PERIOD_NS * 1e-9;
-    TpjStatus st = tpj_robot_load_urdf(argv[1], NULL, NULL, &robot);
+    TpjStatus st = tpj_robot_load_urdf(urdf, NULL, NULL, &robot);
     if (st == TPJ_OK) st = tpj_robot_limits(robot, NULL, NULL, NULL, loop.effort, NULL);
     if (st == TPJ_OK) st = tpj_path_from_waypoints(waypoints, n, dof, &path);
     if (st == TPJ_OK) st = tpj_plan(robot, path, &options, &traj);

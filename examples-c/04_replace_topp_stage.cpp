@@ -29,6 +29,7 @@
 #include <Eigen/Dense>
 
 #include "tpj.hpp"
+#include "robots_dir.h"
 #include "waypoints_csv.h"
 
 // The fields of trajectory_msgs/JointTrajectoryPoint (ROS 1 and ROS 2), without ROS:
@@ -193,8 +194,8 @@ int main(int argc, char **argv) {
         std::fprintf(stderr, "usage: %s [robot.urdf path.csv]\n", argv[0]);
         return 2;
     }
-    const std::string urdf = argc == 3 ? argv[1] : "robots/industrial6.urdf";
-    const std::string csv = argc == 3 ? argv[2] : "robots/paths/industrial6_pick.csv";
+    const std::string urdf = argc == 3 ? argv[1] : TPJ_ROBOTS_DIR "/industrial6.urdf";
+    const std::string csv = argc == 3 ? argv[2] : TPJ_ROBOTS_DIR "/paths/industrial6_pick.csv";
     constexpr double kPeriod = 0.001;  // 1 kHz points
     // What the torque method guarantees between its grid points (see the README) and what
     // the jerk method verifies at every servo sample.

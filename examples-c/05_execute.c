@@ -22,6 +22,7 @@
 #include <string.h>
 
 #include "tpj.h"
+#include "robots_dir.h"
 
 #define DOF 6
 
@@ -47,13 +48,14 @@ static void *signal_watcher(void *executor) {
 }
 
 int main(int argc, char **argv) {
-    if (argc < 2) {
-        fprintf(stderr, "usage: %s robot.urdf [interface] [record.csv]\n", argv[0]);
+    if (argc > 4) {
+        fprintf(stderr, "usage: %s [robot.urdf [interface [record.csv]]]\n", argv[0]);
         return 2;
     }
     const char *interface = argc > 2 ? argv[2] : "sim:6";
     TpjRobot *robot = NULL;
-    TpjStatus st = tpj_robot_load_urdf(argv[1], NULL, NULL, &robot);
+    const char *urdf = argc > 1 ? argv[1] : TPJ_ROBOTS_DIR "/industrial6.urdf";
+    TpjStatus st = tpj_robot_load_urdf(urdf, NULL, NULL, &robot);
     if (st != TPJ_OK) return fail("tpj_robot_load_urdf", st);
     const double waypoints[3 * DOF] = {
         0.0, 0.3, -0.9, 0.0, 0.5, 0.0,

@@ -10,7 +10,7 @@ project(tpj_c_tests C CXX)
 
 get_filename_component(TPJ_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 set(TPJ_ROOT "${TPJ_ROOT}" CACHE PATH "tpj source tree (robots, paths)")
-find_package(tpj 0.1 CONFIG REQUIRED)
+find_package(tpj 0.2 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 # The KDL cross-check is part of the suite: it must not silently drop out.
 set(TPJ_REQUIRE_KDL ON CACHE BOOL "fail when KDL or kdl_parser is missing" FORCE)
@@ -48,6 +48,9 @@ add_test(NAME end_state COMMAND end_state ${R}/industrial6.urdf)
 add_test(NAME time_law COMMAND time_law ${R}/industrial6.urdf)
 add_test(NAME position_limits COMMAND position_limits ${R}/ur5e.urdf)
 add_test(NAME example_plan_and_sample COMMAND 01_plan_and_sample ${R}/industrial6.urdf)
+# With no arguments, from a directory without robots/: the installed robots are found.
+add_test(NAME example_defaults_from_anywhere COMMAND 01_plan_and_sample WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME example_controller_loop_defaults COMMAND 03_controller_loop --no-sleep WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME example_controller_loop COMMAND 03_controller_loop ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv --no-sleep)
 # One second of the real 1 ms loop (sleeping to deadlines, SCHED_FIFO where permitted).
 add_test(NAME example_controller_loop_realtime COMMAND 03_controller_loop ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv --cycles 1000)

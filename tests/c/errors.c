@@ -73,7 +73,7 @@ int main(int argc, char **argv) {
     /* Plans on the industrial arm. */
     CHECK_ERROR(tpj_robot_load_urdf(urdf, NULL, NULL, &robot), TPJ_OK, "");
     tpj_robot_dof(robot, &dof);
-    double wp[2 * 6] = {0.0, -0.5, 0.5, 0.0, 0.5, 0.0, 0.6, -0.8, 0.9, 0.3, 0.2, 0.5};
+    double wp[2 * 6] = {0.0, 0.5, -0.5, 0.0, 0.5, 0.0, 0.6, 0.8, -0.9, 0.3, 0.2, 0.5};
     CHECK_ERROR(tpj_path_from_waypoints(wp, 2, 6, &path), TPJ_OK, "");
     TpjPlanOptions opt;
     CHECK_ERROR(tpj_plan_options_init(NULL, sizeof(TpjPlanOptions)), TPJ_ERR_NULL_POINTER, "options");

@@ -277,11 +277,12 @@ pub fn plan_details(
     let started = Instant::now();
     options.check_scalars()?;
     crate::validate::same_joints(path, robot)?;
+    let limits = options.limits(robot)?;
+    // After the arguments, so that a bad argument is named first.
     if options.check_position_limits {
         let (lower, upper) = options.position_range(robot)?;
         crate::position_limits::check(path, &lower, &upper)?;
     }
-    let limits = options.limits(robot)?;
     let jerk_max = match (options.method, &options.jerk_max) {
         (Method::Torque, _) => None,
         (_, None) => {
