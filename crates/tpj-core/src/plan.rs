@@ -102,7 +102,7 @@ impl Default for PlanOptions {
 
 impl PlanOptions {
     /// The position range these options give on `robot`: `q_min`, `q_max` or the URDF's,
-    /// checked (n values each, not NaN, q_min[j] < q_max[j]; infinite values allowed).
+    /// checked (n values each, not NaN, `q_min[j] < q_max[j]`; infinite values allowed).
     pub fn position_range(&self, robot: &Robot) -> Result<(Vec<f64>, Vec<f64>)> {
         let n = robot.dof();
         let urdf = robot.limits();

@@ -5,7 +5,7 @@
 //! Topology: the master is connected to port 0 of ESC 0; ESC k's port 1 leads to ESC
 //! k + 1; the last ESC closes its port 1 and sends the frame back. A frame enters ESC k
 //! `k` hop delays after ESC 0 and comes back through its port 1 `2 (N - 1) - k` hop
-//! delays after ESC 0 saw it (see [`super::dc`]).
+//! delays after ESC 0 saw it (see the `dc` module).
 //!
 //! Process-data cycles: every frame with a logical datagram counts, from the first such
 //! frame that finds every ESC in OP (cycle 0) on, whatever the states afterwards. The

@@ -9,7 +9,7 @@
 //!
 //! Motion by state:
 //! - Operation enabled (CSP): the motor follows the target position 0x607A with the
-//!   velocity offset 0x60B1 as feed-forward ([`servo_model`](super::servo_model)). On
+//!   velocity offset 0x60B1 as feed-forward (the `servo_model` module). On
 //!   entering it the drive takes the target as the master sends it, without jumping or
 //!   interpolating from an old target: the master is expected to send the actual
 //!   position as the first target. Each new target is checked before the motor moves:

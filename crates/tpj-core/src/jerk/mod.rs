@@ -4,12 +4,12 @@
 //! # Method
 //!
 //! 1. **Target.** The torque-limited baseline x*(s) bounds every torque-feasible profile
-//!    from above; it is the [`target::Target`] that the integration tracks. Where the
+//!    from above; it is the `target::Target` that the integration tracks. Where the
 //!    jerk limit costs much (`GUIDE_PENALTY`) other [`Guide`]s are planned too: the
 //!    convex reference on a coarse grid, and the baseline with its narrow humps cut off;
 //!    each gives up when it falls behind the best one so far, the shortest result is
 //!    kept.
-//! 2. **Bounded-jerk integration** ([`sweep`]): in time, with a constant path jerk on
+//! 2. **Bounded-jerk integration** (`sweep`): in time, with a constant path jerk on
 //!    every step of `dt` (by default the servo period), each step tracking the target
 //!    as closely as the torque interval [beta, alpha] and the jerk interval [eta, gamma]
 //!    (Eq. 7 and 13) allow, every step end checked against all limits. A *backward* sweep
@@ -23,7 +23,7 @@
 //!    local lowering of the target around the failure, whose depth is found by bisection:
 //!    the shallowest dent under which the sweep passes the stretch, so the profile stays as
 //!    close to the baseline as the limits allow. Dents widen when no depth works.
-//! 4. **Verification and repair** ([`verify`]): the assembled trajectory is checked at
+//! 4. **Verification and repair** (`verify`): the assembled trajectory is checked at
 //!    every servo sample, at every knot and at every path breakpoint, with RNEA for the
 //!    torque; every violation gets a dent of its own and the plan is integrated again,
 //!    until nothing is violated. Should some stretch admit no dent at all, the whole
@@ -68,11 +68,11 @@ pub enum Guide {
     #[default]
     Baseline,
     /// The baseline with the humps cut off that the path covers in `time` s at its mean
-    /// velocity (a morphological opening, [`target::Target::new`]).
+    /// velocity (a morphological opening, `target::Target::new`).
     Opened { time: f64 },
     /// The convex reference ([`convex`]) solved loosely on a coarse grid
     /// (`CONVEX_GUIDE_POINTS`), below the baseline, tracked with the lookahead planning
-    /// with `braking` of the braking rate ([`Target::lookahead_braking`]).
+    /// with `braking` of the braking rate (`Target::lookahead_braking`).
     CoarseConvex { braking: f64 },
 }
 
@@ -167,7 +167,7 @@ pub struct JerkOptions {
     pub sdot_end: f64,
     /// Whether the profile handed to [`refine`] is jerk-limited already (the converged
     /// convex reference of [`crate::Method::JerkConvex`]) rather than the torque-limited
-    /// baseline: it sets how the lookahead brakes on it ([`target::BRAKING_JERK_LIMITED`]).
+    /// baseline: it sets how the lookahead brakes on it (`target::BRAKING_JERK_LIMITED`).
     pub baseline_jerk_limited: bool,
 }
 
