@@ -161,16 +161,19 @@ pub unsafe extern "C" fn tpj_trajectory_sample_n(
         let mut clamped = false;
         for i in 0..n {
             let t = t0 + i as f64 * dt;
-            clamped |= traj.sample(
-                t,
+            let outs = [
                 row(&mut q, i, dof),
                 row(&mut qd, i, dof),
                 row(&mut qdd, i, dof),
                 row(&mut qddd, i, dof),
-            );
-            if let Some(tau) = row(&mut tau, i, dof) {
-                traj.torque(t, tau);
-            }
+            ];
+            clamped |= match row(&mut tau, i, dof) {
+                Some(tau) => traj.sample_with_torque(t, outs, tau),
+                None => {
+                    let [q, qd, qdd, qddd] = outs;
+                    traj.sample(t, q, qd, qdd, qddd)
+                }
+            };
         }
         Ok(clamped_status(clamped))
     })

@@ -10,8 +10,7 @@ use crate::path::Path;
 /// Checks `path` against `lower[j] <= q_j(s) <= upper[j]` for every joint; the error
 /// names the joint, the s, the position and the amount beyond the limit.
 pub fn check(path: &Path, lower: &[f64], upper: &[f64]) -> Result<()> {
-    for j in 0..path.dof() {
-        let e = path.joint_extremes(j);
+    for (j, e) in path.joint_extremes().into_iter().enumerate() {
         let (lo, hi) = (lower[j], upper[j]);
         if e.min.0 < lo {
             return Err(Error::PositionLimit {

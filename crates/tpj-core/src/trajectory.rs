@@ -511,19 +511,35 @@ impl Trajectory {
     ///
     /// N·m (N for prismatic joints); `tau` holds at least `dof` values. No allocation.
     pub fn torque(&self, t: f64, tau: &mut [f64]) -> bool {
+        self.sample_with_torque(t, [None, None, None, None], tau)
+    }
+
+    /// [`Trajectory::sample`] into `outs` (q, qd, qdd, qddd; any `None`) and
+    /// [`Trajectory::torque`] into `tau`, from one evaluation of the time law and the path;
+    /// the same values as the two calls. No allocation.
+    pub fn sample_with_torque(
+        &self,
+        t: f64,
+        outs: [Option<&mut [f64]>; 4],
+        tau: &mut [f64],
+    ) -> bool {
         let n = self.dof();
-        let mut q = [0.0; MAX_DOF];
-        let mut qd = [0.0; MAX_DOF];
-        let mut qdd = [0.0; MAX_DOF];
+        let [q_out, qd_out, qdd_out, qddd_out] = outs;
+        let [mut q, mut qd, mut qdd] = [[0.0; MAX_DOF]; 3];
         let clamped = self.sample(
             t,
             Some(&mut q[..n]),
             Some(&mut qd[..n]),
             Some(&mut qdd[..n]),
-            None,
+            qddd_out,
         );
         self.robot
             .inverse_dynamics(&q[..n], &qd[..n], &qdd[..n], &mut tau[..n]);
+        for (out, value) in [(q_out, &q), (qd_out, &qd), (qdd_out, &qdd)] {
+            if let Some(out) = out {
+                out[..n].copy_from_slice(&value[..n]);
+            }
+        }
         clamped
     }
 }

@@ -32,7 +32,7 @@ fn an_overshoot_between_the_ends_is_named_with_its_joint_s_and_amount() {
     let robot = ur5e();
     let upper = robot.limits()[0].upper;
     let path = Arc::new(arch(6.0, upper + 3e-4));
-    let e = path.joint_extremes(0);
+    let e = path.joint_extremes()[0];
     assert!(
         (e.max.1 - 0.5).abs() < 1e-9 && (e.max.0 - (upper + 3e-4)).abs() < 1e-12,
         "{e:?}"

@@ -160,10 +160,10 @@ impl Path {
         *self.pieces.breaks().last().expect("at least two breaks")
     }
 
-    /// The lowest and highest position of joint `j` over the domain, with the s of each
+    /// Per joint, the lowest and highest position over the domain, with the s of each
     /// (the segment ends and the zeros of q'_j between them). Not real-time safe.
-    pub fn joint_extremes(&self, j: usize) -> Extremes {
-        self.pieces.joint_extremes(j)
+    pub fn joint_extremes(&self) -> Vec<Extremes> {
+        self.pieces.joint_extremes()
     }
 
     /// Breakpoints s_0 < ... < s_K.

@@ -13,6 +13,8 @@ pub const MAX_DEGREE: usize = 7;
 /// Coefficients per cell: every power up to [`MAX_DEGREE`].
 const CELL: usize = MAX_DEGREE + 1;
 
+use crate::robot::MAX_DOF;
+
 /// Number of derivative orders stored: q, q', q'', q'''.
 const ORDERS: usize = 4;
 
@@ -151,49 +153,56 @@ impl Pieces {
 }
 
 impl Pieces {
-    /// The lowest and highest q_j over the whole domain, each with the s where it occurs:
-    /// on every segment the ends and the zeros of q'_j inside it, each found by bisection
-    /// of a sign change of q'_j on a subdivision of the segment into 8 x degree parts
-    /// (two zeros closer than one part, a bump of second order in its width, can be
-    /// missed). Not for the real-time path: O(segments x degree) evaluations.
-    pub(crate) fn joint_extremes(&self, j: usize) -> Extremes {
-        let mut e = Extremes {
-            min: (f64::INFINITY, self.breaks[0]),
-            max: (f64::NEG_INFINITY, self.breaks[0]),
-        };
-        let parts = 8 * self.degree.max(1);
-        for k in 0..self.breaks.len() - 1 {
-            let h = self.breaks[k + 1] - self.breaks[k];
-            let eval = |t: f64, order: usize| -> f64 {
-                let mut outs: [Option<&mut [f64]>; ORDERS] = [None, None, None, None];
-                let mut v = [0.0; crate::robot::MAX_DOF];
-                outs[order] = Some(&mut v[..self.dof]);
-                self.eval_piece(k, t, outs);
-                v[j]
+    /// Per joint, the lowest and highest q_j over the whole domain, each with the s where
+    /// it occurs: on every segment the ends and the zeros of q'_j inside it, each found by
+    /// bisection of a sign change of q'_j on a subdivision of the segment into 8 x degree
+    /// parts (two zeros closer than one part, a bump of second order in its width, can be
+    /// missed). One sweep evaluates every joint at once. Not for the real-time path:
+    /// O(segments x degree) evaluations, and a bisection where a q'_j changes sign.
+    pub(crate) fn joint_extremes(&self) -> Vec<Extremes> {
+        let n = self.dof;
+        let start = (f64::INFINITY, self.breaks[0]);
+        let mut e = vec![
+            Extremes {
+                min: start,
+                max: (f64::NEG_INFINITY, self.breaks[0]),
             };
-            let mut consider = |t: f64| e.consider(eval(t, 0), self.breaks[k] + t);
-            consider(0.0);
-            consider(h);
-            let mut t0 = 0.0;
-            let mut d0 = eval(0.0, 1);
+            n
+        ];
+        let parts = 8 * self.degree.max(1);
+        let (mut q, mut d0, mut d1) = ([0.0; MAX_DOF], [0.0; MAX_DOF], [0.0; MAX_DOF]);
+        for k in 0..self.breaks.len() - 1 {
+            let (s_k, h) = (self.breaks[k], self.breaks[k + 1] - self.breaks[k]);
+            // q and q' of every joint at t (q' into `d`).
+            let eval = |t: f64, q: &mut [f64; MAX_DOF], d: &mut [f64; MAX_DOF]| {
+                self.eval_piece(k, t, [Some(&mut q[..n]), Some(&mut d[..n]), None, None]);
+            };
+            eval(0.0, &mut q, &mut d0);
+            e.iter_mut().zip(&q).for_each(|(e, &q)| e.consider(q, s_k));
             for i in 1..=parts {
                 let t1 = h * i as f64 / parts as f64;
-                let d1 = eval(t1, 1);
-                if d1 == 0.0 {
-                    consider(t1);
-                } else if d0 * d1 < 0.0 {
-                    let (mut lo, mut hi, dlo) = (t0, t1, d0);
+                eval(t1, &mut q, &mut d1);
+                e.iter_mut()
+                    .zip(&q)
+                    .for_each(|(e, &q)| e.consider(q, s_k + t1));
+                let t0 = h * (i - 1) as f64 / parts as f64;
+                for j in (0..n).filter(|&j| d0[j] * d1[j] < 0.0) {
+                    let (mut lo, mut hi) = (t0, t1);
+                    let (mut qm, mut dm) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
                     for _ in 0..60 {
                         let mid = 0.5 * (lo + hi);
-                        if eval(mid, 1) * dlo > 0.0 {
+                        eval(mid, &mut qm, &mut dm);
+                        if dm[j] * d0[j] > 0.0 {
                             lo = mid;
                         } else {
                             hi = mid;
                         }
                     }
-                    consider(0.5 * (lo + hi));
+                    let t = 0.5 * (lo + hi);
+                    eval(t, &mut qm, &mut dm);
+                    e[j].consider(qm[j], s_k + t);
                 }
-                (t0, d0) = (t1, d1);
+                d0 = d1;
             }
         }
         e
