@@ -15,17 +15,22 @@
 // Eigen vectors (KDL's own JntArray::data is an Eigen::VectorXd) as sampling buffers.
 //
 //   02_kdl_crosscheck robot.urdf [path.csv] [--samples N] [--jerk J] [--base LINK --tip LINK]
+//                     [--payload M,CX,CY,CZ,IXX,IXY,IXZ,IYY,IYZ,IZZ]
 //
 //   --samples N    random states for check 1 (default 200; 0 skips it)
 //   --jerk J       joint jerk limit for check 2, rad/s^3 (default 250)
 //   --base, --tip  the chain (default: the URDF's root link and its single leaf, found by
 //                  KDL independently of tpj's own default, so the defaults are compared too)
+//   --payload      a payload on the tip link: mass (kg), centre of mass in the tip frame
+//                  (m), inertia about it (kg*m^2, URDF order); tpj_robot_set_payload on
+//                  tpj's side, one more KDL segment with that KDL::RigidBodyInertia on KDL's
 //
 // e.g. 02_kdl_crosscheck robots/ur5e.urdf robots/paths/ur5e_pick.csv --samples 300
 // Exits 0 when everything agrees, 1 naming the sample time and joint of the first
 // disagreement or violated limit, 2 on bad arguments or files. Coulomb friction, which KDL
 // does not model, is added to KDL's torques as friction * sign(qd) with the friction that
 // tpj_robot_limits reports (tpj's model).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -58,7 +63,23 @@ struct Args {
     std::string urdf, csv, base, tip;
     int samples = 200;
     double jerk = 250.0;
+    std::vector<double> payload;  // empty, or mass, com[3], inertia[6]
 };
+
+// "a,b,c" -> {a, b, c}; false unless every field is a number.
+bool parse_list(const std::string &text, std::vector<double> &out) {
+    std::size_t start = 0;
+    while (start <= text.size()) {
+        const std::size_t comma = std::min(text.find(',', start), text.size());
+        const std::string field = text.substr(start, comma - start);
+        char *end = nullptr;
+        const double v = std::strtod(field.c_str(), &end);
+        if (field.empty() || *end != '\0') return false;
+        out.push_back(v);
+        start = comma + 1;
+    }
+    return true;
+}
 
 bool parse(int argc, char **argv, Args &a) {
     std::vector<std::string> positional;
@@ -73,6 +94,8 @@ bool parse(int argc, char **argv, Args &a) {
             a.base = argv[++i];
         } else if (arg == "--tip" && has_value) {
             a.tip = argv[++i];
+        } else if (arg == "--payload" && has_value) {
+            if (!parse_list(argv[++i], a.payload) || a.payload.size() != 10) return false;
         } else if (arg.rfind("--", 0) == 0) {
             return false;
         } else {
@@ -115,7 +138,7 @@ private:
 
 // Check 1: tpj_robot_inverse_dynamics against KDL at random states. Returns false on a
 // disagreement (printed).
-bool check_random_states(const TpjRobot *robot, KdlDynamics &kdl, const tpj::Limits &limits, int samples) {
+bool check_random_states(const tpj::Robot &robot, KdlDynamics &kdl, const tpj::Limits &limits, int samples) {
     const Eigen::Index n = static_cast<Eigen::Index>(limits.lower.size());
     std::mt19937_64 rng(12345);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -130,7 +153,7 @@ bool check_random_states(const TpjRobot *robot, KdlDynamics &kdl, const tpj::Lim
             qd(j) = 2.0 * unit(rng);
             qdd(j) = 5.0 * unit(rng);
         }
-        tpj::check(tpj_robot_inverse_dynamics(robot, q.data(), qd.data(), qdd.data(), tau.data()),
+        tpj::check(tpj_robot_inverse_dynamics(robot.get(), q.data(), qd.data(), qdd.data(), tau.data()),
                    "tpj_robot_inverse_dynamics");
         const VectorXd reference = kdl.torque(q, qd, qdd);
         const double scale = std::fmax(1.0, reference.cwiseAbs().maxCoeff());
@@ -150,7 +173,7 @@ bool check_random_states(const TpjRobot *robot, KdlDynamics &kdl, const tpj::Lim
 
 // Check 2: plan `csv` with torque and jerk limits, then check every 1 kHz sample against
 // KDL and against the limits. Returns false on the first disagreement (printed).
-bool check_trajectory(const TpjRobot *robot, KdlDynamics &kdl, const tpj::Limits &limits, const Args &args) {
+bool check_trajectory(const tpj::Robot &robot, KdlDynamics &kdl, const tpj::Limits &limits, const Args &args) {
     std::vector<double> w(WAYPOINTS_MAX_ROWS * WAYPOINTS_MAX_JOINTS);
     std::size_t n_waypoints = 0, path_dof = 0;
     if (waypoints_read_csv(args.csv.c_str(), w.data(), &n_waypoints, &path_dof) != 0)
@@ -159,15 +182,14 @@ bool check_trajectory(const TpjRobot *robot, KdlDynamics &kdl, const tpj::Limits
     if (path_dof != dof)
         throw std::invalid_argument(args.csv + " has " + std::to_string(path_dof) + " joints, the robot " +
                                     std::to_string(dof));
-    tpj::Path path = tpj::path_from_waypoints(w.data(), n_waypoints, dof);
+    const tpj::Path path = tpj::Path::from_waypoints(w.data(), n_waypoints, dof);
 
-    const std::vector<double> jerk_max(dof, args.jerk);
-    TpjPlanOptions options = tpj::plan_options();
+    tpj::PlanOptions options;
     options.method = TPJ_METHOD_JERK;
-    options.jerk_max = jerk_max.data();  // tau_max, qd_max NULL: the URDF's limits
+    options.jerk_max.assign(dof, args.jerk);  // tau_max, qd_max empty: the URDF's limits
     options.servo_period = kDt;
-    tpj::Trajectory traj = tpj::plan(robot, path.get(), options);
-    const double duration = tpj::duration(traj.get());
+    const tpj::Trajectory traj = tpj::plan(robot, path, options);
+    const double duration = traj.duration();
 
     const Eigen::Index n = static_cast<Eigen::Index>(dof);
     const Eigen::Map<const VectorXd> effort(limits.effort.data(), n), velocity(limits.velocity.data(), n);
@@ -260,7 +282,8 @@ int main(int argc, char **argv) {
     Args args;
     if (!parse(argc, argv, args)) {
         std::fprintf(stderr,
-                     "usage: %s robot.urdf [path.csv] [--samples N] [--jerk J] [--base LINK --tip LINK]\n",
+                     "usage: %s robot.urdf [path.csv] [--samples N] [--jerk J] [--base LINK --tip LINK]\n"
+                     "       [--payload M,CX,CY,CZ,IXX,IXY,IXZ,IYY,IYZ,IZZ]\n",
                      argv[0]);
         return 2;
     }
@@ -288,17 +311,27 @@ int main(int argc, char **argv) {
     }
     try {
         tpj::check_version();
-        const tpj::Robot robot = tpj::load_urdf(args.urdf, args.base, args.tip);
-        const tpj::Limits limits = tpj::limits(robot.get());
+        tpj::Robot robot = tpj::Robot::load_urdf(args.urdf, args.base, args.tip);
+        const tpj::Limits limits = robot.limits();
         if (limits.effort.size() != chain.getNrOfJoints()) {
             std::fprintf(stderr, "dof differs: tpj %zu, KDL %u\n", limits.effort.size(), chain.getNrOfJoints());
             return 1;
         }
         std::printf("%s (%s -> %s), %zu joints\n", args.urdf.c_str(), base.c_str(), tip.c_str(),
                     limits.effort.size());
+        if (!args.payload.empty()) {
+            const std::vector<double> &p = args.payload;
+            robot.set_payload({p[0], {p[1], p[2], p[3]}, {p[4], p[5], p[6], p[7], p[8], p[9]}});
+            // KDL's RotationalInertia takes (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) about the COM.
+            chain.addSegment(KDL::Segment("payload", KDL::Joint(KDL::Joint::None), KDL::Frame::Identity(),
+                                          KDL::RigidBodyInertia(p[0], KDL::Vector(p[1], p[2], p[3]),
+                                                                KDL::RotationalInertia(p[4], p[7], p[9], p[5],
+                                                                                       p[6], p[8]))));
+            std::printf("payload %g kg at (%g, %g, %g) m in %s\n", p[0], p[1], p[2], p[3], tip.c_str());
+        }
         KdlDynamics kdl(chain, limits.friction);
-        if (!check_random_states(robot.get(), kdl, limits, args.samples)) return 1;
-        if (!args.csv.empty() && !check_trajectory(robot.get(), kdl, limits, args)) return 1;
+        if (!check_random_states(robot, kdl, limits, args.samples)) return 1;
+        if (!args.csv.empty() && !check_trajectory(robot, kdl, limits, args)) return 1;
     } catch (const tpj::Error &e) {
         std::fprintf(stderr, "%s\n", e.what());
         return 1;

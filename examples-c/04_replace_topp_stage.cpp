@@ -56,10 +56,10 @@ struct JointLimits {
 // last interval may be shorter). Throws tpj::Error when tpj cannot plan (e.g.
 // TPJ_ERR_INFEASIBLE, with the grid point and joint in the message) and
 // std::invalid_argument on inconsistent sizes.
-std::vector<JointTrajectoryPoint> time_parameterize(const TpjRobot *robot,
+std::vector<JointTrajectoryPoint> time_parameterize(const tpj::Robot &robot,
                                                     const std::vector<Eigen::VectorXd> &waypoints,
                                                     const JointLimits &limits, double period) {
-    const std::size_t dof = tpj::dof(robot);
+    const std::size_t dof = robot.dof();
     const auto n = static_cast<Eigen::Index>(dof);
     if (limits.velocity.size() != n || limits.acceleration.size() != n || limits.torque.size() != n ||
         (limits.jerk && limits.jerk->size() != n))
@@ -71,21 +71,22 @@ std::vector<JointTrajectoryPoint> time_parameterize(const TpjRobot *robot,
         if (w.size() != n) throw std::invalid_argument("time_parameterize: a waypoint has the wrong number of joints");
         rows.insert(rows.end(), w.data(), w.data() + w.size());
     }
-    const tpj::Path path = tpj::path_from_waypoints(rows, dof);
+    const tpj::Path path = tpj::Path::from_waypoints(rows, dof);
 
-    TpjPlanOptions options = tpj::plan_options();
-    options.tau_max = limits.torque.data();  // tau_min NULL: -tau_max
-    options.qd_max = limits.velocity.data();
-    options.qdd_max = limits.acceleration.data();
+    auto values = [](const Eigen::VectorXd &v) { return std::vector<double>(v.data(), v.data() + v.size()); };
+    tpj::PlanOptions options;  // owns copies of the limits
+    options.tau_max = values(limits.torque);  // tau_min empty: -tau_max
+    options.qd_max = values(limits.velocity);
+    options.qdd_max = values(limits.acceleration);
     if (limits.jerk) {
         options.method = TPJ_METHOD_JERK;
-        options.jerk_max = limits.jerk->data();
+        options.jerk_max = values(*limits.jerk);
         options.servo_period = std::min(period, options.servo_period);  // verified at least at the output rate
     } else {
         options.method = TPJ_METHOD_TORQUE;
     }
-    const tpj::Trajectory traj = tpj::plan(robot, path.get(), options);
-    const double duration = tpj::duration(traj.get());
+    const tpj::Trajectory traj = tpj::plan(robot, path, options);
+    const double duration = traj.duration();
 
     const long intervals = std::max(1L, static_cast<long>(std::ceil(duration / period - 1e-9)));
     std::vector<JointTrajectoryPoint> points(static_cast<std::size_t>(intervals) + 1);
@@ -202,8 +203,8 @@ int main(int argc, char **argv) {
     constexpr double kTorqueMethodTolerance = 1e-4, kJerkMethodTolerance = 1e-6;
     try {
         tpj::check_version();
-        const tpj::Robot robot = tpj::load_urdf(urdf);
-        const tpj::Limits urdf_limits = tpj::limits(robot.get());
+        const tpj::Robot robot = tpj::Robot::load_urdf(urdf);
+        const tpj::Limits urdf_limits = robot.limits();
         const std::vector<Eigen::VectorXd> waypoints = read_waypoints(csv);
         const auto n = static_cast<Eigen::Index>(urdf_limits.effort.size());
 
@@ -216,8 +217,8 @@ int main(int argc, char **argv) {
         JointLimits jerk_limits = limits;
         jerk_limits.jerk = VectorXd::Constant(n, 250.0);
 
-        const auto off = time_parameterize(robot.get(), waypoints, limits, kPeriod);
-        const auto on = time_parameterize(robot.get(), waypoints, jerk_limits, kPeriod);
+        const auto off = time_parameterize(robot, waypoints, limits, kPeriod);
+        const auto on = time_parameterize(robot, waypoints, jerk_limits, kPeriod);
 
         std::printf("%s on %s: %zu waypoints; velocity, torque limits from the URDF, acceleration 15 rad/s^2, "
                     "points every %g ms\n",

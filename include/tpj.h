@@ -564,6 +564,99 @@ enum TpjStatus tpj_robot_parse_urdf(const char *xml,
 // `robot` is NULL or a live handle; `dof` is NULL or writable.
 enum TpjStatus tpj_robot_dof(const struct TpjRobot *robot, size_t *dof);
 
+// Copies the URDF name of moving joint `index` (0 = nearest the base, the order of every
+// joint array of the API) NUL-terminated into `buffer` of `len` bytes, and its length
+// without the NUL to `*length` (`length` may be NULL). Call with `buffer = NULL, len = 0`
+// to learn the length. A buffer too small is `TPJ_ERR_INVALID_ARGUMENT` (the message says
+// the size needed) and holds the empty string; an `index` >= dof too.
+//
+// # Safety
+// `robot` is NULL or a live handle; `buffer` is NULL or `len` writable bytes; `length` is
+// NULL or writable.
+enum TpjStatus tpj_robot_joint_name(const struct TpjRobot *robot,
+                                    size_t index,
+                                    char *buffer,
+                                    size_t len,
+                                    size_t *length);
+
+// Copies the name of the chain's base link (the frame of gravity and poses) as
+// `tpj_robot_joint_name` copies a joint name.
+//
+// # Safety
+// As for `tpj_robot_joint_name`.
+enum TpjStatus tpj_robot_base_link(const struct TpjRobot *robot,
+                                   char *buffer,
+                                   size_t len,
+                                   size_t *length);
+
+// Copies the name of the chain's tip link (the frame of the payload) as
+// `tpj_robot_joint_name` copies a joint name.
+//
+// # Safety
+// As for `tpj_robot_joint_name`.
+enum TpjStatus tpj_robot_tip_link(const struct TpjRobot *robot,
+                                  char *buffer,
+                                  size_t len,
+                                  size_t *length);
+
+// Writes the number of side-branch joints to `*count`: moving joints off the chain (a
+// gripper's fingers), which tpj locks at a position and lumps, with every link below
+// them, into the body they hang from. See `tpj_robot_set_branch_position`.
+//
+// # Safety
+// `robot` is NULL or a live handle; `count` is NULL or writable.
+enum TpjStatus tpj_robot_branch_count(const struct TpjRobot *robot, size_t *count);
+
+// Copies the URDF name of side-branch joint `index` (0 <= index < the branch count) as
+// `tpj_robot_joint_name` copies a joint name.
+//
+// # Safety
+// As for `tpj_robot_joint_name`.
+enum TpjStatus tpj_robot_branch_joint_name(const struct TpjRobot *robot,
+                                           size_t index,
+                                           char *buffer,
+                                           size_t len,
+                                           size_t *length);
+
+// Writes the position side-branch joint `joint` is locked at to `*position`, rad (m).
+// The default is 0, or the nearest URDF limit when 0 is outside them; a joint with a
+// `<mimic>` of another branch joint follows it.
+//
+// # Safety
+// `robot` is NULL or a live handle; `joint` is NULL or NUL-terminated; `position` is NULL
+// or writable.
+enum TpjStatus tpj_robot_branch_position(const struct TpjRobot *robot,
+                                         const char *joint,
+                                         double *position);
+
+// Locks side-branch joint `joint` at `position`, rad (m), and re-lumps the body it hangs
+// from. Errors: `joint` is not a branch joint (the message lists them) or mimics another
+// one (set that one), `position` is not finite or outside the joint's URDF limits.
+// Trajectories planned before keep the dynamics they were planned with.
+//
+// # Safety
+// `robot` is NULL or a live handle not used by another thread during the call; `joint`
+// is NULL or NUL-terminated.
+enum TpjStatus tpj_robot_set_branch_position(struct TpjRobot *robot,
+                                             const char *joint,
+                                             double position);
+
+// Sets the payload the tip link carries, replacing any earlier one: `mass` in kg,
+// `com` (3 doubles) its centre of mass in the tip link frame, m, `inertia` (6 doubles)
+// its inertia about the centre of mass in the tip link's axes, kg*m^2, in URDF order
+// ixx, ixy, ixz, iyy, iyz, izz. Mass 0 removes the payload (`com` and `inertia` are not
+// read and may be NULL). Errors name `mass` (negative or not finite), `com` or `inertia`
+// (not finite, or not positive semi-definite). Trajectories planned before keep the
+// dynamics they were planned with.
+//
+// # Safety
+// `robot` is NULL or a live handle not used by another thread during the call; `com` is
+// NULL or 3 readable doubles, `inertia` NULL or 6.
+enum TpjStatus tpj_robot_set_payload(struct TpjRobot *robot,
+                                     double mass,
+                                     const double *com,
+                                     const double *inertia);
+
 // Writes the URDF limits of each joint (arrays of `dof` doubles, any may be NULL):
 // position range (rad or m; -inf/+inf for continuous joints), velocity (rad/s),
 // effort (N*m) and Coulomb friction (N*m). A limit the URDF does not give is +inf.

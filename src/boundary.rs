@@ -171,6 +171,54 @@ pub(crate) unsafe fn optional_str<'a>(
         .map_err(|_| Error::invalid(name, "is not valid UTF-8").into())
 }
 
+/// Copies `text` (`what` names it in errors) NUL-terminated into `buffer` of `len` bytes
+/// and its length in bytes, without the NUL, to `*length` (when not NULL, also on a too
+/// small buffer). `buffer = NULL, len = 0` only asks for the length. A buffer too small
+/// for text and NUL is an error naming `len` and the size needed; the buffer then holds
+/// the empty string.
+///
+/// # Safety
+/// `buffer` is NULL or points to `len` writable bytes; `length` is NULL or writable.
+pub(crate) unsafe fn write_text(
+    text: &str,
+    what: &str,
+    buffer: *mut c_char,
+    len: usize,
+    length: *mut usize,
+) -> Result<TpjStatus, Failure> {
+    // SAFETY: NULL or writable by the caller's contract.
+    if let Some(length) = unsafe { length.as_mut() } {
+        *length = text.len();
+    }
+    if buffer.is_null() {
+        return if len == 0 {
+            Ok(TpjStatus::TPJ_OK)
+        } else {
+            Err(Failure::Null("buffer"))
+        };
+    }
+    if len <= text.len() {
+        if len > 0 {
+            // SAFETY: `len` >= 1 writable bytes by the caller's contract.
+            unsafe { *buffer = 0 };
+        }
+        return Err(Error::invalid(
+            "len",
+            format!(
+                "{what} `{text}` needs {} bytes with its NUL, the buffer has {len}",
+                text.len() + 1
+            ),
+        )
+        .into());
+    }
+    // SAFETY: `len` > text.len() writable bytes by the caller's contract.
+    unsafe {
+        std::ptr::copy_nonoverlapping(text.as_ptr().cast::<c_char>(), buffer, text.len());
+        *buffer.add(text.len()) = 0;
+    }
+    Ok(TpjStatus::TPJ_OK)
+}
+
 /// Sets the out-handle `*out` to NULL unless `out` itself is NULL: the first thing every
 /// constructor does, so that `*out` is NULL after any failure, also one found before
 /// [`create`] runs.

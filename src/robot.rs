@@ -6,7 +6,7 @@ use std::sync::Arc;
 use crate::TpjStatus;
 use crate::boundary::{
     Failure, call, clear_out, create, free_handle, input, optional_output, optional_str, output,
-    reference, reference_mut,
+    reference, reference_mut, write_text,
 };
 use tpj_core::Error;
 use tpj_core::Robot;
@@ -37,6 +37,12 @@ unsafe fn load(
 /// Loads the URDF file `path` and builds the chain from `base_link` to `tip_link` (NULL:
 /// the root link, and the single leaf link). On success `*robot` is a new handle to free
 /// with `tpj_robot_free`; on failure it is set to NULL.
+///
+/// Nothing that hangs off the chain is dropped: links on fixed joints are lumped into the
+/// moving body they are attached to, and side branches (moving joints off the chain, such
+/// as gripper fingers) are locked at position 0 (or the nearest limit when 0 is outside
+/// them; see `tpj_robot_set_branch_position`) and lumped, with everything below them,
+/// into the body they hang from. A tip payload is set with `tpj_robot_set_payload`.
 ///
 /// # Safety
 /// `path`, `base_link`, `tip_link` are NULL or NUL-terminated; `robot` is NULL or writable.
@@ -113,6 +119,243 @@ pub unsafe extern "C" fn tpj_robot_dof(robot: *const TpjRobot, dof: *mut usize) 
         // SAFETY: checked for NULL; live by the caller's contract.
         let (robot, dof) = unsafe { (reference(robot, "robot")?, reference_mut(dof, "dof")?) };
         *dof = robot.robot.dof();
+        Ok(TpjStatus::TPJ_OK)
+    })
+}
+
+/// Copies the URDF name of moving joint `index` (0 = nearest the base, the order of every
+/// joint array of the API) NUL-terminated into `buffer` of `len` bytes, and its length
+/// without the NUL to `*length` (`length` may be NULL). Call with `buffer = NULL, len = 0`
+/// to learn the length. A buffer too small is `TPJ_ERR_INVALID_ARGUMENT` (the message says
+/// the size needed) and holds the empty string; an `index` >= dof too.
+///
+/// # Safety
+/// `robot` is NULL or a live handle; `buffer` is NULL or `len` writable bytes; `length` is
+/// NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_robot_joint_name(
+    robot: *const TpjRobot,
+    index: usize,
+    buffer: *mut c_char,
+    len: usize,
+    length: *mut usize,
+) -> TpjStatus {
+    call("tpj_robot_joint_name", || {
+        // SAFETY: checked for NULL; live by the caller's contract.
+        let robot = unsafe { reference(robot, "robot") }?;
+        let names = robot.robot.joint_names();
+        let name = names.get(index).ok_or_else(|| {
+            Error::invalid(
+                "index",
+                format!("is {index}, the robot has {} joints", names.len()),
+            )
+        })?;
+        // SAFETY: forwarded to the caller.
+        unsafe {
+            write_text(
+                name,
+                &format!("the name of joint {index}"),
+                buffer,
+                len,
+                length,
+            )
+        }
+    })
+}
+
+/// Copies the name of the chain's base link (the frame of gravity and poses) as
+/// `tpj_robot_joint_name` copies a joint name.
+///
+/// # Safety
+/// As for `tpj_robot_joint_name`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_robot_base_link(
+    robot: *const TpjRobot,
+    buffer: *mut c_char,
+    len: usize,
+    length: *mut usize,
+) -> TpjStatus {
+    call("tpj_robot_base_link", || {
+        // SAFETY: checked for NULL; live by the caller's contract.
+        let robot = unsafe { reference(robot, "robot") }?;
+        // SAFETY: forwarded to the caller.
+        unsafe {
+            write_text(
+                robot.robot.base_link(),
+                "the base link name",
+                buffer,
+                len,
+                length,
+            )
+        }
+    })
+}
+
+/// Copies the name of the chain's tip link (the frame of the payload) as
+/// `tpj_robot_joint_name` copies a joint name.
+///
+/// # Safety
+/// As for `tpj_robot_joint_name`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_robot_tip_link(
+    robot: *const TpjRobot,
+    buffer: *mut c_char,
+    len: usize,
+    length: *mut usize,
+) -> TpjStatus {
+    call("tpj_robot_tip_link", || {
+        // SAFETY: checked for NULL; live by the caller's contract.
+        let robot = unsafe { reference(robot, "robot") }?;
+        // SAFETY: forwarded to the caller.
+        unsafe {
+            write_text(
+                robot.robot.tip_link(),
+                "the tip link name",
+                buffer,
+                len,
+                length,
+            )
+        }
+    })
+}
+
+/// Writes the number of side-branch joints to `*count`: moving joints off the chain (a
+/// gripper's fingers), which tpj locks at a position and lumps, with every link below
+/// them, into the body they hang from. See `tpj_robot_set_branch_position`.
+///
+/// # Safety
+/// `robot` is NULL or a live handle; `count` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_robot_branch_count(
+    robot: *const TpjRobot,
+    count: *mut usize,
+) -> TpjStatus {
+    call("tpj_robot_branch_count", || {
+        // SAFETY: checked for NULL; live by the caller's contract.
+        let (robot, count) =
+            unsafe { (reference(robot, "robot")?, reference_mut(count, "count")?) };
+        *count = robot.robot.branch_joints().count();
+        Ok(TpjStatus::TPJ_OK)
+    })
+}
+
+/// Copies the URDF name of side-branch joint `index` (0 <= index < the branch count) as
+/// `tpj_robot_joint_name` copies a joint name.
+///
+/// # Safety
+/// As for `tpj_robot_joint_name`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_robot_branch_joint_name(
+    robot: *const TpjRobot,
+    index: usize,
+    buffer: *mut c_char,
+    len: usize,
+    length: *mut usize,
+) -> TpjStatus {
+    call("tpj_robot_branch_joint_name", || {
+        // SAFETY: checked for NULL; live by the caller's contract.
+        let robot = unsafe { reference(robot, "robot") }?;
+        let count = robot.robot.branch_joints().count();
+        let name = robot.robot.branch_joints().nth(index).ok_or_else(|| {
+            Error::invalid(
+                "index",
+                format!("is {index}, the robot has {count} branch joints"),
+            )
+        })?;
+        let what = format!("the name of branch joint {index}");
+        // SAFETY: forwarded to the caller.
+        unsafe { write_text(name, &what, buffer, len, length) }
+    })
+}
+
+/// Writes the position side-branch joint `joint` is locked at to `*position`, rad (m).
+/// The default is 0, or the nearest URDF limit when 0 is outside them; a joint with a
+/// `<mimic>` of another branch joint follows it.
+///
+/// # Safety
+/// `robot` is NULL or a live handle; `joint` is NULL or NUL-terminated; `position` is NULL
+/// or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_robot_branch_position(
+    robot: *const TpjRobot,
+    joint: *const c_char,
+    position: *mut f64,
+) -> TpjStatus {
+    call("tpj_robot_branch_position", || {
+        // SAFETY: checked for NULL; live, NUL-terminated and writable by the caller's
+        // contract.
+        let (robot, name, position) = unsafe {
+            (
+                reference(robot, "robot")?,
+                optional_str(joint, "joint")?.ok_or(Failure::Null("joint"))?,
+                reference_mut(position, "position")?,
+            )
+        };
+        *position = robot.robot.branch_position(name)?;
+        Ok(TpjStatus::TPJ_OK)
+    })
+}
+
+/// Locks side-branch joint `joint` at `position`, rad (m), and re-lumps the body it hangs
+/// from. Errors: `joint` is not a branch joint (the message lists them) or mimics another
+/// one (set that one), `position` is not finite or outside the joint's URDF limits.
+/// Trajectories planned before keep the dynamics they were planned with.
+///
+/// # Safety
+/// `robot` is NULL or a live handle not used by another thread during the call; `joint`
+/// is NULL or NUL-terminated.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_robot_set_branch_position(
+    robot: *mut TpjRobot,
+    joint: *const c_char,
+    position: f64,
+) -> TpjStatus {
+    call("tpj_robot_set_branch_position", || {
+        // SAFETY: checked for NULL; live, exclusive and NUL-terminated by the caller's
+        // contract.
+        let (robot, name) = unsafe {
+            (
+                reference_mut(robot, "robot")?,
+                optional_str(joint, "joint")?.ok_or(Failure::Null("joint"))?,
+            )
+        };
+        Arc::make_mut(&mut robot.robot).set_branch_position(name, position)?;
+        Ok(TpjStatus::TPJ_OK)
+    })
+}
+
+/// Sets the payload the tip link carries, replacing any earlier one: `mass` in kg,
+/// `com` (3 doubles) its centre of mass in the tip link frame, m, `inertia` (6 doubles)
+/// its inertia about the centre of mass in the tip link's axes, kg*m^2, in URDF order
+/// ixx, ixy, ixz, iyy, iyz, izz. Mass 0 removes the payload (`com` and `inertia` are not
+/// read and may be NULL). Errors name `mass` (negative or not finite), `com` or `inertia`
+/// (not finite, or not positive semi-definite). Trajectories planned before keep the
+/// dynamics they were planned with.
+///
+/// # Safety
+/// `robot` is NULL or a live handle not used by another thread during the call; `com` is
+/// NULL or 3 readable doubles, `inertia` NULL or 6.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_robot_set_payload(
+    robot: *mut TpjRobot,
+    mass: f64,
+    com: *const f64,
+    inertia: *const f64,
+) -> TpjStatus {
+    call("tpj_robot_set_payload", || {
+        // SAFETY: checked for NULL; live and exclusive by the caller's contract.
+        let robot = unsafe { reference_mut(robot, "robot") }?;
+        let (com, inertia) = if mass == 0.0 {
+            ([0.0; 3], [0.0; 6])
+        } else {
+            // SAFETY: checked for NULL; sizes by the caller's contract.
+            let (com, inertia) = unsafe { (input(com, 3, "com")?, input(inertia, 6, "inertia")?) };
+            (
+                <[f64; 3]>::try_from(com).expect("3 doubles"),
+                <[f64; 6]>::try_from(inertia).expect("6 doubles"),
+            )
+        };
+        Arc::make_mut(&mut robot.robot).set_payload(mass, com, inertia)?;
         Ok(TpjStatus::TPJ_OK)
     })
 }

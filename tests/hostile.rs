@@ -36,8 +36,8 @@ use tpj::plan::{
     tpj_plan_options_init,
 };
 use tpj::robot::{
-    TpjRobot, tpj_robot_dof, tpj_robot_free, tpj_robot_inverse_dynamics, tpj_robot_limits,
-    tpj_robot_parse_urdf, tpj_robot_set_gravity,
+    TpjRobot, tpj_robot_dof, tpj_robot_free, tpj_robot_inverse_dynamics, tpj_robot_joint_name,
+    tpj_robot_limits, tpj_robot_parse_urdf, tpj_robot_set_gravity, tpj_robot_set_payload,
 };
 use tpj::stats::{
     TPJ_MAX_DOF, TpjStatsOptions, TpjTrajectoryStats, tpj_stats_options_init, tpj_trajectory_stats,
@@ -1567,10 +1567,52 @@ fn robot_state(dof: usize) -> impl Strategy<Value = [Vec<f64>; 3]> {
         .prop_map(|(q, qd, qdd)| [q, qd, qdd])
 }
 
-/// Checks a robot that loaded: its dof and limits, and inverse dynamics at `states` (up
-/// to its dof): finite torques for finite, plausible inputs; an error naming the argument
-/// for non-finite ones; never a panic. Also sets a hostile gravity.
-fn check_robot(robot: &Robot, states: &[[Vec<f64>; 3]], gravity: [f64; 3]) {
+/// A tip payload (mass, com, inertia): mostly plausible, sometimes hostile.
+type Payload = (f64, [f64; 3], [f64; 6]);
+
+fn payload() -> impl Strategy<Value = Payload> {
+    let value = |lo: f64, hi: f64| prop_oneof![8 => lo..hi, 1 => hostile()];
+    (
+        prop_oneof![2 => Just(0.0), 6 => 0.0..20.0f64, 1 => hostile()],
+        [value(-0.2, 0.2), value(-0.2, 0.2), value(-0.2, 0.2)],
+        [
+            value(0.0, 0.1),
+            value(-0.01, 0.01),
+            value(-0.01, 0.01),
+            value(0.0, 0.1),
+            value(-0.01, 0.01),
+            value(0.0, 0.1),
+        ],
+    )
+}
+
+/// Every joint name of `robot` copies out whole: the length query, then a buffer of
+/// exactly that length plus the NUL.
+fn check_joint_names(robot: &Robot, dof: usize) {
+    for i in 0..dof {
+        let mut len = usize::MAX;
+        // SAFETY: live handle; a NULL buffer of length 0 asks for the length only.
+        let status = ffi("tpj_robot_joint_name", || unsafe {
+            tpj_robot_joint_name(robot.0, i, ptr::null_mut(), 0, &mut len)
+        });
+        assert_eq!(status, TpjStatus::TPJ_OK);
+        let mut buf = vec![1 as std::ffi::c_char; len + 1];
+        // SAFETY: live handle; `len + 1` writable bytes.
+        let status = ffi("tpj_robot_joint_name", || unsafe {
+            tpj_robot_joint_name(robot.0, i, buf.as_mut_ptr(), buf.len(), ptr::null_mut())
+        });
+        assert_eq!(status, TpjStatus::TPJ_OK);
+        // SAFETY: NUL-terminated within `buf` on success.
+        let name = unsafe { CStr::from_ptr(buf.as_ptr()) };
+        assert_eq!(name.to_bytes().len(), len, "joint {i}: {name:?}");
+    }
+}
+
+/// Checks a robot that loaded: its dof, limits and joint names, and inverse dynamics at
+/// `states` (up to its dof): finite torques for finite, plausible inputs; an error naming
+/// the argument for non-finite ones; never a panic. Also sets a hostile gravity and
+/// payload (a negative or non-finite mass is always refused).
+fn check_robot(robot: &Robot, states: &[[Vec<f64>; 3]], gravity: [f64; 3], payload: Payload) {
     let mut dof = 0usize;
     // SAFETY: live handle, writable out.
     let status = ffi("tpj_robot_dof", || unsafe {
@@ -1579,6 +1621,17 @@ fn check_robot(robot: &Robot, states: &[[Vec<f64>; 3]], gravity: [f64; 3]) {
     assert_eq!(status, TpjStatus::TPJ_OK);
     assert!((1..=TPJ_MAX_DOF).contains(&dof), "dof {dof}");
     urdf_limits(robot, dof);
+    check_joint_names(robot, dof);
+    let (mass, com, inertia) = payload;
+    let status = ffi("tpj_robot_set_payload", || {
+        // SAFETY: live handle used by this thread only; 3 and 6 readable doubles.
+        unsafe { tpj_robot_set_payload(robot.0, mass, com.as_ptr(), inertia.as_ptr()) }
+    });
+    if !(mass.is_finite() && mass >= 0.0) {
+        assert_eq!(status, TpjStatus::TPJ_ERR_INVALID_ARGUMENT, "mass {mass}");
+    }
+    let plausible_payload =
+        succeeded(status) && mass <= 20.0 && com.iter().chain(&inertia).all(|v| v.abs() <= 1.0);
     let status = ffi("tpj_robot_set_gravity", || {
         // SAFETY: live handle used by this thread only; 3 readable doubles.
         unsafe { tpj_robot_set_gravity(robot.0, gravity.as_ptr()) }
@@ -1621,6 +1674,7 @@ fn check_robot(robot: &Robot, states: &[[Vec<f64>; 3]], gravity: [f64; 3]) {
             && plausible(&qd, 10.0)
             && plausible(&qdd, 100.0)
             && gravity.iter().all(|g| g.abs() <= 100.0)
+            && (plausible_payload || mass == 0.0)
         {
             assert!(
                 tau.iter().all(|t| t.is_finite()),
@@ -1779,7 +1833,7 @@ proptest! {
         }
         let robot = parse_urdf(&xml, None, None);
         if !robot.0.is_null() {
-            check_robot(&robot, &states, [0.0, 0.0, -9.81]);
+            check_robot(&robot, &states, [0.0, 0.0, -9.81], (0.0, [0.0; 3], [0.0; 6]));
         }
     }
 
@@ -1794,11 +1848,12 @@ proptest! {
         tip in link_name(),
         states in vec(robot_state(5), 1..4),
         g in gravity(),
+        load in payload(),
     ) {
         let xml = urdf_text(&links);
         let robot = parse_urdf(xml.as_bytes(), base.as_deref(), tip.as_deref());
         if !robot.0.is_null() {
-            check_robot(&robot, &states, g);
+            check_robot(&robot, &states, g, load);
         }
     }
 }

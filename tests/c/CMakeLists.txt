@@ -18,11 +18,19 @@ set(TPJ_REQUIRE_KDL ON CACHE BOOL "fail when KDL or kdl_parser is missing" FORCE
 add_subdirectory("${TPJ_ROOT}/examples-c" examples)
 enable_testing()
 
-foreach(test plan_limits errors stats null_arguments nonfinite sizes struct_sizes plan_options last_error threads executor end_state time_law position_limits)
+foreach(test plan_limits errors stats null_arguments nonfinite sizes struct_sizes plan_options last_error threads executor end_state time_law position_limits robot_identity)
   add_executable(${test} ${test}.c)
   target_include_directories(${test} PRIVATE "${TPJ_ROOT}/examples-c")
   target_compile_options(${test} PRIVATE -Wall -Wextra -Werror -pedantic)
   target_link_libraries(${test} PRIVATE tpj::tpj Threads::Threads m)
+endforeach()
+
+# tpj.hpp over the whole C API, as C++17 and as C++20, with conversion warnings as errors.
+foreach(std 17 20)
+  add_executable(cpp_api_${std} cpp_api.cpp)
+  set_target_properties(cpp_api_${std} PROPERTIES CXX_STANDARD ${std} CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+  target_compile_options(cpp_api_${std} PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow -Werror)
+  target_link_libraries(cpp_api_${std} PRIVATE tpj::tpj Threads::Threads)
 endforeach()
 
 set(R "${TPJ_ROOT}/robots")
@@ -47,6 +55,9 @@ add_test(NAME executor COMMAND executor ${R}/industrial6.urdf)
 add_test(NAME end_state COMMAND end_state ${R}/industrial6.urdf)
 add_test(NAME time_law COMMAND time_law ${R}/industrial6.urdf)
 add_test(NAME position_limits COMMAND position_limits ${R}/ur5e.urdf)
+add_test(NAME robot_identity COMMAND robot_identity ${R}/ur5e.urdf)
+add_test(NAME cpp_api_17 COMMAND cpp_api_17 ${R}/ur5e.urdf ${R}/industrial6.urdf)
+add_test(NAME cpp_api_20 COMMAND cpp_api_20 ${R}/ur5e.urdf ${R}/industrial6.urdf)
 add_test(NAME example_plan_and_sample COMMAND 01_plan_and_sample ${R}/industrial6.urdf)
 # With no arguments, from a directory without robots/: the installed robots are found.
 add_test(NAME example_defaults_from_anywhere COMMAND 01_plan_and_sample WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
@@ -61,6 +72,9 @@ foreach(path industrial6_fig6 industrial6_pick industrial6_short ur5e_pick ur5e_
   string(REGEX REPLACE "_[^_]*$" "" robot "${path}")
   add_test(NAME kdl_crosscheck_${path} COMMAND 02_kdl_crosscheck ${R}/${robot}.urdf ${R}/paths/${path}.csv --samples 300)
 endforeach()
+# The same with a 3.5 kg payload on the tip (tpj_robot_set_payload vs a KDL segment).
+add_test(NAME kdl_crosscheck_ur5e_payload COMMAND 02_kdl_crosscheck ${R}/ur5e.urdf ${R}/paths/ur5e_pick.csv
+  --samples 300 --payload 3.5,0.01,-0.02,0.08,0.02,0.001,-0.002,0.03,0.0005,0.015)
 add_test(NAME abi_surface COMMAND ${CMAKE_COMMAND}
   -DLIBRARY=$<TARGET_FILE:tpj::tpj> -DHEADER=$<TARGET_PROPERTY:tpj::tpj,INTERFACE_INCLUDE_DIRECTORIES>/tpj.h
   -P ${CMAKE_CURRENT_SOURCE_DIR}/abi_surface.cmake)
@@ -139,6 +153,9 @@ if(TPJ_VALGRIND)
     list(APPEND _tpj_heavy kdl_crosscheck_${path})
     add_test(NAME kdl_crosscheck_${path}_valgrind COMMAND 02_kdl_crosscheck ${R}/${robot}.urdf --samples 300)
   endforeach()
+  list(APPEND _tpj_heavy kdl_crosscheck_ur5e_payload)
+  add_test(NAME kdl_crosscheck_ur5e_payload_valgrind COMMAND 02_kdl_crosscheck ${R}/ur5e.urdf --samples 300
+    --payload 3.5,0.01,-0.02,0.08,0.02,0.001,-0.002,0.03,0.0005,0.015)
   set_tests_properties(${_tpj_heavy} PROPERTIES DISABLED TRUE)
 endif()
 # ==== end of the sanitizer and valgrind runs ==========================================

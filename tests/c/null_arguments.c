@@ -101,6 +101,34 @@ static void robot_queries(TpjRobot *robot) {
                   "tpj_robot_limits with output %d NULL: output %d differs", skip, k);
     }
 
+    /* Names: the robot is required, the length output optional, a NULL buffer of length
+     * 0 only asks for the length. */
+    char name[64];
+    size_t length = 0;
+    CHECK_NULL(tpj_robot_joint_name(NULL, 0, name, sizeof name, &length), "robot");
+    CHECK_NULL(tpj_robot_base_link(NULL, name, sizeof name, &length), "robot");
+    CHECK_NULL(tpj_robot_tip_link(NULL, name, sizeof name, &length), "robot");
+    CHECK_NULL(tpj_robot_joint_name(robot, 0, NULL, 1, &length), "buffer");
+    CHECK_OK(tpj_robot_joint_name(robot, 0, name, sizeof name, NULL));
+    CHECK_OK(tpj_robot_tip_link(robot, NULL, 0, &length));
+    CHECK(length == strlen("flange"), "tip link length %zu", length);
+    size_t count = 0;
+    double position = 0.0;
+    CHECK_NULL(tpj_robot_branch_count(NULL, &count), "robot");
+    CHECK_NULL(tpj_robot_branch_count(robot, NULL), "count");
+    CHECK_NULL(tpj_robot_branch_joint_name(NULL, 0, name, sizeof name, NULL), "robot");
+    CHECK_NULL(tpj_robot_branch_position(NULL, "f", &position), "robot");
+    CHECK_NULL(tpj_robot_branch_position(robot, NULL, &position), "joint");
+    CHECK_NULL(tpj_robot_branch_position(robot, "f", NULL), "position");
+    CHECK_NULL(tpj_robot_set_branch_position(NULL, "f", 0.0), "robot");
+    CHECK_NULL(tpj_robot_set_branch_position(robot, NULL, 0.0), "joint");
+    /* A payload needs its arrays, except when mass 0 removes it. */
+    const double com[3] = {0.0, 0.0, 0.05}, inertia[6] = {1e-3, 0.0, 0.0, 1e-3, 0.0, 1e-3};
+    CHECK_NULL(tpj_robot_set_payload(NULL, 1.0, com, inertia), "robot");
+    CHECK_NULL(tpj_robot_set_payload(robot, 1.0, NULL, inertia), "com");
+    CHECK_NULL(tpj_robot_set_payload(robot, 1.0, com, NULL), "inertia");
+    CHECK_OK(tpj_robot_set_payload(robot, 0.0, NULL, NULL));
+
     const double g[3] = {0.0, 0.0, -9.81};
     CHECK_NULL(tpj_robot_set_gravity(NULL, g), "robot");
     CHECK_NULL(tpj_robot_set_gravity(robot, NULL), "gravity");

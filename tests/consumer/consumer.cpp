@@ -4,7 +4,6 @@
 //   consumer_cpp        exit 0 when all holds
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -24,19 +23,15 @@ const char kPendulum[] =
 int main() {
     try {
         tpj::check_version();
-        TpjRobot *raw = nullptr;
-        tpj::check(tpj_robot_parse_urdf(kPendulum, std::strlen(kPendulum), nullptr, nullptr, &raw),
-                   "tpj_robot_parse_urdf");
-        const tpj::Robot robot(raw);
-        const tpj::Path path = tpj::path_from_waypoints(std::vector<double>{0.0, 0.8, 1.5}, 1);
+        const tpj::Robot robot = tpj::Robot::parse_urdf(kPendulum);
+        const tpj::Path path = tpj::Path::from_waypoints(std::vector<double>{0.0, 0.8, 1.5}, 1);
 
-        TpjPlanOptions options = tpj::plan_options();
-        const tpj::Trajectory fast = tpj::plan(robot.get(), path.get(), options);
-        const std::vector<double> jerk_max{250.0};
+        tpj::PlanOptions options;
+        const tpj::Trajectory fast = tpj::plan(robot, path, options);
         options.method = TPJ_METHOD_JERK;
-        options.jerk_max = jerk_max.data();
-        const tpj::Trajectory smooth = tpj::plan(robot.get(), path.get(), options);
-        const double t_fast = tpj::duration(fast.get()), t_smooth = tpj::duration(smooth.get());
+        options.jerk_max = {250.0};
+        const tpj::Trajectory smooth = tpj::plan(robot, path, options);
+        const double t_fast = fast.duration(), t_smooth = smooth.duration();
         std::printf("pendulum 0 -> 1.5 rad: %.4f s torque-limited, %.4f s torque- and jerk-limited\n", t_fast,
                     t_smooth);
         if (!(t_fast > 0.0 && t_smooth >= t_fast)) {
@@ -44,10 +39,9 @@ int main() {
             return 1;
         }
 
-        const std::vector<double> no_jerk{-1.0};
-        options.jerk_max = no_jerk.data();
+        options.jerk_max = {-1.0};
         try {
-            tpj::plan(robot.get(), path.get(), options);
+            tpj::plan(robot, path, options);
             std::fprintf(stderr, "consumer_cpp: a negative jerk limit was accepted\n");
             return 1;
         } catch (const tpj::Error &e) {

@@ -265,9 +265,11 @@ fn ambiguous_tip_names_the_leaves() {
         msg.contains("ambiguous") && msg.contains("left") && msg.contains('b'),
         "{msg}"
     );
-    // With the tip named, the moving side branch is ignored.
+    // With the tip named, the moving side branch is locked and lumped into its parent.
     let r = Robot::from_urdf_str(&xml, None, Some("b")).unwrap();
     assert_eq!(r.joint_names(), ["j1", "j2"]);
+    assert_eq!(r.branch_joints().collect::<Vec<_>>(), ["jl"]);
+    assert_eq!(r.body_masses(), [1.1, 0.5]);
 }
 
 fn assert_urdf_error(xml: &str, tip: Option<&str>, needle: &str) {

@@ -16,8 +16,13 @@
 //!   in side branches hanging off it) is lumped into that body: the dynamics see one rigid
 //!   body per moving joint. Links rigidly attached to the base do not move and are ignored.
 //! - Side branches that start with a moving joint not on the chain (a gripper finger, a
-//!   second arm) are ignored with everything below them: they are treated as absent, not
-//!   as locked.
+//!   second arm) are locked at a stated position (default 0, or the nearest limit when 0
+//!   is outside them; [`Robot::set_branch_position`]) and lumped, with everything below
+//!   them, into the body they hang from. A branch joint with a `<mimic>` of another branch
+//!   joint follows it. Floating and planar joints off the chain are locked at their
+//!   origin. Branches hanging from links rigidly attached to the base are ignored (they
+//!   never move).
+//! - A tip payload ([`Robot::set_payload`]) is one more rigid body on the tip link.
 //! - Joint axes need not be unit vectors (they are normalized); a zero axis is an error.
 //! - Links without `<inertial>` are massless. A massless link is fine, but a chain with no
 //!   mass and no inertia at all is rejected; a joint with nothing massive beyond it gets an
@@ -35,6 +40,7 @@ use nalgebra::Vector3;
 
 mod crba;
 mod forward;
+mod lumping;
 mod rnea;
 
 pub(crate) use rnea::sign;
@@ -126,6 +132,80 @@ impl Robot {
     /// Names of the moving joints, base to tip.
     pub fn joint_names(&self) -> &[String] {
         &self.chain.joint_names
+    }
+
+    /// Names of the side-branch joints locked on the chain (see the module docs), in URDF
+    /// order of discovery from base to tip.
+    pub fn branch_joints(&self) -> impl Iterator<Item = &str> {
+        self.chain.lumping.branches.iter().map(|b| b.name.as_str())
+    }
+
+    /// The position branch joint `name` is locked at, rad (m); a mimic joint reports the
+    /// position it follows. An unknown name is [`crate::Error::InvalidArgument`] listing
+    /// the branch joints.
+    pub fn branch_position(&self, name: &str) -> crate::Result<f64> {
+        let lumping = &self.chain.lumping;
+        Ok(lumping.position(lumping.find(name)?))
+    }
+
+    /// Locks side-branch joint `name` at `position`, rad (m), and re-lumps its body.
+    ///
+    /// Errors ([`crate::Error::InvalidArgument`]): `name` is not a branch joint (the
+    /// message lists them), mimics another joint (set that one), or `position` is not
+    /// finite or outside the joint's URDF limits.
+    pub fn set_branch_position(&mut self, name: &str, position: f64) -> crate::Result<()> {
+        self.chain.lumping.set_position(name, position)?;
+        self.relump();
+        Ok(())
+    }
+
+    /// Sets the payload carried by the tip link, replacing any earlier one (mass 0 removes
+    /// it, whatever `com` and `inertia` say): `mass` in kg, `com` the centre of mass in the tip link frame (m), `inertia` the
+    /// inertia about the COM in the tip link's axes, kg·m^2, in URDF order
+    /// (ixx, ixy, ixz, iyy, iyz, izz).
+    ///
+    /// Errors ([`crate::Error::InvalidArgument`] naming `mass`, `com` or `inertia`): a
+    /// non-finite value, a negative mass, an inertia that is not positive semi-definite.
+    pub fn set_payload(
+        &mut self,
+        mass: f64,
+        com: [f64; 3],
+        inertia: [f64; 6],
+    ) -> crate::Result<()> {
+        crate::validate::finite("mass", &[mass])?;
+        crate::validate::finite("com", &com)?;
+        crate::validate::finite("inertia", &inertia)?;
+        if mass < 0.0 {
+            return Err(crate::Error::invalid(
+                "mass",
+                format!("must be >= 0 kg, got {mass}"),
+            ));
+        }
+        if mass == 0.0 {
+            self.chain.lumping.payload = spatial::BodyInertia::zero();
+            self.relump();
+            return Ok(());
+        }
+        let i_com = urdf::inertia_matrix(inertia);
+        if let Some(moments) = urdf::negative_principal_moments(&i_com) {
+            return Err(crate::Error::invalid(
+                "inertia",
+                format!("is not positive semi-definite (principal moments {moments:?} kg·m^2)"),
+            ));
+        }
+        let pose = spatial::Transform {
+            rot: nalgebra::Matrix3::identity(),
+            trans: Vector3::from(com),
+        };
+        self.chain.lumping.payload = spatial::BodyInertia::from_com(mass, &i_com, &pose);
+        self.relump();
+        Ok(())
+    }
+
+    /// Rebuilds every body's inertia after a branch position or the payload changed.
+    fn relump(&mut self) {
+        let chain = &mut self.chain;
+        chain.lumping.apply(&mut chain.bodies, &chain.tip);
     }
 
     /// Per-joint limits, base to tip.

@@ -1,6 +1,7 @@
 //! URDF -> serial chain: picks the chain between a base and a tip link, lumps every
-//! fixed-joint descendant into the moving body it is rigidly attached to, and precomputes
-//! the constant part of every joint transform.
+//! fixed-joint descendant into the moving body it is rigidly attached to, collects the
+//! side branches (see [`super::lumping`]), and precomputes the constant part of every
+//! joint transform.
 //!
 //! Internal frames: body `i` (the child link of moving joint `i`) is expressed in its URDF
 //! link frame rotated by a constant `Q_i` whose z axis is the joint axis, so that the joint
@@ -11,6 +12,7 @@ use std::collections::HashMap;
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
+use super::lumping::{Attach, Branch, Lumping, Mimic};
 use super::spatial::{BodyInertia, Transform, frame_with_z};
 use super::{JointLimit, JointType, MAX_DOF};
 use crate::error::{Error, Result};
@@ -24,7 +26,7 @@ pub(crate) struct Body {
     pub e: Matrix3<f64>,
     /// Origin of this body's frame in the parent's internal frame at q = 0, m.
     pub p: Vector3<f64>,
-    /// Lumped inertia in this body's internal frame.
+    /// Lumped inertia in this body's internal frame (written by [`Lumping::apply`]).
     pub inertia: BodyInertia,
     /// Coulomb friction magnitude, N·m (N).
     pub friction: f64,
@@ -41,6 +43,8 @@ pub(crate) struct Chain {
     pub tip_link: String,
     /// Pose of the tip link frame in the last body's internal frame.
     pub tip: Transform,
+    /// The parts of every body's inertia: own links, side branches, payload.
+    pub lumping: Lumping,
 }
 
 fn urdf_err(msg: impl Into<String>) -> Error {
@@ -61,6 +65,26 @@ fn origin(pose: &urdf_rs::Pose, what: &str) -> Result<Transform> {
     Ok(Transform::from_xyz_rpy(pose.xyz.0, pose.rpy.0))
 }
 
+/// The symmetric inertia matrix of URDF's (ixx, ixy, ixz, iyy, iyz, izz), kg·m^2.
+pub(crate) fn inertia_matrix(i: [f64; 6]) -> Matrix3<f64> {
+    let [ixx, ixy, ixz, iyy, iyz, izz] = i;
+    Matrix3::new(
+        ixx, ixy, ixz, //
+        ixy, iyy, iyz, //
+        ixz, iyz, izz,
+    )
+}
+
+/// The principal moments of `i` when one is negative beyond rounding (not positive
+/// semi-definite), else `None`.
+pub(crate) fn negative_principal_moments(i: &Matrix3<f64>) -> Option<Vec<f64>> {
+    let eig = SymmetricEigen::new(*i).eigenvalues;
+    let scale = i.norm().max(f64::MIN_POSITIVE);
+    eig.iter()
+        .any(|&l| l < -1e-9 * scale)
+        .then(|| eig.as_slice().to_vec())
+}
+
 /// The inertia of one link in its own frame (zero when it has no `<inertial>`).
 fn link_inertia(link: &urdf_rs::Link) -> Result<BodyInertia> {
     let inertial = &link.inertial;
@@ -75,17 +99,10 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<BodyInertia> {
     if m < 0.0 {
         return Err(urdf_err(format!("{what}: mass must be >= 0, got {m}")));
     }
-    let i_com = Matrix3::new(
-        i.ixx, i.ixy, i.ixz, //
-        i.ixy, i.iyy, i.iyz, //
-        i.ixz, i.iyz, i.izz,
-    );
-    let eig = SymmetricEigen::new(i_com).eigenvalues;
-    let scale = i_com.norm().max(f64::MIN_POSITIVE);
-    if eig.iter().any(|&l| l < -1e-9 * scale) {
+    let i_com = inertia_matrix([i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz]);
+    if let Some(moments) = negative_principal_moments(&i_com) {
         return Err(urdf_err(format!(
-            "{what}: inertia tensor is not positive semi-definite (principal moments {:?})",
-            eig.as_slice()
+            "{what}: inertia tensor is not positive semi-definite (principal moments {moments:?})"
         )));
     }
     let pose = origin(&inertial.origin, &what)?;
@@ -270,20 +287,99 @@ impl<'a> Tree<'a> {
     }
 
     /// Inertia of `link` and all its fixed-joint descendants except the one reached by
-    /// joint `skip`, expressed in the frame in which `link` sits at `pose`.
-    fn lumped(&self, link: usize, pose: &Transform, skip: Option<usize>) -> Result<BodyInertia> {
+    /// joint `skip`, expressed in the frame in which `link` sits at `pose`. Moving joints
+    /// below (except `skip`) start side branches, pushed to `branches` hanging on
+    /// `attach`; floating and planar joints off the chain are locked at their origin.
+    fn lumped(
+        &self,
+        link: usize,
+        pose: &Transform,
+        skip: Option<usize>,
+        attach: Attach,
+        branches: &mut Vec<Branch>,
+    ) -> Result<BodyInertia> {
         let mut sum = link_inertia(&self.model.links[link])?.transformed(pose);
         for &j in &self.child_joints[link] {
-            if Some(j) == skip || self.is_moving(j) {
+            if Some(j) == skip {
                 continue;
             }
             let joint = &self.model.joints[j];
-            let child_pose =
-                pose.compose(&origin(&joint.origin, &format!("joint `{}`", joint.name))?);
-            sum = sum.add(&self.lumped(self.child_link(j), &child_pose, None)?);
+            let what = format!("joint `{}`", joint.name);
+            let child_pose = pose.compose(&origin(&joint.origin, &what)?);
+            let moving = match joint.joint_type {
+                urdf_rs::JointType::Revolute => Some((false, JointType::Revolute)),
+                urdf_rs::JointType::Continuous => Some((false, JointType::Continuous)),
+                urdf_rs::JointType::Prismatic => Some((true, JointType::Prismatic)),
+                _ => None,
+            };
+            let Some((prismatic, ty)) = moving else {
+                let lumped =
+                    self.lumped(self.child_link(j), &child_pose, None, attach, branches)?;
+                sum = sum.add(&lumped);
+                continue;
+            };
+            let limit = joint_limit(joint, ty)?;
+            let k = branches.len();
+            branches.push(Branch {
+                name: joint.name.clone(),
+                attach,
+                origin: child_pose,
+                axis: nalgebra::Unit::new_normalize(unit_axis(joint, &what)?),
+                prismatic,
+                lower: limit.lower,
+                upper: limit.upper,
+                inertia: BodyInertia::zero(),
+                position: Branch::default_position(limit.lower, limit.upper),
+                mimic: None,
+            });
+            let inertia = self.lumped(
+                self.child_link(j),
+                &Transform::identity(),
+                None,
+                Attach::Branch(k),
+                branches,
+            )?;
+            branches[k].inertia = inertia;
         }
         Ok(sum)
     }
+
+    /// Resolves the `<mimic>` tags of branch joints whose master is a branch joint that
+    /// does not mimic in turn; any other mimic is ignored (the joint is locked on its own).
+    fn link_mimics(&self, branches: &mut [Branch]) {
+        let index: HashMap<&str, usize> = branches
+            .iter()
+            .enumerate()
+            .map(|(k, b)| (b.name.as_str(), k))
+            .collect();
+        let mimics: Vec<Option<Mimic>> = branches
+            .iter()
+            .map(|b| {
+                let joint = self.model.joints.iter().find(|j| j.name == b.name)?;
+                let m = joint.mimic.as_ref()?;
+                let master = *index.get(m.joint.as_str())?;
+                let master_joint = self.model.joints.iter().find(|j| j.name == m.joint)?;
+                master_joint.mimic.is_none().then_some(Mimic {
+                    master,
+                    multiplier: m.multiplier.unwrap_or(1.0),
+                    offset: m.offset.unwrap_or(0.0),
+                })
+            })
+            .collect();
+        for (b, m) in branches.iter_mut().zip(mimics) {
+            b.mimic = m;
+        }
+    }
+}
+
+/// The joint's axis, finite and nonzero (not yet normalized).
+fn unit_axis(joint: &urdf_rs::Joint, what: &str) -> Result<Vector3<f64>> {
+    let axis = Vector3::from(joint.axis.xyz.0);
+    check_finite(&format!("{what} axis"), axis.as_slice())?;
+    if axis.norm() < 1e-12 {
+        return Err(urdf_err(format!("{what} has a zero axis")));
+    }
+    Ok(axis)
 }
 
 /// Builds the chain from `base` (default: the root link) to `tip` (default: the only leaf
@@ -354,6 +450,12 @@ pub(crate) fn build(
         base_link: tree.name(base).to_owned(),
         tip_link: tree.name(tip).to_owned(),
         tip: Transform::identity(),
+        lumping: Lumping {
+            rigid: Vec::new(),
+            frames: Vec::new(),
+            branches: Vec::new(),
+            payload: BodyInertia::zero(),
+        },
     };
     // Link-frame inertia of the current body (None while still rigidly on the base),
     // the rotation Q of its internal frame, and the pose of the current link in it.
@@ -379,18 +481,15 @@ pub(crate) fn build(
         match ty {
             None => acc = t_origin,
             Some(ty) => {
-                let axis = Vector3::from(joint.axis.xyz.0);
-                check_finite(&format!("{what} axis"), axis.as_slice())?;
-                if axis.norm() < 1e-12 {
-                    return Err(urdf_err(format!("{what} has a zero axis")));
-                }
+                let axis = unit_axis(joint, &what)?;
                 if chain.bodies.len() == MAX_DOF {
                     return Err(urdf_err(format!(
                         "the chain has more than {MAX_DOF} moving joints"
                     )));
                 }
-                if let (Some(prev), Some(body)) = (current.take(), chain.bodies.last_mut()) {
-                    body.inertia = prev.rotated_into(&q_parent);
+                if let Some(prev) = current.take() {
+                    chain.lumping.rigid.push(prev);
+                    chain.lumping.frames.push(q_parent);
                 }
                 let q_this = frame_with_z(&axis);
                 let limit = joint_limit(joint, ty)?;
@@ -412,11 +511,14 @@ pub(crate) fn build(
         let link = tree.child_link(j);
         if let Some(sum) = current.as_mut() {
             let skip = path.get(k + 1).copied();
-            *sum = sum.add(&tree.lumped(link, &acc, skip)?);
+            let attach = Attach::Body(chain.bodies.len() - 1);
+            let lumped = tree.lumped(link, &acc, skip, attach, &mut chain.lumping.branches)?;
+            *sum = sum.add(&lumped);
         }
     }
-    if let (Some(prev), Some(body)) = (current, chain.bodies.last_mut()) {
-        body.inertia = prev.rotated_into(&q_parent);
+    if let Some(prev) = current {
+        chain.lumping.rigid.push(prev);
+        chain.lumping.frames.push(q_parent);
     }
     if chain.bodies.is_empty() {
         return Err(urdf_err(format!(
@@ -428,6 +530,8 @@ pub(crate) fn build(
         rot: q_parent.transpose() * acc.rot,
         trans: q_parent.transpose() * acc.trans,
     };
+    tree.link_mimics(&mut chain.lumping.branches);
+    chain.lumping.apply(&mut chain.bodies, &chain.tip);
     let inert = chain
         .bodies
         .iter()
