@@ -539,6 +539,12 @@ enum TpjStatus tpj_plan(const struct TpjRobot *robot,
 // the root link, and the single leaf link). On success `*robot` is a new handle to free
 // with `tpj_robot_free`; on failure it is set to NULL.
 //
+// Nothing that hangs off the chain is dropped: links on fixed joints are lumped into the
+// moving body they are attached to, and side branches (moving joints off the chain, such
+// as gripper fingers) are locked at position 0 (or the nearest limit when 0 is outside
+// them; see `tpj_robot_set_branch_position`) and lumped, with everything below them,
+// into the body they hang from. A tip payload is set with `tpj_robot_set_payload`.
+//
 // # Safety
 // `path`, `base_link`, `tip_link` are NULL or NUL-terminated; `robot` is NULL or writable.
 enum TpjStatus tpj_robot_load_urdf(const char *path,

@@ -123,6 +123,27 @@ pub unsafe extern "C" fn tpj_robot_dof(robot: *const TpjRobot, dof: *mut usize) 
     })
 }
 
+/// The body of every name function: the name `pick` chooses on `robot` (with what it is,
+/// for the messages), copied to `buffer` and `length` as [`write_text`] does.
+///
+/// # Safety
+/// `robot` is NULL or a live handle; `buffer` is NULL or `len` writable bytes; `length` is
+/// NULL or writable.
+unsafe fn copy_name(
+    function: &str,
+    robot: *const TpjRobot,
+    (buffer, len, length): (*mut c_char, usize, *mut usize),
+    pick: impl FnOnce(&Robot) -> tpj_core::Result<(String, String)>,
+) -> TpjStatus {
+    call(function, || {
+        // SAFETY: checked for NULL; live by the caller's contract.
+        let robot = unsafe { reference(robot, "robot") }?;
+        let (name, what) = pick(&robot.robot)?;
+        // SAFETY: forwarded to the caller.
+        unsafe { write_text(&name, &what, buffer, len, length) }
+    })
+}
+
 /// Copies the URDF name of moving joint `index` (0 = nearest the base, the order of every
 /// joint array of the API) NUL-terminated into `buffer` of `len` bytes, and its length
 /// without the NUL to `*length` (`length` may be NULL). Call with `buffer = NULL, len = 0`
@@ -140,27 +161,19 @@ pub unsafe extern "C" fn tpj_robot_joint_name(
     len: usize,
     length: *mut usize,
 ) -> TpjStatus {
-    call("tpj_robot_joint_name", || {
-        // SAFETY: checked for NULL; live by the caller's contract.
-        let robot = unsafe { reference(robot, "robot") }?;
-        let names = robot.robot.joint_names();
-        let name = names.get(index).ok_or_else(|| {
-            Error::invalid(
-                "index",
-                format!("is {index}, the robot has {} joints", names.len()),
-            )
-        })?;
-        // SAFETY: forwarded to the caller.
-        unsafe {
-            write_text(
-                name,
-                &format!("the name of joint {index}"),
-                buffer,
-                len,
-                length,
-            )
-        }
-    })
+    // SAFETY: forwarded to the caller.
+    unsafe {
+        copy_name("tpj_robot_joint_name", robot, (buffer, len, length), |r| {
+            let names = r.joint_names();
+            let name = names.get(index).ok_or_else(|| {
+                Error::invalid(
+                    "index",
+                    format!("is {index}, the robot has {} joints", names.len()),
+                )
+            })?;
+            Ok((name.clone(), format!("the name of joint {index}")))
+        })
+    }
 }
 
 /// Copies the name of the chain's base link (the frame of gravity and poses) as
@@ -175,20 +188,12 @@ pub unsafe extern "C" fn tpj_robot_base_link(
     len: usize,
     length: *mut usize,
 ) -> TpjStatus {
-    call("tpj_robot_base_link", || {
-        // SAFETY: checked for NULL; live by the caller's contract.
-        let robot = unsafe { reference(robot, "robot") }?;
-        // SAFETY: forwarded to the caller.
-        unsafe {
-            write_text(
-                robot.robot.base_link(),
-                "the base link name",
-                buffer,
-                len,
-                length,
-            )
-        }
-    })
+    // SAFETY: forwarded to the caller.
+    unsafe {
+        copy_name("tpj_robot_base_link", robot, (buffer, len, length), |r| {
+            Ok((r.base_link().to_owned(), "the base link name".to_owned()))
+        })
+    }
 }
 
 /// Copies the name of the chain's tip link (the frame of the payload) as
@@ -203,20 +208,12 @@ pub unsafe extern "C" fn tpj_robot_tip_link(
     len: usize,
     length: *mut usize,
 ) -> TpjStatus {
-    call("tpj_robot_tip_link", || {
-        // SAFETY: checked for NULL; live by the caller's contract.
-        let robot = unsafe { reference(robot, "robot") }?;
-        // SAFETY: forwarded to the caller.
-        unsafe {
-            write_text(
-                robot.robot.tip_link(),
-                "the tip link name",
-                buffer,
-                len,
-                length,
-            )
-        }
-    })
+    // SAFETY: forwarded to the caller.
+    unsafe {
+        copy_name("tpj_robot_tip_link", robot, (buffer, len, length), |r| {
+            Ok((r.tip_link().to_owned(), "the tip link name".to_owned()))
+        })
+    }
 }
 
 /// Writes the number of side-branch joints to `*count`: moving joints off the chain (a
@@ -252,20 +249,24 @@ pub unsafe extern "C" fn tpj_robot_branch_joint_name(
     len: usize,
     length: *mut usize,
 ) -> TpjStatus {
-    call("tpj_robot_branch_joint_name", || {
-        // SAFETY: checked for NULL; live by the caller's contract.
-        let robot = unsafe { reference(robot, "robot") }?;
-        let count = robot.robot.branch_joints().count();
-        let name = robot.robot.branch_joints().nth(index).ok_or_else(|| {
-            Error::invalid(
-                "index",
-                format!("is {index}, the robot has {count} branch joints"),
-            )
-        })?;
-        let what = format!("the name of branch joint {index}");
-        // SAFETY: forwarded to the caller.
-        unsafe { write_text(name, &what, buffer, len, length) }
-    })
+    // SAFETY: forwarded to the caller.
+    unsafe {
+        copy_name(
+            "tpj_robot_branch_joint_name",
+            robot,
+            (buffer, len, length),
+            |r| {
+                let count = r.branch_joints().count();
+                let name = r.branch_joints().nth(index).ok_or_else(|| {
+                    Error::invalid(
+                        "index",
+                        format!("is {index}, the robot has {count} branch joints"),
+                    )
+                })?;
+                Ok((name.to_owned(), format!("the name of branch joint {index}")))
+            },
+        )
+    }
 }
 
 /// Writes the position side-branch joint `joint` is locked at to `*position`, rad (m).
