@@ -37,7 +37,8 @@ struct Cli {
 enum Command {
     /// Plan a trajectory and report its duration, planning time and limit usage.
     Plan(Box<PlanArgs>),
-    /// Write the natural cubic spline through joint waypoints as PPoly JSON (for --ppoly).
+    /// Write a cubic spline (natural, clamped or not-a-knot ends) through joint waypoints
+    /// as PPoly JSON (for --ppoly).
     Spline(SplineArgs),
     /// Plan with every method (torque-only, jerk-limited, convex reference) on the same
     /// inputs and print them side by side: planning time, duration, peak torque and jerk
@@ -93,11 +94,29 @@ struct SplineArgs {
     /// Output JSON file {"breaks": [...], "c": [...]} (scipy PPoly layout).
     #[arg(long)]
     out: PathBuf,
+    /// End conditions, as scipy's `bc_type`: natural (q'' = 0), clamped (q' = 0: the
+    /// joints at rest at the ends) or not-a-knot.
+    #[arg(long, value_enum, default_value_t = Ends::Natural)]
+    ends: Ends,
+}
+
+/// `--ends` of `tpj spline`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Ends {
+    Natural,
+    Clamped,
+    NotAKnot,
 }
 
 fn spline(args: &SplineArgs) -> Result<(), Error> {
     let w = tpj_core::io::read_waypoints_csv(&args.waypoints)?;
-    let (breaks, coeffs) = tpj_core::path::cubic::natural_cubic(&w.values, w.n, w.dof)?;
+    use tpj_core::path::cubic::{CubicEnds, cubic_spline};
+    let ends = match args.ends {
+        Ends::Natural => CubicEnds::Natural,
+        Ends::Clamped => CubicEnds::Clamped,
+        Ends::NotAKnot => CubicEnds::NotAKnot,
+    };
+    let (breaks, coeffs) = cubic_spline(&w.values, w.n, w.dof, ends)?;
     let k = breaks.len() - 1;
     let c: Vec<Vec<&[f64]>> = (0..4)
         .map(|m| {

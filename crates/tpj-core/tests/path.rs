@@ -3,6 +3,7 @@
 //! benchmark paths.
 
 use tpj_core::path::SplineEnds;
+use tpj_core::path::cubic::{CubicEnds, cubic_spline};
 use tpj_core::{Error, Path};
 
 /// A small deterministic generator (xorshift64*), uniform in [lo, hi).
@@ -631,5 +632,169 @@ fn benchmark_paths_are_valid_and_within_limits() {
     for j in 0..dof {
         let r = reversals(&path, j);
         assert!(r >= 3, "industrial6_fig6 joint {j} reverses only {r} times");
+    }
+}
+
+/// Five 3-joint waypoints, and scipy 1.x `CubicSpline(s, w, bc_type=...)` on their chord
+/// breakpoints: `c[:, :, 1].T` (joint 1, per segment, highest power first).
+const SPLINE_WAYPOINTS: [f64; 15] = [
+    0.0, 0.5, -0.3, 0.4, 0.9, 0.1, 1.1, 0.2, 0.6, 1.3, -0.4, 0.2, 0.7, -0.1, -0.5,
+];
+const SCIPY_JOINT1: [(CubicEnds, [[f64; 4]; 4]); 3] = [
+    (
+        CubicEnds::Natural,
+        [
+            [
+                -0.47840234008564725,
+                1.6653345369377348e-16,
+                0.8069833924307364,
+                0.5,
+            ],
+            [
+                0.2874181267335875,
+                -0.994340591385823,
+                0.11808402270740437,
+                0.9,
+            ],
+            [
+                0.45284046914511894,
+                -0.03805422324302593,
+                -1.0268972153594973,
+                0.2,
+            ],
+            [
+                -0.33643933365501083,
+                0.9785701086011805,
+                -0.3230795733937822,
+                -0.4,
+            ],
+        ],
+    ),
+    (
+        CubicEnds::Clamped,
+        [
+            [
+                -1.6007954342987738,
+                1.9423969432252381,
+                2.0021087780262737e-16,
+                0.5,
+            ],
+            [
+                0.42140100891879484,
+                -1.3847938864504776,
+                0.3863187299158396,
+                0.9,
+            ],
+            [
+                0.5636102749770949,
+                0.017275095525017214,
+                -1.1303329774801276,
+                0.2,
+            ],
+            [
+                -0.8260270933643844,
+                1.282577024702861,
+                -0.15761272000724535,
+                -0.4,
+            ],
+        ],
+    ),
+    (
+        CubicEnds::NotAKnot,
+        [
+            [
+                0.22071039926680788,
+                -1.221306161545996,
+                1.3175550068993933,
+                0.5,
+            ],
+            [
+                0.22071039926680783,
+                -0.7625682111992874,
+                -0.05691347687207408,
+                0.9,
+            ],
+            [
+                0.2737344385576037,
+                -0.028229189075468952,
+                -0.9339502205641579,
+                0.2,
+            ],
+            [
+                0.27373443855760315,
+                0.5863031013506161,
+                -0.5163259453181301,
+                -0.4,
+            ],
+        ],
+    ),
+];
+
+#[test]
+fn cubic_splines_match_scipy_and_their_end_conditions() {
+    let (n, dof) = (5, 3);
+    for (ends, reference) in SCIPY_JOINT1 {
+        let (breaks, c) = cubic_spline(&SPLINE_WAYPOINTS, n, dof, ends).unwrap();
+        let k = n - 1;
+        for (seg, row) in reference.iter().enumerate() {
+            for (m, want) in row.iter().enumerate() {
+                let got = c[(m * k + seg) * dof + 1];
+                assert!(
+                    (got - want).abs() < 1e-12,
+                    "{ends:?} segment {seg} power {}: {got} vs scipy {want}",
+                    3 - m
+                );
+            }
+        }
+        // Every joint: through the waypoints, C^2 at the interior ones, and the ends.
+        let path = Path::from_ppoly(&breaks, &c, 3, dof).unwrap();
+        for (i, &s) in breaks.iter().enumerate() {
+            for j in 0..dof {
+                assert!((d(&path, s, 0)[j] - SPLINE_WAYPOINTS[i * dof + j]).abs() < 1e-12);
+            }
+        }
+        let (s0, s1) = (breaks[0], breaks[k]);
+        let q3 = |s: f64| d(&path, s, 3);
+        for j in 0..dof {
+            let (first, last) = match ends {
+                CubicEnds::Natural => (d(&path, s0, 2)[j], d(&path, s1, 2)[j]),
+                CubicEnds::Clamped => (d(&path, s0, 1)[j], d(&path, s1, 1)[j]),
+                // q''' of the first two segments (and of the last two) agree.
+                CubicEnds::NotAKnot => (
+                    q3(0.5 * (breaks[0] + breaks[1]))[j] - q3(0.5 * (breaks[1] + breaks[2]))[j],
+                    q3(0.5 * (breaks[k - 1] + breaks[k]))[j]
+                        - q3(0.5 * (breaks[k - 2] + breaks[k - 1]))[j],
+                ),
+            };
+            assert!(
+                first.abs() < 1e-12 && last.abs() < 1e-12,
+                "{ends:?} joint {j}: {first}, {last}"
+            );
+        }
+    }
+}
+
+#[test]
+fn short_not_a_knot_splines_are_the_parabola_and_the_line() {
+    // scipy: three points give the parabola (c[0] = 0), two the straight line.
+    let w3 = &SPLINE_WAYPOINTS[..9];
+    let (_, c) = cubic_spline(w3, 3, 3, CubicEnds::NotAKnot).unwrap();
+    let scipy_joint0 = [
+        [0.0, 0.02986805729148945, 0.5566570720887302, 0.0],
+        [0.0, 0.029868057291491276, 0.5980434662905216, 0.4],
+    ];
+    for (seg, row) in scipy_joint0.iter().enumerate() {
+        for (m, want) in row.iter().enumerate() {
+            assert!(
+                (c[(m * 2 + seg) * 3] - want).abs() < 1e-12,
+                "segment {seg} power {}",
+                3 - m
+            );
+        }
+    }
+    let (breaks, c) = cubic_spline(&SPLINE_WAYPOINTS[..6], 2, 3, CubicEnds::NotAKnot).unwrap();
+    for j in 0..3 {
+        let slope = (SPLINE_WAYPOINTS[3 + j] - SPLINE_WAYPOINTS[j]) / breaks[1];
+        assert!(c[j].abs() < 1e-15 && c[3 + j].abs() < 1e-15 && (c[6 + j] - slope).abs() < 1e-15);
     }
 }
