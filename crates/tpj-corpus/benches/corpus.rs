@@ -1,0 +1,436 @@
+//! The planners on the robustness corpus (`tpj_corpus`): for every case the torque-only
+//! plan, the jerk-limited plan and (with `--reference`) the converged convex reference,
+//! each timed in the same run; every jerk-limited result sampled at 1 kHz (torque by RNEA,
+//! analytic joint jerk) against its limits. Reports distributions per half (median, p95,
+//! max), per path kind, the fallbacks taken and the worst cases, and writes one CSV row
+//! per case.
+//!
+//!     cargo bench -p tpj-corpus --bench corpus                        # jerk vs torque
+//!     cargo bench -p tpj-corpus --bench corpus -- --reference         # and the reference
+//!     cargo bench -p tpj-corpus --bench corpus -- --half tuning --kind cubic-clamped
+//!     cargo bench -p tpj-corpus --bench corpus -- --grid 500 --csv out.csv
+//!
+//! Timing: the torque-only plan is the median of 5 calls, the jerk-limited plan and the
+//! reference the lower of 2 (1 above 2 s), single-threaded, one case after the other.
+//! Duration ratios are against the reference where it was run and converged, and against
+//! the torque-only plan (the lower bound of every jerk-limited plan) always.
+
+use std::io::Write;
+use std::sync::Arc;
+use std::time::Instant;
+
+use clap::Parser;
+use tpj_core::metrics::Stats;
+use tpj_core::plan::plan_details;
+use tpj_core::{Method, Trajectory};
+use tpj_corpus::{Case, Corpus, Half, JERK_MAX, PathKind};
+
+/// Relative excess over a limit that still counts as within it (rounding).
+const LIMIT_TOL: f64 = 1e-6;
+/// Sampling period of the limit checks, s.
+const SERVO: f64 = 1e-3;
+
+#[derive(Parser)]
+struct Args {
+    /// Also plan the convex reference (`TPJ_METHOD_JERK_CONVEX`); slow.
+    #[arg(long)]
+    reference: bool,
+    /// Only this half: tuning or held-out.
+    #[arg(long)]
+    half: Option<String>,
+    /// Only this path kind (e.g. cubic-clamped, dense-polyline).
+    #[arg(long)]
+    kind: Option<String>,
+    /// Only this robot (e.g. ur5e, erd-xarm7).
+    #[arg(long)]
+    robot: Option<String>,
+    /// Only cases on this many grid points.
+    #[arg(long)]
+    grid: Option<usize>,
+    /// At most this many cases (after the filters).
+    #[arg(long)]
+    limit: Option<usize>,
+    /// Where the per-case CSV goes.
+    #[arg(long, default_value = "target/corpus/results.csv")]
+    csv: std::path::PathBuf,
+    /// `cargo bench` passes this; ignored.
+    #[arg(long, hide = true)]
+    bench: bool,
+}
+
+/// One method's result on one case.
+#[derive(Debug, Clone, Default)]
+struct Run {
+    ok: bool,
+    error: String,
+    seconds: f64,
+    duration: f64,
+    /// Largest fraction of any limit (torque, velocity, jerk) at the 1 kHz samples.
+    worst_fraction: f64,
+}
+
+/// The jerk-limited run with what the refinement did.
+#[derive(Debug, Clone, Default)]
+struct JerkRun {
+    run: Run,
+    guide: String,
+    scale: f64,
+    dents: usize,
+    rounds: usize,
+}
+
+struct Row<'a> {
+    case: &'a Case,
+    torque: Run,
+    jerk: JerkRun,
+    reference: Option<Run>,
+}
+
+/// Wall time of `f` and its result: the median of `runs` calls (a call over 2 s runs once).
+fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let started = Instant::now();
+    let mut out = f();
+    let first = started.elapsed().as_secs_f64();
+    if first > 2.0 || runs <= 1 {
+        return (first, out);
+    }
+    let mut times = vec![first];
+    for _ in 1..runs {
+        let t = Instant::now();
+        out = f();
+        times.push(t.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    (times[times.len() / 2], out)
+}
+
+/// The largest limit fraction of `traj` at the servo samples (torque by RNEA, velocity,
+/// analytic jerk against [`JERK_MAX`] when `jerk`).
+fn worst_fraction(case: &Case, traj: &Trajectory, jerk: bool) -> Result<f64, String> {
+    let robot = traj.robot();
+    let options = case.options(Method::Torque, robot.dof());
+    let limits = options.limits(robot).map_err(|e| e.to_string())?;
+    let jerk_max = vec![JERK_MAX; robot.dof()];
+    let stats = Stats::measure(traj, &limits, jerk.then_some(&jerk_max[..]), SERVO)
+        .map_err(|e| e.to_string())?;
+    let p = &stats.peaks;
+    let mut worst = p
+        .tau_fraction
+        .iter()
+        .chain(&p.qd_fraction)
+        .fold(0.0_f64, |a, &b| a.max(b));
+    if let Some(j) = &stats.jerk_fraction {
+        worst = j.iter().fold(worst, |a, &b| a.max(b));
+    }
+    Ok(worst)
+}
+
+fn run_case<'a>(corpus: &Corpus, case: &'a Case, reference: bool) -> Row<'a> {
+    let robot = corpus.robot(case);
+    let path = match case.path.build(robot.dof()) {
+        Ok(p) => Arc::new(p),
+        Err(e) => panic!("{}: the corpus path does not build: {e}", case.id),
+    };
+    let plan = |method: Method, runs: usize| {
+        let options = case.options(method, robot.dof());
+        timed(runs, || plan_details(robot, &path, &options))
+    };
+    let finish =
+        |seconds: f64, result: &tpj_core::Result<tpj_core::plan::PlanDetails>, jerk: bool| {
+            match result {
+                Ok(d) => {
+                    let worst = worst_fraction(case, &d.trajectory, jerk);
+                    Run {
+                        ok: true,
+                        error: worst.clone().err().unwrap_or_default(),
+                        seconds,
+                        duration: d.trajectory.duration(),
+                        worst_fraction: worst.unwrap_or(f64::NAN),
+                    }
+                }
+                Err(e) => Run {
+                    error: e.to_string(),
+                    seconds,
+                    ..Run::default()
+                },
+            }
+        };
+    let (t, r) = plan(Method::Torque, 5);
+    let torque = finish(t, &r, false);
+    let (t, r) = plan(Method::Jerk, 2);
+    let mut jerk = JerkRun {
+        run: finish(t, &r, true),
+        ..JerkRun::default()
+    };
+    if let Ok(Some(stats)) = r.as_ref().map(|d| d.refinement.as_ref()) {
+        jerk.guide = format!("{:?}", stats.guide);
+        jerk.scale = stats.scale;
+        jerk.dents = stats.dents.len();
+        jerk.rounds = stats.rounds;
+    }
+    let reference = reference.then(|| {
+        let (t, r) = plan(Method::JerkConvex, 2);
+        finish(t, &r, true)
+    });
+    Row {
+        case,
+        torque,
+        jerk,
+        reference,
+    }
+}
+
+/// (median, p95, max) of `v` (NaN for none).
+fn spread(mut v: Vec<f64>) -> (f64, f64, f64) {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    (at(0.5), at(0.95), v[v.len() - 1])
+}
+
+fn fmt3((m, p, x): (f64, f64, f64), digits: usize) -> String {
+    format!("{m:.digits$} / {p:.digits$} / {x:.digits$}")
+}
+
+/// Duration of the jerk-limited plan over the converged reference's (NaN where either
+/// failed or the reference was not run).
+fn over_reference(r: &Row) -> f64 {
+    match &r.reference {
+        Some(c) if c.ok && r.jerk.run.ok => r.jerk.run.duration / c.duration,
+        _ => f64::NAN,
+    }
+}
+
+fn summary(title: &str, rows: &[&Row]) {
+    let planned: Vec<&&Row> = rows
+        .iter()
+        .filter(|r| r.jerk.run.ok && r.torque.ok)
+        .collect();
+    let failed = rows.len() - planned.len();
+    let violations = planned
+        .iter()
+        .filter(|r| {
+            r.jerk.run.worst_fraction.is_nan() || r.jerk.run.worst_fraction > 1.0 + LIMIT_TOL
+        })
+        .count();
+    let slowed = planned.iter().filter(|r| r.jerk.scale < 1.0).count();
+    let time_ratio = spread(
+        planned
+            .iter()
+            .map(|r| r.jerk.run.seconds / r.torque.seconds)
+            .collect(),
+    );
+    let over_torque = spread(
+        planned
+            .iter()
+            .map(|r| r.jerk.run.duration / r.torque.duration)
+            .collect(),
+    );
+    let over_ref = spread(planned.iter().map(|r| over_reference(r)).collect());
+    let jerk_ms = spread(planned.iter().map(|r| r.jerk.run.seconds * 1e3).collect());
+    // A reference slower than the jerk-limited plan has not converged to the optimum.
+    let reference_behind = planned
+        .iter()
+        .filter(|r| over_reference(r) < 1.0 - 1e-4)
+        .count();
+    println!(
+        "| {title} | {} | {failed} | {violations} | {slowed} | {reference_behind} | {} | {} | {} | {} |",
+        rows.len(),
+        fmt3(jerk_ms, 1),
+        fmt3(time_ratio, 1),
+        fmt3(over_torque, 3),
+        fmt3(over_ref, 4),
+    );
+}
+
+fn table_header(first: &str) {
+    println!(
+        "| {first} | cases | failed | over a limit | slowed down | reference behind | jerk plan, ms | \
+         time / torque-only | T / torque-only T | T / reference T |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+}
+
+fn write_csv(path: &std::path::Path, rows: &[Row]) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(
+        f,
+        "id,half,kind,robot,grid,torque_ok,torque_s,torque_T,jerk_ok,jerk_s,jerk_T,jerk_worst,\
+         guide,scale,dents,rounds,reference_ok,reference_s,reference_T,reference_worst,error"
+    )?;
+    for r in rows {
+        let c = r.case;
+        let reference = r.reference.clone().unwrap_or_default();
+        let robot = c.id.split('/').next().unwrap_or("");
+        writeln!(
+            f,
+            "{},{},{},{robot},{},{},{:.6e},{:.6},{},{:.6e},{:.6},{:.7},{},{},{},{},{},{:.6e},{:.6},{:.7},\"{}\"",
+            c.id,
+            c.half.name(),
+            c.kind.name(),
+            c.grid_points,
+            r.torque.ok,
+            r.torque.seconds,
+            r.torque.duration,
+            r.jerk.run.ok,
+            r.jerk.run.seconds,
+            r.jerk.run.duration,
+            r.jerk.run.worst_fraction,
+            r.jerk.guide,
+            r.jerk.scale,
+            r.jerk.dents,
+            r.jerk.rounds,
+            reference.ok,
+            reference.seconds,
+            reference.duration,
+            reference.worst_fraction,
+            [&r.torque.error, &r.jerk.run.error, &reference.error]
+                .iter()
+                .filter(|e| !e.is_empty())
+                .map(|e| e.replace('"', "'"))
+                .collect::<Vec<_>>()
+                .join("; ")
+        )?;
+    }
+    f.flush()
+}
+
+/// One line per case on stderr while the bench runs.
+fn progress(i: usize, n: usize, row: &Row) {
+    let case = row.case;
+    eprintln!(
+        "[{}/{}] {} N={}: torque {:.2} ms, jerk {:.1} ms (T {:.4} s / {:.4} s, worst {:.6}, {}{}){}",
+        i + 1,
+        n,
+        case.id,
+        case.grid_points,
+        row.torque.seconds * 1e3,
+        row.jerk.run.seconds * 1e3,
+        row.jerk.run.duration,
+        row.torque.duration,
+        row.jerk.run.worst_fraction,
+        row.jerk.guide,
+        if row.jerk.scale < 1.0 {
+            format!(", SLOWED DOWN x{}", row.jerk.scale)
+        } else {
+            String::new()
+        },
+        match &row.reference {
+            Some(r) => format!(
+                ", reference {:.1} ms T {:.4} s",
+                r.seconds * 1e3,
+                r.duration
+            ),
+            None => String::new(),
+        }
+    );
+    if !row.jerk.run.error.is_empty() {
+        eprintln!("    {}", row.jerk.run.error);
+    }
+}
+
+fn main() {
+    let args = Args::parse();
+    let corpus = Corpus::generate().unwrap_or_else(|e| {
+        eprintln!("{e}");
+        std::process::exit(2)
+    });
+    let chosen: Vec<&Case> = corpus
+        .cases
+        .iter()
+        .filter(|c| args.half.as_deref().is_none_or(|h| h == c.half.name()))
+        .filter(|c| args.kind.as_deref().is_none_or(|k| k == c.kind.name()))
+        .filter(|c| {
+            args.robot
+                .as_deref()
+                .is_none_or(|r| r == corpus.robots[c.robot].0.name)
+        })
+        .filter(|c| args.grid.is_none_or(|g| g == c.grid_points))
+        .take(args.limit.unwrap_or(usize::MAX))
+        .collect();
+    let started = Instant::now();
+    let mut rows = Vec::new();
+    for (i, case) in chosen.iter().enumerate() {
+        let row = run_case(&corpus, case, args.reference);
+        progress(i, chosen.len(), &row);
+        rows.push(row);
+    }
+    if let Err(e) = write_csv(&args.csv, &rows) {
+        eprintln!("{}: {e}", args.csv.display());
+    }
+
+    report(&rows, started.elapsed().as_secs_f64());
+}
+
+/// The tables on stdout: per half, per path kind, per grid size, and the worst cases.
+fn report(rows: &[Row], seconds: f64) {
+    println!(
+        "corpus: {} cases in {:.0} s, {} ({} cores)",
+        rows.len(),
+        seconds,
+        std::env::consts::ARCH,
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
+    println!("median / p95 / max over the cases; times in one run, single-threaded\n");
+    table_header("half");
+    for half in [Half::Tuning, Half::HeldOut] {
+        let of: Vec<&Row> = rows.iter().filter(|r| r.case.half == half).collect();
+        if !of.is_empty() {
+            summary(half.name(), &of);
+        }
+    }
+    println!();
+    table_header("path kind (both halves)");
+    for kind in PathKind::ALL {
+        let of: Vec<&Row> = rows.iter().filter(|r| r.case.kind == kind).collect();
+        if !of.is_empty() {
+            summary(kind.name(), &of);
+        }
+    }
+    println!();
+    table_header("grid points (both halves)");
+    for grid in [100, 500, 2000] {
+        let of: Vec<&Row> = rows.iter().filter(|r| r.case.grid_points == grid).collect();
+        if !of.is_empty() {
+            summary(&grid.to_string(), &of);
+        }
+    }
+    let mut worst: Vec<&Row> = rows.iter().collect();
+    worst.sort_by(|a, b| {
+        let key = |r: &Row| {
+            let over = over_reference(r);
+            if over.is_finite() {
+                over
+            } else {
+                r.jerk.run.duration / r.torque.duration
+            }
+        };
+        key(b).total_cmp(&key(a))
+    });
+    println!("\nworst 10 by T / reference T (else T / torque-only T):\n");
+    println!(
+        "| case | N | jerk plan, ms | T, s | torque-only T, s | reference T, s | guide | dents |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---|---:|");
+    for r in worst.iter().take(10) {
+        println!(
+            "| {} | {} | {:.1} | {:.4} | {:.4} | {} | {} | {} |",
+            r.case.id,
+            r.case.grid_points,
+            r.jerk.run.seconds * 1e3,
+            r.jerk.run.duration,
+            r.torque.duration,
+            r.reference
+                .as_ref()
+                .map_or("-".to_owned(), |c| format!("{:.4}", c.duration)),
+            r.jerk.guide,
+            r.jerk.dents
+        );
+    }
+}
