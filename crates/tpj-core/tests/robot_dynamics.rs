@@ -664,10 +664,13 @@ fn fixed_joint_lumping_equals_pre_merged_links() {
     split_joints.push(fixed("fa", "l1", "l1a", pa));
     split_joints.push(fixed("fb", "l1a", "l1b", pb));
     split_joints.push(fixed("fc", "l1", "l1c", pc));
-    // A moving side branch off l1 that is not on the chain: ignored with its subtree.
+    // A moving side branch off l1 that is not on the chain: locked at position 0 and
+    // lumped into l1 like a fixed joint there.
+    let finger = body(&mut rng);
+    let finger_pose = (Vector3::new(0.1, 0.0, 0.0), Matrix3::identity());
     split_links.push(TLink {
         name: "finger".into(),
-        inertial: Some(body(&mut rng)),
+        inertial: Some(finger),
     });
     split_joints.push(TJoint {
         name: "finger_joint".into(),
@@ -699,6 +702,7 @@ fn fixed_joint_lumping_equals_pre_merged_links() {
         in_l1(ba, pa),
         in_l1(bb, pab),
         in_l1(bc, pc),
+        in_l1(finger, finger_pose),
     ]);
     links[2].inertial = Some((merged.0, merged.1, Matrix3::identity(), merged.2));
     let j0 = &mut joints[0];
