@@ -101,8 +101,9 @@ int main(int argc, char **argv) {
     if (interface == name) {
         /* A dry run on emulated drives, often on a desktop without SCHED_FIFO: missed
          * deadlines are counted and reported but do not stop the motion. On real drives
-         * keep the default budget (and run with a real-time priority). */
+         * keep the default fault criteria (and run with a real-time priority). */
         config.overrun_budget = UINT32_MAX;
+        config.overrun_run = UINT32_MAX;
         config.lost_frame_budget = 1000;
     }
     TpjExecutor *executor = NULL;

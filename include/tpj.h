@@ -174,9 +174,12 @@ typedef struct TpjExecutorConfig {
   double settle_time;
   // Consecutive cycles without a returned frame that count as a lost link (default 20).
   uint32_t link_loss_cycles;
-  // Lost frames tolerated per execution (default 10).
+  // Cycles without fresh feedback (a frame lost, late or with a wrong working counter)
+  // tolerated within any `fault_window`; one more stops the motion with
+  // `TPJ_ERR_LOST_FRAMES` (default 20).
   uint32_t lost_frame_budget;
-  // Overrun cycles tolerated per execution (default 10).
+  // Overruns tolerated within any `fault_window` (a cycle that missed k deadlines
+  // counts k); one more stops the motion with `TPJ_ERR_OVERRUN` (default 20).
   uint32_t overrun_budget;
   // Use distributed clocks (SYNC0) on drives that support them (default 1).
   int32_t distributed_clocks;
@@ -196,6 +199,15 @@ typedef struct TpjExecutorConfig {
   // Time over which the difference between the actual position and the trajectory's
   // start (at most `start_tolerance`) is blended out of the commands, s (default 0.1).
   double start_blend_time;
+  // Consecutive cycles without fresh feedback tolerated; one more stops the motion
+  // (default 10). Added in 0.2, as the two below: a 0.1 caller's smaller struct gets the
+  // defaults, and its budgets count per fault window instead of per execution.
+  uint32_t lost_frame_run;
+  // Consecutive overruns tolerated; one more stops the motion (default 10).
+  uint32_t overrun_run;
+  // The window of `lost_frame_budget` and `overrun_budget`, s, at least one cycle
+  // (default 0.1: the SyncManager watchdog time most drives default to).
+  double fault_window;
 } TpjExecutorConfig;
 
 // What `tpj_execute` hands back. The caller sets it up with `tpj_exec_report_init` (or
@@ -220,9 +232,10 @@ typedef struct TpjExecReport {
   // Mean and largest CPU time per cycle in tpj's own code, ns.
   double work_mean_ns;
   double work_max_ns;
-  // Cycles that missed their deadline.
+  // Overruns in all (a cycle that missed k deadlines counts k).
   uint64_t overruns;
-  // Frames lost or returned with a wrong working counter.
+  // Cycles without fresh feedback in all (frames lost, late or with a wrong working
+  // counter).
   uint64_t lost_frames;
   // Largest |actual - commanded| position seen, rad, and its joint.
   double max_following_error;
@@ -249,6 +262,14 @@ typedef struct TpjExecReport {
   double *actual_position;
   double *actual_velocity;
   double *actual_torque;
+  // The longest run of consecutive cycles without fresh feedback, and the most such
+  // cycles in any fault window (added in 0.2).
+  uint64_t lost_frames_longest_run;
+  uint64_t lost_frames_worst_window;
+  // The longest run of consecutive overruns, and the most overruns in any fault window
+  // (added in 0.2).
+  uint64_t overruns_longest_run;
+  uint64_t overruns_worst_window;
 } TpjExecReport;
 
 // Options of `tpj_plan`. Fill with `tpj_plan_options_default`, then change fields.

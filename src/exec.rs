@@ -65,9 +65,12 @@ pub struct TpjExecutorConfig {
     pub settle_time: f64,
     /// Consecutive cycles without a returned frame that count as a lost link (default 20).
     pub link_loss_cycles: u32,
-    /// Lost frames tolerated per execution (default 10).
+    /// Cycles without fresh feedback (a frame lost, late or with a wrong working counter)
+    /// tolerated within any `fault_window`; one more stops the motion with
+    /// `TPJ_ERR_LOST_FRAMES` (default 20).
     pub lost_frame_budget: u32,
-    /// Overrun cycles tolerated per execution (default 10).
+    /// Overruns tolerated within any `fault_window` (a cycle that missed k deadlines
+    /// counts k); one more stops the motion with `TPJ_ERR_OVERRUN` (default 20).
     pub overrun_budget: u32,
     /// Use distributed clocks (SYNC0) on drives that support them (default 1).
     pub distributed_clocks: i32,
@@ -87,6 +90,15 @@ pub struct TpjExecutorConfig {
     /// Time over which the difference between the actual position and the trajectory's
     /// start (at most `start_tolerance`) is blended out of the commands, s (default 0.1).
     pub start_blend_time: f64,
+    /// Consecutive cycles without fresh feedback tolerated; one more stops the motion
+    /// (default 10). Added in 0.2, as the two below: a 0.1 caller's smaller struct gets the
+    /// defaults, and its budgets count per fault window instead of per execution.
+    pub lost_frame_run: u32,
+    /// Consecutive overruns tolerated; one more stops the motion (default 10).
+    pub overrun_run: u32,
+    /// The window of `lost_frame_budget` and `overrun_budget`, s, at least one cycle
+    /// (default 0.1: the SyncManager watchdog time most drives default to).
+    pub fault_window: f64,
 }
 
 /// What `tpj_execute` hands back. The caller sets it up with `tpj_exec_report_init` (or
@@ -113,9 +125,10 @@ pub struct TpjExecReport {
     /// Mean and largest CPU time per cycle in tpj's own code, ns.
     pub work_mean_ns: f64,
     pub work_max_ns: f64,
-    /// Cycles that missed their deadline.
+    /// Overruns in all (a cycle that missed k deadlines counts k).
     pub overruns: u64,
-    /// Frames lost or returned with a wrong working counter.
+    /// Cycles without fresh feedback in all (frames lost, late or with a wrong working
+    /// counter).
     pub lost_frames: u64,
     /// Largest |actual - commanded| position seen, rad, and its joint.
     pub max_following_error: f64,
@@ -142,6 +155,14 @@ pub struct TpjExecReport {
     pub actual_position: *mut f64,
     pub actual_velocity: *mut f64,
     pub actual_torque: *mut f64,
+    /// The longest run of consecutive cycles without fresh feedback, and the most such
+    /// cycles in any fault window (added in 0.2).
+    pub lost_frames_longest_run: u64,
+    pub lost_frames_worst_window: u64,
+    /// The longest run of consecutive overruns, and the most overruns in any fault window
+    /// (added in 0.2).
+    pub overruns_longest_run: u64,
+    pub overruns_worst_window: u64,
 }
 
 impl TpjExecReport {
@@ -172,20 +193,30 @@ impl TpjExecReport {
             actual_position: std::ptr::null_mut(),
             actual_velocity: std::ptr::null_mut(),
             actual_torque: std::ptr::null_mut(),
+            lost_frames_longest_run: 0,
+            lost_frames_worst_window: 0,
+            overruns_longest_run: 0,
+            overruns_worst_window: 0,
         }
     }
 }
 
 // SAFETY: repr(C), begins with `struct_size: u32`; integers, floats and raw pointers.
 unsafe impl Versioned for TpjExecutorConfig {
-    const RELEASED_SIZES: &'static [usize] = &[std::mem::size_of::<TpjExecutorConfig>()];
+    const RELEASED_SIZES: &'static [usize] = &[
+        std::mem::offset_of!(TpjExecutorConfig, lost_frame_run),
+        std::mem::size_of::<TpjExecutorConfig>(),
+    ];
     const ARGUMENT: &'static str = "config";
     const INIT: &'static str = "tpj_executor_config_init";
 }
 
 // SAFETY: repr(C), begins with `struct_size: u32`; integers, floats and raw pointers.
 unsafe impl Versioned for TpjExecReport {
-    const RELEASED_SIZES: &'static [usize] = &[std::mem::size_of::<TpjExecReport>()];
+    const RELEASED_SIZES: &'static [usize] = &[
+        std::mem::offset_of!(TpjExecReport, lost_frames_longest_run),
+        std::mem::size_of::<TpjExecReport>(),
+    ];
     const ARGUMENT: &'static str = "report";
     const INIT: &'static str = "tpj_exec_report_init";
     // A newer header's report fields are outputs it reads back: left alone.

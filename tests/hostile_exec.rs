@@ -172,6 +172,7 @@ fn run_config() -> TpjExecutorConfig {
         settle_time: 0.05,
         state_timeout: 0.5,
         overrun_budget: u32::MAX,
+        overrun_run: u32::MAX,
         lost_frame_budget: 50,
         link_loss_cycles: 100,
         ..default_config()
@@ -184,6 +185,7 @@ fn run_config_rust() -> ExecutorConfig {
         settle_time: 0.05,
         state_timeout: 0.5,
         overrun_budget: u32::MAX,
+        overrun_run: u32::MAX,
         lost_frame_budget: 50,
         link_loss_cycles: 100,
         ..ExecutorConfig::default()
@@ -764,6 +766,12 @@ fn hostile_config() -> impl Strategy<Value = HostileConfig> {
             prop_oneof![0.0..1.0f64, Just(1e300)],
             true,
         ),
+        // At least one of the valid periods above (2 ms), at most a million of them.
+        prop_oneof![
+            20 => f64_field("fault_window", prop_oneof![0.002..1.0f64, Just(25.0)], false),
+            1 => prop_oneof![Just(1e-4), Just(1e300)].prop_map(|v| (v, Some("fault_window"))),
+        ],
+        (any::<u32>(), any::<u32>()),
     );
     let joints = prop_oneof![
         2 => Just(0usize),
@@ -793,7 +801,7 @@ fn hostile_config() -> impl Strategy<Value = HostileConfig> {
                     .into_iter()
                     .chain([scheduling.0.1, scheduling.1.1])
                     .chain([times.0.1, times.1.1, times.2.1, times.3.1])
-                    .chain([timing.0.1, timing.1.1])
+                    .chain([timing.0.1, timing.1.1, timing.2.1])
                     .flatten()
                     .map(String::from)
                     .collect();
@@ -827,6 +835,9 @@ fn hostile_config() -> impl Strategy<Value = HostileConfig> {
                     lock_memory: 0,
                     overrun_threshold_ns: timing.0.0,
                     start_blend_time: timing.1.0,
+                    lost_frame_run: timing.3.0,
+                    overrun_run: timing.3.1,
+                    fault_window: timing.2.0,
                 };
                 HostileConfig {
                     config,
@@ -1277,11 +1288,16 @@ fn the_c_joint_default_is_the_rust_one() {
 /// `drop=4@71`, `link_loss_cycles` 100 and `state_timeout` 0.5 s, the execution stopped
 /// for lost frames after 2874 cycles of which 1664 were recorded although the caller
 /// gave room for 20000. The record now holds as many cycles as the caller asks for.
+/// (One frame in four is 25 per 100 ms window: above a budget of 20 per window.)
 #[test]
 fn regression_a_stop_under_heavy_frame_loss_is_recorded() {
     let _turn = turn();
     let interface = CString::new(sim_at_start(DOF, &["drop=4@71".to_string()])).unwrap();
-    let (status, executor, message) = open(&interface, Some(&run_config()));
+    let config = TpjExecutorConfig {
+        lost_frame_budget: 20,
+        ..run_config()
+    };
+    let (status, executor, message) = open(&interface, Some(&config));
     assert_eq!(status, TpjStatus::TPJ_OK, "{message}");
     let mut time = vec![f64::NAN; FAULT_RECORD];
     let mut report = TpjExecReport {

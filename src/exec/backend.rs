@@ -69,6 +69,9 @@ impl TpjExecutorConfig {
             lock_memory: i32::from(d.lock_memory),
             overrun_threshold_ns: d.overrun_threshold_ns,
             start_blend_time: d.start_blend_time,
+            lost_frame_run: d.lost_frame_run,
+            overrun_run: d.overrun_run,
+            fault_window: d.fault_window,
         }
     }
 
@@ -109,7 +112,10 @@ impl TpjExecutorConfig {
             settle_time: self.settle_time,
             link_loss_cycles: self.link_loss_cycles,
             lost_frame_budget: self.lost_frame_budget,
+            lost_frame_run: self.lost_frame_run,
             overrun_budget: self.overrun_budget,
+            overrun_run: self.overrun_run,
+            fault_window: self.fault_window,
             state_timeout: self.state_timeout,
             stop_ramp_time: self.stop_ramp_time,
             fault_reset: self.fault_reset != 0,
@@ -154,8 +160,12 @@ impl TpjExecReport {
         self.jitter_max_ns = report.jitter_max_ns;
         self.work_mean_ns = report.work_mean_ns;
         self.work_max_ns = report.work_max_ns;
-        self.overruns = report.overruns;
-        self.lost_frames = report.lost_frames;
+        self.overruns = report.overruns.total;
+        self.lost_frames = report.lost_frames.total;
+        self.overruns_longest_run = report.overruns.longest_run;
+        self.overruns_worst_window = report.overruns.worst_window;
+        self.lost_frames_longest_run = report.lost_frames.longest_run;
+        self.lost_frames_worst_window = report.lost_frames.worst_window;
         (self.max_following_error, self.max_following_error_joint) = (
             report.max_following_error.0,
             report.max_following_error.1 as u32,

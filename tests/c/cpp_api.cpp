@@ -269,6 +269,7 @@ void executor_calls(const std::string &urdf, const std::vector<double> &waypoint
     tpj::ExecutorConfig config;
     config.settings.settle_time = 0.05;
     config.settings.overrun_budget = UINT32_MAX;  // a shared machine: not what this is about
+    config.settings.overrun_run = UINT32_MAX;
     config.settings.lost_frame_budget = 1000;
     for (uint32_t j = 0; j < n; ++j) config.joints.push_back(tpj::joint_drive(j));
     config.joints[2].following_error_limit = 0.1;

@@ -4,7 +4,7 @@
  * execution with every record buffer (the drives follow the commands with a lag and end
  * where the trajectory ends), and the ends that are not completions, each with its own
  * status: a start-position mismatch, a drive fault mid-motion, a stop from another
- * thread and a second execute while one runs.
+ * thread and a second execute while one runs; lost frames judged by run and window.
  *
  *   executor robots/industrial6.urdf
  */
@@ -35,6 +35,7 @@ static TpjExecutorConfig quick_config(void) {
     c.settle_time = 0.1;
     /* A shared machine: scheduling delays are not what these tests are about. */
     c.overrun_budget = UINT32_MAX;
+    c.overrun_run = UINT32_MAX;
     c.lost_frame_budget = 1000;
     return c;
 }
@@ -45,6 +46,10 @@ static void defaults_and_nulls(const Fixture *f) {
     CHECK(c.struct_size == sizeof c, "struct_size %u", c.struct_size);
     CHECK(c.cycle_period_ns == 1000000 && c.n_joints == 0 && c.joints == NULL,
           "defaults: period %llu, n_joints %zu", (unsigned long long)c.cycle_period_ns, c.n_joints);
+    CHECK(c.lost_frame_run == 10 && c.lost_frame_budget == 20 && c.overrun_run == 10 && c.overrun_budget == 20 &&
+              c.fault_window == 0.1,
+          "fault criteria defaults: lost %u in a row / %u per window, overruns %u / %u, window %g s",
+          c.lost_frame_run, c.lost_frame_budget, c.overrun_run, c.overrun_budget, c.fault_window);
     TpjJointDrive j;
     CHECK_OK(tpj_joint_drive_default(3, &j));
     CHECK(j.drive == 3 && j.direction == 1 && fabs(j.counts_per_unit - 1048576.0 / 6.283185307179586) < 1e-9,
@@ -107,6 +112,11 @@ static void bad_settings(void) {
     c = quick_config();
     c.cycle_period_ns = 0;
     check_open_fails("sim:6", &c, TPJ_ERR_INVALID_ARGUMENT, "cycle_period_ns");
+    c = quick_config();
+    c.fault_window = 1e-4;
+    check_open_fails("sim:6", &c, TPJ_ERR_INVALID_ARGUMENT, "fault_window");
+    c.fault_window = NAN;
+    check_open_fails("sim:6", &c, TPJ_ERR_INVALID_ARGUMENT, "fault_window");
     c = quick_config();
     check_open_fails("sim:0", &c, TPJ_ERR_INVALID_ARGUMENT, "interface");
     check_open_fails("sim:6?bogus=1", &c, TPJ_ERR_INVALID_ARGUMENT, "bogus");
@@ -180,6 +190,41 @@ static void full_run(const Fixture *f) {
     }
     free(buf);
     tpj_executor_close(ex);
+}
+
+/* Executes the fixture's trajectory on drives that lose the returning frame of every
+ * `every`-th cycle from cycle 100, with the default lost-frame criteria. */
+static TpjStatus execute_dropping(const Fixture *f, int every, TpjExecReport *r) {
+    char name[512], extra[32];
+    snprintf(extra, sizeof extra, "&drop=%d@100", every);
+    sim_at_start(f->traj, extra, name, sizeof name);
+    TpjExecutorConfig c;
+    tpj_executor_config_default(&c);
+    c.settle_time = 0.3;
+    c.overrun_budget = UINT32_MAX; /* a shared machine: not what this is about */
+    c.overrun_run = UINT32_MAX;
+    TpjExecutor *ex = NULL;
+    tpj_exec_report_setup(r);
+    CHECK_OK(tpj_executor_open(name, &c, &ex));
+    if (!ex) return TPJ_ERR_ETHERCAT;
+    TpjStatus status = tpj_execute(ex, f->traj, r);
+    tpj_executor_close(ex);
+    return status;
+}
+
+/* Lost frames are judged by run and by window: one in 25 over the whole motion (as many
+ * in all as the old per-execution budget of 10 never allowed) completes; every other one (21 within 41 cycles, runs of
+ * one) stops, the message naming the window, the report the runs and windows. */
+static void fault_criteria(const Fixture *f) {
+    TpjExecReport r;
+    CHECK_OK(execute_dropping(f, 25, &r));
+    CHECK(r.lost_frames >= 16 && r.lost_frames_worst_window >= 4 && r.lost_frames_worst_window < 20,
+          "one in 25: %llu lost, longest run %llu, worst window %llu", (unsigned long long)r.lost_frames,
+          (unsigned long long)r.lost_frames_longest_run, (unsigned long long)r.lost_frames_worst_window);
+    CHECK_ERROR(execute_dropping(f, 2, &r), TPJ_ERR_LOST_FRAMES, "within 100 ms, more than the 20 tolerated");
+    CHECK(r.stop_status == TPJ_ERR_LOST_FRAMES && r.lost_frames_worst_window > 20,
+          "every other: stop %s, worst window %llu, longest run %llu", tpj_status_name(r.stop_status),
+          (unsigned long long)r.lost_frames_worst_window, (unsigned long long)r.lost_frames_longest_run);
 }
 
 static void start_mismatch(const Fixture *f) {
@@ -300,6 +345,7 @@ int main(int argc, char **argv) {
     defaults_and_nulls(&f);
     bad_settings();
     full_run(&f);
+    fault_criteria(&f);
     start_mismatch(&f);
     drive_fault(&f);
     stop_and_busy(&f);

@@ -236,10 +236,12 @@ static void stats(const TpjTrajectory *traj) {
 }
 
 static void executor(const TpjTrajectory *traj) {
-    check_init("TpjExecutorConfig", init_config, sizeof(TpjExecutorConfig), sizeof(TpjExecutorConfig),
-               sizeof(NewerConfig), "config");
-    check_init("TpjExecReport", init_report, sizeof(TpjExecReport), sizeof(TpjExecReport), sizeof(NewerReport),
-               "report");
+    /* 0.1 ended both before the fault-window fields. */
+    const size_t config_0_1 = offsetof(TpjExecutorConfig, lost_frame_run);
+    const size_t report_0_1 = offsetof(TpjExecReport, lost_frames_longest_run);
+    check_init("TpjExecutorConfig", init_config, sizeof(TpjExecutorConfig), config_0_1, sizeof(NewerConfig),
+               "config");
+    check_init("TpjExecReport", init_report, sizeof(TpjExecReport), report_0_1, sizeof(NewerReport), "report");
 
     char name[512];
     double q[FIXTURE_DOF];
@@ -250,12 +252,13 @@ static void executor(const TpjTrajectory *traj) {
 
     /* Newer config and report structs at the edge of a page: opened, executed, the
      * report's known part filled and its new field left as the caller set it. */
-    Guarded g, h;
+    Guarded g, h, g2, h2;
     NewerConfig *config = guarded(&g, sizeof *config);
     NewerReport *report = guarded(&h, sizeof *report);
     CHECK_OK(tpj_executor_config_init(&config->known, sizeof *config));
     config->known.settle_time = 0.05;
     config->known.overrun_budget = UINT32_MAX;
+    config->known.overrun_run = UINT32_MAX;
     config->known.lost_frame_budget = 1000;
     CHECK_OK(tpj_exec_report_init(&report->known, sizeof *report));
     report->future_output = 42.0;
@@ -269,6 +272,27 @@ static void executor(const TpjTrajectory *traj) {
               "the report's own field or size was written");
         tpj_executor_close(ex);
     }
+    /* A 0.1 program's config and report at the edge of a page: the fault window takes
+     * its default, the report's 0.1 part is filled, nothing past either is touched. */
+    TpjExecutorConfig *old_config = guarded(&g2, config_0_1);
+    TpjExecReport *old_report = guarded(&h2, report_0_1);
+    CHECK_OK(tpj_executor_config_init(old_config, config_0_1));
+    old_config->settle_time = 0.05;
+    old_config->overrun_budget = UINT32_MAX;
+    old_config->lost_frame_budget = 1000;
+    CHECK_OK(tpj_exec_report_init(old_report, report_0_1));
+    ex = NULL;
+    CHECK_OK(tpj_executor_open(name, old_config, &ex));
+    if (ex) {
+        CHECK_OK(tpj_execute(ex, traj, old_report));
+        CHECK(old_report->cycles > 10 && old_report->stop_status == TPJ_OK && old_report->struct_size == report_0_1,
+              "0.1 report: %llu cycles, %s", (unsigned long long)old_report->cycles,
+              tpj_status_name(old_report->stop_status));
+        tpj_executor_close(ex);
+    }
+    unguard(&g2);
+    unguard(&h2);
+
     /* A new config field set: refused by name before the bus is touched. */
     config->future_setting = 1.0;
     ex = POISON(TpjExecutor);

@@ -41,12 +41,21 @@ pub(crate) struct ExecuteArgs {
     /// Lock all memory (mlockall) before the first cycle.
     #[arg(long)]
     lock_memory: bool,
-    /// Missed deadlines tolerated before the motion is stopped.
-    #[arg(long, default_value_t = 10)]
+    /// Missed deadlines tolerated within any --fault-window before the motion is stopped.
+    #[arg(long, default_value_t = ExecutorConfig::default().overrun_budget)]
     overrun_budget: u32,
-    /// Lost frames tolerated before the motion is stopped.
-    #[arg(long, default_value_t = 10)]
+    /// Consecutive missed deadlines tolerated before the motion is stopped.
+    #[arg(long, default_value_t = ExecutorConfig::default().overrun_run)]
+    overrun_run: u32,
+    /// Lost frames tolerated within any --fault-window before the motion is stopped.
+    #[arg(long, default_value_t = ExecutorConfig::default().lost_frame_budget)]
     lost_frame_budget: u32,
+    /// Consecutive lost frames tolerated before the motion is stopped.
+    #[arg(long, default_value_t = ExecutorConfig::default().lost_frame_run)]
+    lost_frame_run: u32,
+    /// The window of the budgets, s.
+    #[arg(long, default_value_t = ExecutorConfig::default().fault_window)]
+    fault_window: f64,
     /// Do not use distributed clocks even where the drives support them.
     #[arg(long)]
     no_dc: bool,
@@ -72,7 +81,10 @@ pub(crate) fn execute(args: &ExecuteArgs) -> Result<(), Box<dyn std::error::Erro
         start_tolerance: args.start_tolerance,
         distributed_clocks: !args.no_dc,
         overrun_budget: args.overrun_budget,
+        overrun_run: args.overrun_run,
         lost_frame_budget: args.lost_frame_budget,
+        lost_frame_run: args.lost_frame_run,
+        fault_window: args.fault_window,
         realtime_priority: args.rt_priority.unwrap_or(0),
         cpu: args.cpu.unwrap_or(-1),
         lock_memory: args.lock_memory,
@@ -158,6 +170,14 @@ fn period_ns(period: f64) -> Result<u64, Error> {
     Ok((period * 1e9).round() as u64)
 }
 
+/// "N (longest run R, worst window W)" of a report's fault counts.
+fn faults(f: &tpj_ethercat::FaultSummary) -> String {
+    format!(
+        "{} (longest run {}, worst window {})",
+        f.total, f.longest_run, f.worst_window
+    )
+}
+
 fn text(interface: &str, executor: &Executor, r: &ExecReport, duration: f64) -> String {
     let drives: Vec<String> = executor.drives().iter().map(|d| d.to_string()).collect();
     format!(
@@ -178,8 +198,8 @@ fn text(interface: &str, executor: &Executor, r: &ExecReport, duration: f64) -> 
         r.jitter_max_ns / 1e3,
         r.work_mean_ns / 1e3,
         r.work_max_ns / 1e3,
-        r.overruns,
-        r.lost_frames,
+        faults(&r.overruns),
+        faults(&r.lost_frames),
         r.max_following_error.0,
         r.max_following_error.1,
         r.first_fault.map_or("none".to_string(), |f| format!(
@@ -205,8 +225,12 @@ fn json(interface: &str, r: &ExecReport, duration: f64) -> String {
         "jitter_max_ns": r.jitter_max_ns,
         "work_mean_ns": r.work_mean_ns,
         "work_max_ns": r.work_max_ns,
-        "overruns": r.overruns,
-        "lost_frames": r.lost_frames,
+        "overruns": r.overruns.total,
+        "overruns_longest_run": r.overruns.longest_run,
+        "overruns_worst_window": r.overruns.worst_window,
+        "lost_frames": r.lost_frames.total,
+        "lost_frames_longest_run": r.lost_frames.longest_run,
+        "lost_frames_worst_window": r.lost_frames.worst_window,
         "max_following_error_rad": r.max_following_error.0,
         "max_following_error_joint": r.max_following_error.1,
         "first_fault": r.first_fault.map(|f| serde_json::json!({

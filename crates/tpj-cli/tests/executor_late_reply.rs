@@ -40,6 +40,7 @@ fn a_late_reply_over_veth_is_survived_and_the_motion_completes() {
     let config = ExecutorConfig {
         settle_time: 0.2,
         overrun_budget: u32::MAX,
+        overrun_run: u32::MAX,
         lost_frame_budget: 100,
         link_loss_cycles: 9,
         realtime_priority: 50,
@@ -55,12 +56,12 @@ fn a_late_reply_over_veth_is_survived_and_the_motion_completes() {
         report.detail
     );
     assert!(
-        (1..=u64::from(config.lost_frame_budget)).contains(&report.lost_frames),
+        (1..=u64::from(config.lost_frame_budget)).contains(&report.lost_frames.total),
         "{} lost frames",
-        report.lost_frames
+        report.lost_frames.total
     );
     eprintln!(
         "late reply over veth: {} cycles, {} lost frames",
-        report.cycles, report.lost_frames
+        report.cycles, report.lost_frames.total
     );
 }

@@ -99,6 +99,7 @@ fn the_shipped_path_executes_over_veth_and_the_frames_decode_as_ethercat() {
         settle_time: 0.3,
         // A shared 2-core machine: scheduling delays are not what this test is about.
         overrun_budget: u32::MAX,
+        overrun_run: u32::MAX,
         lost_frame_budget: 50,
         ..ExecutorConfig::default()
     };
@@ -144,7 +145,7 @@ fn the_shipped_path_executes_over_veth_and_the_frames_decode_as_ethercat() {
         report.jitter_p99_ns / 1e3,
         report.jitter_max_ns / 1e3,
         report.work_mean_ns / 1e3,
-        report.lost_frames
+        report.lost_frames.total
     );
 
     let Some(capture) = capture else {

@@ -41,6 +41,9 @@ impl Default for JointDrive {
     }
 }
 
+/// Longest fault window, in cycles (its counts are kept per cycle).
+const MAX_FAULT_WINDOW_CYCLES: f64 = 1e6;
+
 /// Executor settings. `Default` gives a 1 ms cycle and the defaults documented per field.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExecutorConfig {
@@ -60,11 +63,22 @@ pub struct ExecutorConfig {
     /// default 20.
     pub link_loss_cycles: u32,
     /// Cycles without fresh feedback (the frame lost, late, or back with a wrong working
-    /// counter) tolerated per execution; one more stops it; default 10. A frame not back
-    /// after half the link-loss window is given up.
+    /// counter) tolerated within any `fault_window`; one more stops the motion; default
+    /// 20. A frame not back when the next cycle starts is given up (and a new one sent).
     pub lost_frame_budget: u32,
-    /// Overrun cycles tolerated per execution; one more stops it; default 10.
+    /// Consecutive cycles without fresh feedback tolerated; one more stops the motion;
+    /// default 10: a gap of 10 ms, a tenth of a typical drive's SyncManager watchdog.
+    pub lost_frame_run: u32,
+    /// Overruns tolerated within any `fault_window` (a cycle that skipped k periods counts
+    /// k); one more stops the motion; default 20.
     pub overrun_budget: u32,
+    /// Consecutive overruns tolerated (counted as in `overrun_budget`); one more stops the
+    /// motion; default 10: a stall of 10 ms, a tenth of a typical drive's SyncManager
+    /// watchdog.
+    pub overrun_run: u32,
+    /// The window of `lost_frame_budget` and `overrun_budget`, s; default 0.1 (the
+    /// SyncManager watchdog time most drives default to); from one cycle to a million.
+    pub fault_window: f64,
     /// Time allowed for each CiA-402 state transition and for each AL state change, s;
     /// default 1.0.
     pub state_timeout: f64,
@@ -101,8 +115,11 @@ impl Default for ExecutorConfig {
             start_tolerance: 0.01,
             settle_time: 0.5,
             link_loss_cycles: 20,
-            lost_frame_budget: 10,
-            overrun_budget: 10,
+            lost_frame_budget: 20,
+            lost_frame_run: 10,
+            overrun_budget: 20,
+            overrun_run: 10,
+            fault_window: 0.1,
             state_timeout: 1.0,
             stop_ramp_time: 0.2,
             fault_reset: true,
@@ -205,6 +222,19 @@ impl ExecutorConfig {
         positive("state_timeout", self.state_timeout)?;
         positive("stop_ramp_time", self.stop_ramp_time)?;
         non_negative("start_blend_time", self.start_blend_time)?;
+        let window_cycles = self.fault_window / self.period();
+        if !(window_cycles.is_finite() && (1.0..=MAX_FAULT_WINDOW_CYCLES).contains(&window_cycles))
+        {
+            return Err(Error::invalid(
+                "fault_window",
+                format!(
+                    "is {} s; it must be between one cycle period ({} s) and \
+                     {MAX_FAULT_WINDOW_CYCLES:e} of them",
+                    self.fault_window,
+                    self.period()
+                ),
+            ));
+        }
         if self.link_loss_cycles == 0 {
             return Err(Error::invalid("link_loss_cycles", "is 0; it must be >= 1"));
         }
@@ -234,6 +264,15 @@ impl ExecutorConfig {
                 ),
             ));
         }
+        self.validate_joints(dof, positive)
+    }
+
+    /// The joint map's part of [`ExecutorConfig::validate`].
+    fn validate_joints(
+        &self,
+        dof: Option<usize>,
+        positive: impl Fn(&str, f64) -> Result<()>,
+    ) -> Result<()> {
         for (i, j) in self.joints.iter().enumerate() {
             positive(&format!("joints[{i}].counts_per_unit"), j.counts_per_unit)?;
             positive(

@@ -6,9 +6,10 @@
 //! `TIMER_ABSTIME`): collect the frame sent in the previous cycle (without waiting for
 //! it), decode every drive's inputs, let the running [`Execution`] (or the idle policy:
 //! disable voltage, target = actual) decide the outputs, encode them, and send the next
-//! frame. A frame that has not come back when the next cycle starts is a lost frame but
-//! stays in flight (no new frame is sent meanwhile, so a late reply is received
-//! normally); it is abandoned after half the link-loss window. No steady-state cycle
+//! frame. A frame that has not come back when the next cycle starts has had its period:
+//! it is a lost frame, given up, and that cycle sends a new one, so one lost reply costs
+//! the drives one set-point, not a run of them (a reply that still arrives is dropped).
+//! No steady-state cycle
 //! allocates (only the cycles that start or end an execution, and the first one in OP,
 //! hand results over): feedback, commands, statistics and the execution's buffers are
 //! allocated before, the frame future lives on this thread's stack, and it is polled
@@ -137,7 +138,6 @@ pub fn run(
 ) -> bool {
     let period = config.cycle_period_ns;
     let n = bus.drives.len();
-    let abandon_after = (config.link_loss_cycles / 2).max(1);
     let mut feedback = vec![DriveFeedback::default(); n];
     let mut commands = vec![DriveCommand::default(); n];
     let mut stats = TimingStats::new(period);
@@ -146,7 +146,6 @@ pub fn run(
 
     let mut inflight = pin!(None);
     let mut early: Option<std::result::Result<Exchanged, ethercrab::error::Error>> = None;
-    let mut pending_cycles = 0u32;
     let mut silent_cycles = 0u32;
     let mut cycle = 0u64;
     let mut deadline = monotonic_ns() + period;
@@ -177,10 +176,7 @@ pub fn run(
                     Some(r)
                 }
                 Some(Poll::Pending) => {
-                    pending_cycles += 1;
-                    if pending_cycles >= abandon_after {
-                        inflight.set(None);
-                    }
+                    inflight.set(None);
                     None
                 }
                 None => None,
@@ -295,7 +291,6 @@ pub fn run(
 
         if inflight.is_none() {
             inflight.set(Some(bus.group.exchange(maindevice)));
-            pending_cycles = 0;
             if let Some(Poll::Ready(r)) = inflight.as_mut().as_pin_mut().map(poll_once) {
                 inflight.set(None);
                 early = Some(r);

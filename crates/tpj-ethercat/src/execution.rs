@@ -54,6 +54,7 @@ use super::StopReason;
 use super::cia402_control::{DriveControl, Goal, Progress};
 use super::config::{ExecutorConfig, JointDrive};
 use super::drive::DriveInfo;
+use super::fault_window::{FaultCounter, FaultLimits};
 use super::report::{DriveFault, ExecReport, JointSample, Recording};
 use super::start_check::{blend_weight, first_mismatch};
 use super::stop_ramp::StopRamp;
@@ -225,8 +226,6 @@ struct Limits {
     timeout_cycles: u64,
     fault_reset: bool,
     link_loss_cycles: u32,
-    lost_frame_budget: u64,
-    overrun_budget: u64,
 }
 
 /// What a drive maps, as far as the execution cares.
@@ -270,8 +269,8 @@ pub struct Execution {
     recording: Option<Recording>,
     row: Vec<JointSample>,
     streamed_cycles: u64,
-    lost_frames: u64,
-    overruns: u64,
+    lost_frames: FaultCounter,
+    overruns: FaultCounter,
     max_following_error: (f64, usize),
     first_fault: Option<DriveFault>,
     cause: Option<Cause>,
@@ -344,8 +343,14 @@ impl Execution {
             timeout_cycles: config.cycles(config.state_timeout),
             fault_reset: config.fault_reset,
             link_loss_cycles: config.link_loss_cycles,
-            lost_frame_budget: u64::from(config.lost_frame_budget),
-            overrun_budget: u64::from(config.overrun_budget),
+        };
+        let window = config.cycles(config.fault_window).max(1) as usize;
+        let counter = |run: u32, budget: u32| {
+            FaultCounter::new(FaultLimits {
+                run_limit: u64::from(run),
+                window_limit: u64::from(budget),
+                window,
+            })
         };
         let recording = if record_cycles > 0 {
             Some(Recording::with_capacity(dof, record_cycles).ok_or_else(|| {
@@ -391,8 +396,8 @@ impl Execution {
             recording,
             row: vec![JointSample::default(); dof],
             streamed_cycles: 0,
-            lost_frames: 0,
-            overruns: 0,
+            lost_frames: counter(config.lost_frame_run, config.lost_frame_budget),
+            overruns: counter(config.overrun_run, config.overrun_budget),
             max_following_error: (0.0, 0),
             first_fault: None,
             cause: None,
@@ -469,18 +474,16 @@ impl Execution {
 
     /// Budgets, link, stop request, faults and AL states: the stops any cycle may start.
     fn watch(&mut self, st: &CycleStatus, feedback: &[DriveFeedback]) {
-        if !st.fresh {
-            self.lost_frames += 1;
-        }
-        self.overruns += u64::from(st.overruns);
+        let lost = self.lost_frames.record(u64::from(!st.fresh));
+        let late = self.overruns.record(u64::from(st.overruns));
         if st.silent_cycles >= self.limits.link_loss_cycles {
             self.stop(Cause::LinkLost, st.cycle);
             return;
         }
-        if self.lost_frames > self.limits.lost_frame_budget {
+        if lost {
             self.stop(Cause::LostFrames, st.cycle);
         }
-        if self.overruns > self.limits.overrun_budget {
+        if late {
             self.stop(Cause::Overrun, st.cycle);
         }
         if st.stop_requested {
@@ -975,8 +978,8 @@ impl Execution {
             jitter_max_ns: timing.jitter_max_ns,
             work_mean_ns: timing.work_mean_ns,
             work_max_ns: timing.work_max_ns,
-            overruns: self.overruns,
-            lost_frames: self.lost_frames,
+            overruns: self.overruns.summary(),
+            lost_frames: self.lost_frames.summary(),
             max_following_error: self.max_following_error,
             stop_reason: cause.reason(),
             first_fault: self.first_fault,
@@ -1020,10 +1023,9 @@ impl Execution {
                 "link lost: no frame came back for {} cycles",
                 l.link_loss_cycles
             ),
-            Cause::LostFrames => format!(
-                "{} frames lost or with a wrong working counter, more than the budget of {}",
-                self.lost_frames, l.lost_frame_budget
-            ),
+            Cause::LostFrames => self
+                .lost_frames
+                .describe("frames lost or with a wrong working counter", l.period),
             Cause::NoFeedback { enabling } => format!(
                 "no fresh feedback (frames lost or with a wrong working counter) for more \
                  than {:.3} s while {}; nothing was streamed",
@@ -1039,10 +1041,9 @@ impl Execution {
                 error,
                 limit,
             } => format!("joint {joint} following error {error:.6} exceeds its limit {limit:.6}"),
-            Cause::Overrun => format!(
-                "{} cycles overran their deadline, more than the budget of {}",
-                self.overruns, l.overrun_budget
-            ),
+            Cause::Overrun => self
+                .overruns
+                .describe("cycles overran their deadline", l.period),
             Cause::StartMismatch {
                 joint,
                 actual,
@@ -1235,26 +1236,98 @@ mod tests {
         // One cycle of motion between command and feedback: a small following error.
         assert!(r.max_following_error.0 > 0.0 && r.max_following_error.0 < 0.01);
         assert!(all_disabled(&r));
-        assert_eq!((r.lost_frames, r.overruns, r.first_fault), (0, 0, None));
+        assert_eq!(
+            (r.lost_frames.total, r.overruns.total, r.first_fault),
+            (0, 0, None)
+        );
     }
 
     #[test]
-    fn budgets_allow_exactly_their_count() {
-        let lost =
-            |n: u64| move |st: &mut CycleStatus| st.fresh = !(100..100 + n).contains(&st.cycle);
-        let (r, _) = run(&config(), drives_at_start(), lost(10));
-        assert_eq!(r.stop_reason, StopReason::Completed, "{}", r.detail);
-        assert_eq!(r.lost_frames, 10);
-        let (r, _) = run(&config(), drives_at_start(), lost(11));
-        assert_eq!(r.stop_reason, StopReason::LostFrames, "{}", r.detail);
-        assert!(all_disabled(&r));
-        let late = |n: u64| move |st: &mut CycleStatus| st.overruns = u32::from(st.cycle <= n);
-        assert_eq!(
-            run(&config(), drives_at_start(), late(10)).0.stop_reason,
-            StopReason::Completed
+    fn lost_frames_stop_by_run_and_by_window_never_by_total() {
+        fn lost(cycles: impl Fn(u64) -> bool) -> impl FnMut(&mut CycleStatus) {
+            move |st: &mut CycleStatus| st.fresh = !cycles(st.cycle)
+        }
+        // Ten in a row (the default run limit) ride through; eleven stop.
+        let (r, _) = run(
+            &config(),
+            drives_at_start(),
+            lost(|c| (100..110).contains(&c)),
         );
-        let (r, _) = run(&config(), drives_at_start(), late(11));
-        assert_eq!((r.stop_reason, r.overruns), (StopReason::Overrun, 11));
+        assert_eq!(r.stop_reason, StopReason::Completed, "{}", r.detail);
+        assert_eq!((r.lost_frames.total, r.lost_frames.longest_run), (10, 10));
+        let (r, _) = run(
+            &config(),
+            drives_at_start(),
+            lost(|c| (100..111).contains(&c)),
+        );
+        assert_eq!(r.stop_reason, StopReason::LostFrames, "{}", r.detail);
+        assert!(
+            r.detail.contains(
+                "11 frames lost or with a wrong working counter in a row, more than the 10"
+            ),
+            "{}",
+            r.detail
+        );
+        assert!(all_disabled(&r));
+        // Every third cycle: runs of one, but 21 within 100 ms stop, 20 do not.
+        let every_third =
+            |n: u64| move |c: u64| c >= 100 && c < 100 + 3 * n && (c - 100).is_multiple_of(3);
+        let (r, _) = run(&config(), drives_at_start(), lost(every_third(20)));
+        assert_eq!(r.stop_reason, StopReason::Completed, "{}", r.detail);
+        assert_eq!(r.lost_frames.worst_window, 20);
+        let (r, _) = run(&config(), drives_at_start(), lost(every_third(21)));
+        assert_eq!(r.stop_reason, StopReason::LostFrames, "{}", r.detail);
+        assert!(
+            r.detail
+                .contains("21 frames lost or with a wrong working counter within 100 ms"),
+            "{}",
+            r.detail
+        );
+        // One in 20 through the whole motion: more than a window's budget in all, never
+        // more than 5 in a window.
+        let (r, _) = run(&config(), drives_at_start(), lost(|c| c.is_multiple_of(20)));
+        assert_eq!(r.stop_reason, StopReason::Completed, "{}", r.detail);
+        assert!(
+            r.lost_frames.total > 20 && r.lost_frames.worst_window <= 5,
+            "{:?}",
+            r.lost_frames
+        );
+    }
+
+    #[test]
+    fn overruns_stop_by_run_and_by_window() {
+        // One stall that skipped k periods is a run of k: 10 (the default) ride through.
+        let stall =
+            |k: u32| move |st: &mut CycleStatus| st.overruns = if st.cycle == 150 { k } else { 0 };
+        let (r, _) = run(&config(), drives_at_start(), stall(10));
+        assert_eq!(r.stop_reason, StopReason::Completed, "{}", r.detail);
+        assert_eq!((r.overruns.total, r.overruns.longest_run), (10, 10));
+        let (r, _) = run(&config(), drives_at_start(), stall(11));
+        assert_eq!(r.stop_reason, StopReason::Overrun, "{}", r.detail);
+        assert!(
+            r.detail
+                .contains("11 cycles overran their deadline in a row"),
+            "{}",
+            r.detail
+        );
+        // Isolated late cycles: 20 within 100 ms ride through, 21 stop.
+        let alternate = |n: u64| {
+            move |st: &mut CycleStatus| {
+                st.overruns = u32::from(
+                    st.cycle >= 100 && st.cycle < 100 + 2 * n && st.cycle.is_multiple_of(2),
+                );
+            }
+        };
+        let (r, _) = run(&config(), drives_at_start(), alternate(20));
+        assert_eq!(r.stop_reason, StopReason::Completed, "{}", r.detail);
+        let (r, _) = run(&config(), drives_at_start(), alternate(21));
+        assert_eq!(r.stop_reason, StopReason::Overrun, "{}", r.detail);
+        assert!(
+            r.detail
+                .contains("21 cycles overran their deadline within 100 ms"),
+            "{}",
+            r.detail
+        );
     }
 
     #[test]
@@ -1374,6 +1447,7 @@ mod tests {
     fn enabling_without_fresh_feedback_ends_within_the_state_timeout() {
         let config = ExecutorConfig {
             lost_frame_budget: u32::MAX,
+            lost_frame_run: u32::MAX,
             ..config()
         };
         // Fresh feedback on the first cycle only: Check passes, Enable sees nothing.

@@ -378,6 +378,7 @@ mod tests {
         ExecutorConfig {
             settle_time: 0.05,
             overrun_budget: u32::MAX,
+            overrun_run: u32::MAX,
             lost_frame_budget: 1000,
             link_loss_cycles: 200,
             ..ExecutorConfig::default()

@@ -2,6 +2,7 @@
 //! drive fault and, when asked for, the per-cycle record of every joint.
 
 use super::StopReason;
+use super::fault_window::FaultSummary;
 
 /// The first fault a drive reported.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -144,11 +145,12 @@ pub struct ExecReport {
     pub work_mean_ns: f64,
     /// Largest CPU time of one cycle in tpj's own code, ns.
     pub work_max_ns: f64,
-    /// Cycles that missed their deadline.
-    pub overruns: u64,
-    /// Cycles without fresh feedback: the frame lost, late, or back with a wrong working
-    /// counter.
-    pub lost_frames: u64,
+    /// Overruns: in all, the longest run, the most in any fault window (a cycle that
+    /// missed k deadlines counts k).
+    pub overruns: FaultSummary,
+    /// Cycles without fresh feedback (the frame lost, late, or back with a wrong working
+    /// counter): in all, the longest run, the most in any fault window.
+    pub lost_frames: FaultSummary,
     /// Largest |actual - commanded| joint position seen, rad (m), and its joint.
     pub max_following_error: (f64, usize),
     /// Why the execution ended.

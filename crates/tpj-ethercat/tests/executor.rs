@@ -50,6 +50,7 @@ fn config() -> ExecutorConfig {
     ExecutorConfig {
         settle_time: 0.2,
         overrun_budget: u32::MAX,
+        overrun_run: u32::MAX,
         lost_frame_budget: 1000,
         link_loss_cycles: 200,
         ..ExecutorConfig::default()
@@ -141,7 +142,7 @@ fn executes_start_to_end_and_the_drives_follow_with_their_lag() {
         last_time >= end - config.period(),
         "recorded until {last_time} s of {end} s"
     );
-    assert!(rec.cycles as u64 + report.overruns >= (end / config.period()) as u64);
+    assert!(rec.cycles as u64 + report.overruns.total >= (end / config.period()) as u64);
     assert_eq!(report.cycles as usize, rec.cycles);
 
     // The first command is the actual position: nothing jumps.
@@ -206,8 +207,8 @@ fn executes_start_to_end_and_the_drives_follow_with_their_lag() {
         report.jitter_max_ns / 1e3,
         report.work_mean_ns / 1e3,
         report.work_max_ns / 1e3,
-        report.overruns,
-        report.lost_frames,
+        report.overruns.total,
+        report.lost_frames.total,
         fe
     );
 }
@@ -244,7 +245,7 @@ fn losing_frames_beyond_the_budget_stops_along_the_path() {
         "{}",
         report.detail
     );
-    assert!(report.lost_frames > 10);
+    assert!(report.lost_frames.total > 10);
     assert_disabled(&report);
 }
 
@@ -393,9 +394,9 @@ fn a_drive_dropping_to_safe_op_is_a_drive_state_stop_naming_it() {
     // The feedback of every drive is stale from the drop on (no fresh frame), so the
     // quick stop ends at the state timeout; the drives still in OP got the quick stop.
     assert!(
-        report.lost_frames <= 2 * config.cycles(config.state_timeout) + 10,
+        report.lost_frames.total <= 2 * config.cycles(config.state_timeout) + 10,
         "{} frames lost",
-        report.lost_frames
+        report.lost_frames.total
     );
 }
 
@@ -510,8 +511,8 @@ fn long_run_timing() {
         report.jitter_max_ns / 1e3,
         report.work_mean_ns / 1e3,
         report.work_max_ns / 1e3,
-        report.overruns,
-        report.lost_frames
+        report.overruns.total,
+        report.lost_frames.total
     );
 }
 
@@ -547,10 +548,10 @@ fn bad_interfaces_are_named_in_the_error() {
 #[test]
 fn a_reply_later_than_the_cyclic_loop_waits_is_survived_and_the_motion_completes() {
     let _turn = turn();
-    // The cyclic loop gives a frame up after 9 / 2 = 4 cycles, before the 5 ms late reply
-    // of cycle 300 arrives (ethercrab refuses it: it matches no frame in flight), and
-    // declares the link lost only after 9 silent cycles; the late reply keeps the link
-    // silent for about 6. Real-time priority (when permitted) keeps the other load of
+    // The cyclic loop gives a frame up when the next cycle starts, long before the 5 ms
+    // late reply of cycle 300 arrives (ethercrab refuses it: it matches no frame in
+    // flight), and declares the link lost only after 9 silent cycles; the late reply keeps
+    // the link silent for about 6. Real-time priority (when permitted) keeps the other load of
     // the machine from adding silent cycles.
     let config = ExecutorConfig {
         link_loss_cycles: 9,
@@ -561,13 +562,13 @@ fn a_reply_later_than_the_cyclic_loop_waits_is_survived_and_the_motion_completes
     let (report, _) = run(&sim6("late=300:5"), &config);
     assert_completed(&report);
     assert!(
-        (1..=u64::from(config.lost_frame_budget)).contains(&report.lost_frames),
+        (1..=u64::from(config.lost_frame_budget)).contains(&report.lost_frames.total),
         "{} lost frames",
-        report.lost_frames
+        report.lost_frames.total
     );
     assert_disabled(&report);
     eprintln!(
         "late reply: {} lost frames, {} cycles",
-        report.lost_frames, report.cycles
+        report.lost_frames.total, report.cycles
     );
 }

@@ -136,6 +136,7 @@ fn steady_state_cycles_do_not_allocate_in_any_thread() {
     let config = ExecutorConfig {
         settle_time: 0.2,
         overrun_budget: u32::MAX,
+        overrun_run: u32::MAX,
         lost_frame_budget: u32::MAX,
         link_loss_cycles: 1000,
         ..ExecutorConfig::default()
