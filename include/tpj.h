@@ -174,12 +174,12 @@ typedef struct TpjExecutorConfig {
   double settle_time;
   // Consecutive cycles without a returned frame that count as a lost link (default 20).
   uint32_t link_loss_cycles;
-  // Cycles without fresh feedback (a frame lost, late or with a wrong working counter)
-  // tolerated within any `fault_window`; one more stops the motion with
-  // `TPJ_ERR_LOST_FRAMES` (default 20).
+  // Gaps of fresh feedback (runs of cycles whose frame was lost, late or back with a
+  // wrong working counter) tolerated beginning within any `fault_window`; one more stops
+  // the motion with `TPJ_ERR_LOST_FRAMES` (default 10).
   uint32_t lost_frame_budget;
-  // Overruns tolerated within any `fault_window` (a cycle that missed k deadlines
-  // counts k); one more stops the motion with `TPJ_ERR_OVERRUN` (default 20).
+  // Runs of overruns tolerated beginning within any `fault_window`; one more stops the
+  // motion with `TPJ_ERR_OVERRUN` (default 10).
   uint32_t overrun_budget;
   // Use distributed clocks (SYNC0) on drives that support them (default 1).
   int32_t distributed_clocks;
@@ -187,11 +187,14 @@ typedef struct TpjExecutorConfig {
   double state_timeout;
   // Duration of the stop ramp along the path, s (default 0.2).
   double stop_ramp_time;
-  // SCHED_FIFO priority of the cyclic thread, 1..99, or 0 (default) for none.
+  // SCHED_FIFO priority of the cyclic thread and of the thread that moves its frames,
+  // 1..99, or 0 for none (default 80; without the permission: one warning line on
+  // stderr, and the threads run without it).
   int32_t realtime_priority;
   // CPU the cyclic thread is pinned to (0 to 1023), or -1 (default) for none.
   int32_t cpu;
-  // Nonzero: `mlockall` before the first cycle (default 0).
+  // Nonzero: `mlockall` before the first cycle, the whole process's memory kept
+  // resident (default 1; degrades like `realtime_priority`).
   int32_t lock_memory;
   // Lateness of a cycle's start beyond its deadline that counts as an overrun, ns
   // (default 500000).
@@ -200,10 +203,12 @@ typedef struct TpjExecutorConfig {
   // start (at most `start_tolerance`) is blended out of the commands, s (default 0.1).
   double start_blend_time;
   // Consecutive cycles without fresh feedback tolerated; one more stops the motion
-  // (default 10). Added in 0.2, as the two below: a 0.1 caller's smaller struct gets the
-  // defaults, and its budgets count per fault window instead of per execution.
+  // (default 50: half a typical drive's 100 ms SyncManager watchdog). Added in 0.2, as
+  // the two below: a 0.1 caller's smaller struct gets the defaults, and its budgets
+  // count gaps per fault window instead of lost cycles per execution.
   uint32_t lost_frame_run;
-  // Consecutive overruns tolerated; one more stops the motion (default 10).
+  // Consecutive overruns tolerated (a cycle that started k periods late counts k); one
+  // more stops the motion (default 50).
   uint32_t overrun_run;
   // The window of `lost_frame_budget` and `overrun_budget`, s, at least one cycle
   // (default 0.1: the SyncManager watchdog time most drives default to).

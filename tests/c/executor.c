@@ -46,9 +46,9 @@ static void defaults_and_nulls(const Fixture *f) {
     CHECK(c.struct_size == sizeof c, "struct_size %u", c.struct_size);
     CHECK(c.cycle_period_ns == 1000000 && c.n_joints == 0 && c.joints == NULL,
           "defaults: period %llu, n_joints %zu", (unsigned long long)c.cycle_period_ns, c.n_joints);
-    CHECK(c.lost_frame_run == 10 && c.lost_frame_budget == 20 && c.overrun_run == 10 && c.overrun_budget == 20 &&
+    CHECK(c.lost_frame_run == 50 && c.lost_frame_budget == 10 && c.overrun_run == 50 && c.overrun_budget == 10 &&
               c.fault_window == 0.1,
-          "fault criteria defaults: lost %u in a row / %u per window, overruns %u / %u, window %g s",
+          "fault criteria defaults: lost %u in a row / %u gaps per window, overruns %u / %u, window %g s",
           c.lost_frame_run, c.lost_frame_budget, c.overrun_run, c.overrun_budget, c.fault_window);
     TpjJointDrive j;
     CHECK_OK(tpj_joint_drive_default(3, &j));
@@ -213,16 +213,18 @@ static TpjStatus execute_dropping(const Fixture *f, int every, TpjExecReport *r)
 }
 
 /* Lost frames are judged by run and by window: one in 25 over the whole motion (as many
- * in all as the old per-execution budget of 10 never allowed) completes; every other one (21 within 41 cycles, runs of
- * one) stops, the message naming the window, the report the runs and windows. */
+ * in all as the old per-execution budget of 10 never allowed) completes; every other one
+ * (gaps of one, 11 of them within 21 cycles) stops, the message naming the window, the
+ * report the runs and windows. */
 static void fault_criteria(const Fixture *f) {
     TpjExecReport r;
     CHECK_OK(execute_dropping(f, 25, &r));
-    CHECK(r.lost_frames >= 16 && r.lost_frames_worst_window >= 4 && r.lost_frames_worst_window < 20,
+    CHECK(r.lost_frames >= 16 && r.lost_frames_worst_window >= 4 && r.lost_frames_worst_window <= 10,
           "one in 25: %llu lost, longest run %llu, worst window %llu", (unsigned long long)r.lost_frames,
           (unsigned long long)r.lost_frames_longest_run, (unsigned long long)r.lost_frames_worst_window);
-    CHECK_ERROR(execute_dropping(f, 2, &r), TPJ_ERR_LOST_FRAMES, "within 100 ms, more than the 20 tolerated");
-    CHECK(r.stop_status == TPJ_ERR_LOST_FRAMES && r.lost_frames_worst_window > 20,
+    CHECK_ERROR(execute_dropping(f, 2, &r), TPJ_ERR_LOST_FRAMES,
+                "times within 100 ms, more often than the 10 tolerated");
+    CHECK(r.stop_status == TPJ_ERR_LOST_FRAMES && r.lost_frames_worst_window > 10,
           "every other: stop %s, worst window %llu, longest run %llu", tpj_status_name(r.stop_status),
           (unsigned long long)r.lost_frames_worst_window, (unsigned long long)r.lost_frames_longest_run);
 }

@@ -32,15 +32,15 @@ pub(crate) struct ExecuteArgs {
     /// Following error limit of every joint, rad.
     #[arg(long, allow_negative_numbers = true)]
     following_error: Option<f64>,
-    /// SCHED_FIFO priority of the cyclic thread (1-99; default: normal scheduling).
+    /// SCHED_FIFO priority of the cyclic thread and its link thread (1-99).
+    #[arg(long, default_value_t = ExecutorConfig::default().realtime_priority)]
+    rt_priority: i32,
+    /// Run without the real-time setup (SCHED_FIFO, mlockall) that is on by default.
     #[arg(long)]
-    rt_priority: Option<i32>,
+    no_realtime: bool,
     /// CPU to pin the cyclic thread to.
     #[arg(long)]
     cpu: Option<i32>,
-    /// Lock all memory (mlockall) before the first cycle.
-    #[arg(long)]
-    lock_memory: bool,
     /// Missed deadlines tolerated within any --fault-window before the motion is stopped.
     #[arg(long, default_value_t = ExecutorConfig::default().overrun_budget)]
     overrun_budget: u32,
@@ -85,9 +85,13 @@ pub(crate) fn execute(args: &ExecuteArgs) -> Result<(), Box<dyn std::error::Erro
         lost_frame_budget: args.lost_frame_budget,
         lost_frame_run: args.lost_frame_run,
         fault_window: args.fault_window,
-        realtime_priority: args.rt_priority.unwrap_or(0),
+        realtime_priority: if args.no_realtime {
+            0
+        } else {
+            args.rt_priority
+        },
         cpu: args.cpu.unwrap_or(-1),
-        lock_memory: args.lock_memory,
+        lock_memory: !args.no_realtime,
         ..ExecutorConfig::default()
     };
     if let Some(limit) = args.following_error {

@@ -10,8 +10,9 @@
 //!     cargo bench -p tpj-corpus --bench corpus -- --half tuning --kind cubic-clamped
 //!     cargo bench -p tpj-corpus --bench corpus -- --grid 500 --csv out.csv
 //!
-//! Timing: the torque-only plan is the median of 5 calls, the jerk-limited plan and the
-//! reference the lower of 2 (1 above 2 s), single-threaded, one case after the other.
+//! Timing: the torque-only plan is the median of 5 calls, the jerk-limited plan the
+//! lower of 2 (1 above 2 s), the reference one call, single-threaded, one case after
+//! the other.
 //! Duration ratios are against the reference where it was run and converged, and against
 //! the torque-only plan (the lower bound of every jerk-limited plan) always.
 
@@ -86,7 +87,8 @@ struct Row<'a> {
     reference: Option<Run>,
 }
 
-/// Wall time of `f` and its result: the median of `runs` calls (a call over 2 s runs once).
+/// Wall time of `f` and its result: the (lower) median of `runs` calls; a call over 2 s
+/// runs once.
 fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     let started = Instant::now();
     let mut out = f();
@@ -101,7 +103,7 @@ fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
         times.push(t.elapsed().as_secs_f64());
     }
     times.sort_by(f64::total_cmp);
-    (times[times.len() / 2], out)
+    (times[(times.len() - 1) / 2], out)
 }
 
 /// The largest limit fraction of `traj` at the servo samples (torque by RNEA, velocity,
@@ -169,7 +171,7 @@ fn run_case<'a>(corpus: &Corpus, case: &'a Case, reference: bool) -> Row<'a> {
         jerk.rounds = stats.rounds;
     }
     let reference = reference.then(|| {
-        let (t, r) = plan(Method::JerkConvex, 2);
+        let (t, r) = plan(Method::JerkConvex, 1);
         finish(t, &r, true)
     });
     Row {

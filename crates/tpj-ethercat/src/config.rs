@@ -62,19 +62,19 @@ pub struct ExecutorConfig {
     /// Consecutive cycles without any returned frame after which the link counts as lost;
     /// default 20.
     pub link_loss_cycles: u32,
-    /// Cycles without fresh feedback (the frame lost, late, or back with a wrong working
-    /// counter) tolerated within any `fault_window`; one more stops the motion; default
-    /// 20. A frame not back when the next cycle starts is given up (and a new one sent).
+    /// Gaps of fresh feedback (runs of cycles whose frame was lost, late, or back with a
+    /// wrong working counter) tolerated beginning within any `fault_window`; one more stops
+    /// the motion; default 10. A frame not back when the next cycle starts is given up
+    /// (and a new one sent).
     pub lost_frame_budget: u32,
     /// Consecutive cycles without fresh feedback tolerated; one more stops the motion;
-    /// default 10: a gap of 10 ms, a tenth of a typical drive's SyncManager watchdog.
+    /// default 50: half a typical drive's SyncManager watchdog (100 ms).
     pub lost_frame_run: u32,
-    /// Overruns tolerated within any `fault_window` (a cycle that skipped k periods counts
-    /// k); one more stops the motion; default 20.
+    /// Runs of overruns tolerated beginning within any `fault_window`; one more stops the
+    /// motion; default 10.
     pub overrun_budget: u32,
-    /// Consecutive overruns tolerated (counted as in `overrun_budget`); one more stops the
-    /// motion; default 10: a stall of 10 ms, a tenth of a typical drive's SyncManager
-    /// watchdog.
+    /// Consecutive overruns tolerated (a cycle that started k periods late counts k); one
+    /// more stops the motion; default 50, as `lost_frame_run`.
     pub overrun_run: u32,
     /// The window of `lost_frame_budget` and `overrun_budget`, s; default 0.1 (the
     /// SyncManager watchdog time most drives default to); from one cycle to a million.
@@ -90,13 +90,16 @@ pub struct ExecutorConfig {
     /// Use distributed clocks (SYNC0 at the cycle period) on drives that support them;
     /// default true.
     pub distributed_clocks: bool,
-    /// SCHED_FIFO priority of the cyclic thread, 1..=99, or 0 for the default scheduler;
-    /// default 0. Degrades with a warning when the process may not use it.
+    /// SCHED_FIFO priority of the cyclic thread and of the thread that moves its frames,
+    /// 1..=99, or 0 for the default scheduler; default
+    /// [`crate::DEFAULT_REALTIME_PRIORITY`] (80). Degrades with one warning line when
+    /// the process may not use it.
     pub realtime_priority: i32,
     /// CPU the cyclic thread is pinned to (below `CPU_SETSIZE`, 1024), or -1 for none;
     /// default -1. Degrades with a warning when the process may not use it.
     pub cpu: i32,
-    /// `mlockall(MCL_CURRENT | MCL_FUTURE)` before the first cycle; default false.
+    /// `mlockall(MCL_CURRENT | MCL_FUTURE)` before the first cycle (the whole process's
+    /// memory stays resident); default true. Degrades with the same warning line.
     pub lock_memory: bool,
     /// Lateness of a cycle's start beyond its deadline that counts as an overrun, ns;
     /// default 500_000 (half the default period); > 0.
@@ -115,18 +118,18 @@ impl Default for ExecutorConfig {
             start_tolerance: 0.01,
             settle_time: 0.5,
             link_loss_cycles: 20,
-            lost_frame_budget: 20,
-            lost_frame_run: 10,
-            overrun_budget: 20,
-            overrun_run: 10,
+            lost_frame_budget: 10,
+            lost_frame_run: 50,
+            overrun_budget: 10,
+            overrun_run: 50,
             fault_window: 0.1,
             state_timeout: 1.0,
             stop_ramp_time: 0.2,
             fault_reset: true,
             distributed_clocks: true,
-            realtime_priority: 0,
+            realtime_priority: crate::realtime::DEFAULT_PRIORITY,
             cpu: -1,
-            lock_memory: false,
+            lock_memory: true,
             overrun_threshold_ns: 500_000,
             start_blend_time: 0.1,
         }

@@ -1023,9 +1023,11 @@ impl Execution {
                 "link lost: no frame came back for {} cycles",
                 l.link_loss_cycles
             ),
-            Cause::LostFrames => self
-                .lost_frames
-                .describe("frames lost or with a wrong working counter", l.period),
+            Cause::LostFrames => self.lost_frames.describe(
+                "frames lost or with a wrong working counter",
+                "frames were lost or had a wrong working counter",
+                l.period,
+            ),
             Cause::NoFeedback { enabling } => format!(
                 "no fresh feedback (frames lost or with a wrong working counter) for more \
                  than {:.3} s while {}; nothing was streamed",
@@ -1041,9 +1043,11 @@ impl Execution {
                 error,
                 limit,
             } => format!("joint {joint} following error {error:.6} exceeds its limit {limit:.6}"),
-            Cause::Overrun => self
-                .overruns
-                .describe("cycles overran their deadline", l.period),
+            Cause::Overrun => self.overruns.describe(
+                "cycles overran their deadline",
+                "cycles overran their deadline",
+                l.period,
+            ),
             Cause::StartMismatch {
                 joint,
                 actual,
@@ -1247,44 +1251,44 @@ mod tests {
         fn lost(cycles: impl Fn(u64) -> bool) -> impl FnMut(&mut CycleStatus) {
             move |st: &mut CycleStatus| st.fresh = !cycles(st.cycle)
         }
-        // Ten in a row (the default run limit) ride through; eleven stop.
+        // 50 in a row (the default run limit) ride through; 51 stop.
         let (r, _) = run(
             &config(),
             drives_at_start(),
-            lost(|c| (100..110).contains(&c)),
+            lost(|c| (100..150).contains(&c)),
         );
         assert_eq!(r.stop_reason, StopReason::Completed, "{}", r.detail);
-        assert_eq!((r.lost_frames.total, r.lost_frames.longest_run), (10, 10));
+        assert_eq!((r.lost_frames.total, r.lost_frames.longest_run), (50, 50));
         let (r, _) = run(
             &config(),
             drives_at_start(),
-            lost(|c| (100..111).contains(&c)),
+            lost(|c| (100..151).contains(&c)),
         );
         assert_eq!(r.stop_reason, StopReason::LostFrames, "{}", r.detail);
         assert!(
             r.detail.contains(
-                "11 frames lost or with a wrong working counter in a row, more than the 10"
+                "51 frames lost or with a wrong working counter in a row, more than the 50"
             ),
             "{}",
             r.detail
         );
         assert!(all_disabled(&r));
-        // Every third cycle: runs of one, but 21 within 100 ms stop, 20 do not.
+        // Every third cycle: gaps of one, but 11 within 100 ms stop, 10 do not.
         let every_third =
             |n: u64| move |c: u64| c >= 100 && c < 100 + 3 * n && (c - 100).is_multiple_of(3);
-        let (r, _) = run(&config(), drives_at_start(), lost(every_third(20)));
+        let (r, _) = run(&config(), drives_at_start(), lost(every_third(10)));
         assert_eq!(r.stop_reason, StopReason::Completed, "{}", r.detail);
-        assert_eq!(r.lost_frames.worst_window, 20);
-        let (r, _) = run(&config(), drives_at_start(), lost(every_third(21)));
+        assert_eq!(r.lost_frames.worst_window, 10);
+        let (r, _) = run(&config(), drives_at_start(), lost(every_third(11)));
         assert_eq!(r.stop_reason, StopReason::LostFrames, "{}", r.detail);
         assert!(
             r.detail
-                .contains("21 frames lost or with a wrong working counter within 100 ms"),
+                .contains("frames were lost or had a wrong working counter 11 times within 100 ms"),
             "{}",
             r.detail
         );
-        // One in 20 through the whole motion: more than a window's budget in all, never
-        // more than 5 in a window.
+        // One in 20 through the whole motion: more in all than any budget, at most 5 gaps
+        // in a window.
         let (r, _) = run(&config(), drives_at_start(), lost(|c| c.is_multiple_of(20)));
         assert_eq!(r.stop_reason, StopReason::Completed, "{}", r.detail);
         assert!(
@@ -1296,21 +1300,21 @@ mod tests {
 
     #[test]
     fn overruns_stop_by_run_and_by_window() {
-        // One stall that skipped k periods is a run of k: 10 (the default) ride through.
+        // One stall that skipped k periods is a run of k: 50 (the default) ride through.
         let stall =
             |k: u32| move |st: &mut CycleStatus| st.overruns = if st.cycle == 150 { k } else { 0 };
-        let (r, _) = run(&config(), drives_at_start(), stall(10));
+        let (r, _) = run(&config(), drives_at_start(), stall(50));
         assert_eq!(r.stop_reason, StopReason::Completed, "{}", r.detail);
-        assert_eq!((r.overruns.total, r.overruns.longest_run), (10, 10));
-        let (r, _) = run(&config(), drives_at_start(), stall(11));
+        assert_eq!((r.overruns.total, r.overruns.longest_run), (50, 50));
+        let (r, _) = run(&config(), drives_at_start(), stall(51));
         assert_eq!(r.stop_reason, StopReason::Overrun, "{}", r.detail);
         assert!(
             r.detail
-                .contains("11 cycles overran their deadline in a row"),
+                .contains("51 cycles overran their deadline in a row"),
             "{}",
             r.detail
         );
-        // Isolated late cycles: 20 within 100 ms ride through, 21 stop.
+        // Isolated late cycles: 10 within 100 ms ride through, 11 stop.
         let alternate = |n: u64| {
             move |st: &mut CycleStatus| {
                 st.overruns = u32::from(
@@ -1318,13 +1322,13 @@ mod tests {
                 );
             }
         };
-        let (r, _) = run(&config(), drives_at_start(), alternate(20));
+        let (r, _) = run(&config(), drives_at_start(), alternate(10));
         assert_eq!(r.stop_reason, StopReason::Completed, "{}", r.detail);
-        let (r, _) = run(&config(), drives_at_start(), alternate(21));
+        let (r, _) = run(&config(), drives_at_start(), alternate(11));
         assert_eq!(r.stop_reason, StopReason::Overrun, "{}", r.detail);
         assert!(
             r.detail
-                .contains("21 cycles overran their deadline within 100 ms"),
+                .contains("cycles overran their deadline 11 times within 100 ms"),
             "{}",
             r.detail
         );

@@ -307,8 +307,8 @@ fn run_bus(
         }
         Ok(up) => up,
     };
-    for w in realtime::apply_realtime(config) {
-        eprintln!("tpj: cyclic thread: {w}; continuing without it");
+    if let Some(w) = realtime::apply_realtime(config) {
+        eprintln!("tpj: cyclic thread: {w}");
     }
     // Outside the loop, so a panicking loop leaves the running request here to answer.
     let mut job = None;

@@ -2,19 +2,20 @@
 //! row and how many fall in any window of time, never by a total over the whole motion
 //! (whose chance of a stop would grow with the motion's length).
 //!
-//! A drive in CSP rides through an isolated missing set-point (it interpolates, and its
-//! SyncManager watchdog, typically 100 ms, covers the gap); what harms the motion is a run
-//! of them or a burst. So an event stops the execution when it makes
-//! - the current run (consecutive cycles with an event; an overrun that skipped k periods
-//!   counts k) longer than `run_limit`, or
-//! - the count in the last `window` cycles larger than `window_limit`.
+//! A drive in CSP rides through a short gap of set-points (it holds or interpolates, and
+//! its SyncManager watchdog, typically 100 ms, covers the gap); what harms the motion is a
+//! gap that lasts, or gaps that keep coming. So events are judged twice:
+//! - by *run*: consecutive cycles with an event (an overrun that skipped k periods counts
+//!   k), which says how long one gap lasts; more than `run_limit` stops;
+//! - by *incidents in a window*: how many runs began in the last `window` cycles, which
+//!   says how often gaps come, whatever their length; more than `window_limit` stops.
 
 /// The two limits of one kind of event, and its window in cycles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct FaultLimits {
     /// Longest tolerated run of consecutive events.
     pub run_limit: u64,
-    /// Most events tolerated in any `window` consecutive cycles.
+    /// Most incidents (runs begun) tolerated in any `window` consecutive cycles.
     pub window_limit: u64,
     /// Window length, cycles (>= 1).
     pub window: usize,
@@ -27,7 +28,7 @@ pub struct FaultSummary {
     pub total: u64,
     /// Longest run of consecutive events.
     pub longest_run: u64,
-    /// Most events in any window.
+    /// Most incidents (runs of events) begun within any window.
     pub worst_window: u64,
 }
 
@@ -36,8 +37,8 @@ pub struct FaultSummary {
 #[derive(Debug, Clone)]
 pub(crate) struct FaultCounter {
     limits: FaultLimits,
-    /// Events of each of the last `window` cycles, a ring.
-    ring: Vec<u64>,
+    /// Per cycle of the last `window`: whether an incident began there, a ring.
+    ring: Vec<bool>,
     head: usize,
     in_window: u64,
     run: u64,
@@ -50,7 +51,7 @@ impl FaultCounter {
     pub fn new(limits: FaultLimits) -> FaultCounter {
         FaultCounter {
             limits,
-            ring: vec![0; limits.window.max(1)],
+            ring: vec![false; limits.window.max(1)],
             head: 0,
             in_window: 0,
             run: 0,
@@ -62,9 +63,10 @@ impl FaultCounter {
     /// Records one cycle with `events` events (0: a clean cycle, which ends any run);
     /// true when a limit is now exceeded.
     pub fn record(&mut self, events: u64) -> bool {
-        self.in_window -= self.ring[self.head];
-        self.ring[self.head] = events;
-        self.in_window += events;
+        let begins = events > 0 && self.run == 0;
+        self.in_window -= u64::from(self.ring[self.head]);
+        self.ring[self.head] = begins;
+        self.in_window += u64::from(begins);
         self.head = (self.head + 1) % self.ring.len();
         self.run = if events == 0 { 0 } else { self.run + events };
         let s = &mut self.summary;
@@ -79,9 +81,9 @@ impl FaultCounter {
         exceeded
     }
 
-    /// Why a limit was first exceeded, in words, for `what` ("frames lost", ...) at
-    /// `period` s per cycle (the totals as of now).
-    pub fn describe(&self, what: &str, period: f64) -> String {
+    /// Why a limit was first exceeded, in words: `what` names the events ("frames lost"),
+    /// `happened` says they happened ("frames were lost"); `period` is the cycle, s.
+    pub fn describe(&self, what: &str, happened: &str, period: f64) -> String {
         let l = self.limits;
         let window_ms = l.window as f64 * period * 1e3;
         let (run, in_window) = self.tripped.unwrap_or((self.run, self.in_window));
@@ -92,7 +94,8 @@ impl FaultCounter {
             )
         } else {
             format!(
-                "{in_window} {what} within {window_ms:.0} ms, more than the {} tolerated ({} in all)",
+                "{happened} {in_window} times within {window_ms:.0} ms, more often than the {} \
+                 tolerated ({} in all)",
                 l.window_limit, self.summary.total
             )
         }
@@ -117,7 +120,7 @@ mod tests {
 
     #[test]
     fn isolated_events_never_exceed_however_many() {
-        let mut c = counter(3, 10, 100);
+        let mut c = counter(50, 10, 100);
         for cycle in 0..100_000 {
             assert!(!c.record(u64::from(cycle % 50 == 0)), "cycle {cycle}");
         }
@@ -131,25 +134,33 @@ mod tests {
         assert!(!c.record(1) && !c.record(1) && !c.record(1));
         assert!(c.record(1));
         assert!(
-            c.describe("frames lost", 1e-3)
+            c.describe("frames lost", "frames were lost", 1e-3)
                 .starts_with("4 frames lost in a row, more than the 3")
         );
-        // One overrun that skipped five periods is a run of five.
-        assert!(counter(3, 10, 100).record(5));
+        // One overrun that skipped five periods is a run of five, and one incident.
+        let mut c = counter(3, 10, 100);
+        assert!(c.record(5));
+        assert_eq!(c.summary().worst_window, 1);
     }
 
     #[test]
-    fn a_burst_within_the_window_exceeds_and_an_old_one_drops_out() {
-        let mut c = counter(3, 10, 100);
-        // Every other cycle: runs of 1, 11 events within 21 cycles.
+    fn incidents_within_the_window_exceed_and_old_ones_drop_out() {
+        let mut c = counter(50, 10, 100);
+        // Every other cycle: runs of one, the 11th incident within 21 cycles exceeds.
         for cycle in 0..20 {
             assert!(!c.record(u64::from(cycle % 2 == 0)));
         }
         assert!(c.record(1));
         assert!(
-            c.describe("overruns", 1e-3)
-                .contains("11 overruns within 100 ms")
+            c.describe("overruns", "cycles overran", 1e-3)
+                .contains("cycles overran 11 times within 100 ms, more often than the 10")
         );
+        // A long run is one incident: judged by its length only.
+        let mut long = counter(50, 10, 100);
+        for _ in 0..40 {
+            assert!(!long.record(1));
+        }
+        assert_eq!(long.summary().worst_window, 1);
         // 100 clean cycles later the burst has left the window.
         for _ in 0..100 {
             c.record(0);

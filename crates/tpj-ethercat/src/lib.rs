@@ -43,5 +43,6 @@ pub use drive::{DriveId, DriveInfo, ObjectAddress};
 pub use error::{Error, Result, SdoAccess};
 pub use executor::Executor;
 pub use fault_window::FaultSummary;
+pub use realtime::DEFAULT_PRIORITY as DEFAULT_REALTIME_PRIORITY;
 pub use report::{DriveFault, ExecReport, JointSample, Recording};
 pub use stop_reason::StopReason;

@@ -49,9 +49,31 @@ pub fn sleep_until(deadline_ns: u64) {
     }
 }
 
-/// Applies the real-time settings to the calling thread; returns a warning for each one
-/// the process may not use (the loop then runs without it).
-pub fn apply_realtime(config: &ExecutorConfig) -> Vec<String> {
+/// The SCHED_FIFO priority the executor's threads run at by default: above the threaded
+/// interrupt handlers of a PREEMPT_RT kernel (50), below the kernel's own per-CPU
+/// threads (99).
+pub const DEFAULT_PRIORITY: i32 = 80;
+
+/// Stack the cyclic thread touches before its first cycle, bytes: its pages are then
+/// resident (and locked, with `mlockall`), so no cycle takes a page fault on the stack.
+const PREFAULT_STACK: usize = 256 * 1024;
+
+/// Touches [`PREFAULT_STACK`] bytes of the calling thread's stack.
+#[inline(never)]
+pub fn prefault_stack() {
+    let mut stack = [0u8; PREFAULT_STACK];
+    // One write per page, kept by black_box.
+    for page in stack.chunks_mut(4096) {
+        page[0] = 1;
+    }
+    std::hint::black_box(&mut stack);
+}
+
+/// Applies the real-time settings to the calling thread and touches its stack; returns
+/// one warning line naming every setting the process may not use (the loop then runs
+/// without it), or `None` when all took.
+pub fn apply_realtime(config: &ExecutorConfig) -> Option<String> {
+    prefault_stack();
     let mut warnings = Vec::new();
     let os_error = || std::io::Error::last_os_error();
     if config.lock_memory {
@@ -84,7 +106,14 @@ pub fn apply_realtime(config: &ExecutorConfig) -> Vec<String> {
     if let Err(w) = fifo_priority(config.realtime_priority) {
         warnings.push(w);
     }
-    warnings
+    (!warnings.is_empty()).then(|| {
+        format!(
+            "real-time setup not permitted: {}; running without it (grant CAP_SYS_NICE and \
+             CAP_IPC_LOCK or rtprio and memlock limits, or turn it off: realtime_priority 0, \
+             lock_memory 0)",
+            warnings.join("; ")
+        )
+    })
 }
 
 /// Puts the calling thread under SCHED_FIFO at `priority` (nothing for 0); the warning
@@ -114,21 +143,27 @@ mod tests {
     fn realtime_settings_degrade_with_a_warning() {
         // On a thread of its own, so the test thread keeps its scheduling.
         let warnings = std::thread::spawn(|| {
+            // Without the scheduling settings, which an unprivileged test may not use.
+            let plain = ExecutorConfig {
+                realtime_priority: 0,
+                lock_memory: false,
+                ..ExecutorConfig::default()
+            };
             let pinned = ExecutorConfig {
                 cpu: 0,
-                ..ExecutorConfig::default()
+                ..plain.clone()
             };
             let impossible = ExecutorConfig {
                 cpu: libc::CPU_SETSIZE,
-                ..ExecutorConfig::default()
+                ..plain
             };
             (apply_realtime(&pinned), apply_realtime(&impossible))
         })
         .join()
         .unwrap();
-        assert_eq!(warnings.0, Vec::<String>::new());
-        assert_eq!(warnings.1.len(), 1);
-        assert!(warnings.1[0].contains("CPU"), "{:?}", warnings.1);
+        assert_eq!(warnings.0, None);
+        let w = warnings.1.expect("a warning");
+        assert!(w.contains("CPU") && w.contains("running without it"), "{w}");
     }
 
     #[test]
