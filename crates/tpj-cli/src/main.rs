@@ -342,6 +342,35 @@ struct Summary<'a> {
     jerk_max: Option<Vec<f64>>,
     peaks: &'a Peaks,
     jerk_fraction: Option<Vec<f64>>,
+    /// What the jerk-limited refinement did (absent for the torque method).
+    refinement: Option<Refinement>,
+}
+
+/// The jerk-limited refinement's stages, for reports: which guide gave the result, how
+/// many dents and verification rounds it took, how many integration steps in all, and
+/// whether the last resort (a uniform slow-down of the guide) was needed.
+#[derive(serde::Serialize)]
+struct Refinement {
+    guide: String,
+    dents: usize,
+    rounds: usize,
+    integration_steps: usize,
+    /// Factor on the guide's sdot^2 (1 unless the last resort was taken).
+    scale: f64,
+    slowed_down: bool,
+}
+
+impl Refinement {
+    fn of(stats: &tpj_core::jerk::RefineStats) -> Refinement {
+        Refinement {
+            guide: format!("{:?}", stats.guide),
+            dents: stats.dents.len(),
+            rounds: stats.rounds,
+            integration_steps: stats.steps,
+            scale: stats.scale,
+            slowed_down: stats.scale < 1.0,
+        }
+    }
 }
 
 fn text(s: &Summary) -> String {
@@ -361,6 +390,23 @@ fn text(s: &Summary) -> String {
         s.peaks.samples,
         s.peaks.dt
     );
+    if let Some(r) = &s.refinement {
+        out += &format!(
+            "refinement guide {}, {} dents, {} rounds, {} integration steps{}\n\n",
+            r.guide,
+            r.dents,
+            r.rounds,
+            r.integration_steps,
+            if r.slowed_down {
+                format!(
+                    ", SLOWED DOWN to {} of the guide's sdot^2 (last resort)",
+                    r.scale
+                )
+            } else {
+                String::new()
+            }
+        );
+    }
     out += &format!(
         "{:<18} {:>11} {:>9} {:>9} {:>14} {:>10}\n",
         "joint", "|tau| N·m", "tau/lim", "qd/lim", "|jerk| rad/s^3", "jerk/lim"
@@ -392,7 +438,8 @@ fn plan(args: &PlanArgs) -> Result<(), Error> {
     }
     let loaded = load(args)?;
     let options = options(args, loaded.robot.dof())?;
-    let trajectory = tpj_core::plan(&loaded.robot, &loaded.path, &options)?;
+    let details = tpj_core::plan::plan_details(&loaded.robot, &loaded.path, &options)?;
+    let trajectory = details.trajectory;
     let limits = options.limits(&loaded.robot)?;
     let peaks = Peaks::measure(&trajectory, &limits, args.dt);
     if let Some(file) = &args.out {
@@ -424,6 +471,7 @@ fn plan(args: &PlanArgs) -> Result<(), Error> {
             .map(|m| peaks.jerk_abs.iter().zip(m).map(|(p, l)| p / l).collect()),
         jerk_max: options.jerk_max.clone(),
         peaks: &peaks,
+        refinement: details.refinement.as_ref().map(Refinement::of),
     };
     let report = match args.format {
         Format::Text => text(&summary),
