@@ -372,8 +372,13 @@ fn main() {
 
 /// The tables on stdout: per half, per path kind, per grid size, and the worst cases.
 fn report(rows: &[Row], seconds: f64) {
+    let today = std::process::Command::new("date")
+        .args(["-u", "+%F"])
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+        .unwrap_or_default();
     println!(
-        "corpus: {} cases in {:.0} s, {} ({} cores)",
+        "corpus: {} cases in {:.0} s on {today}, {} ({} cores)",
         rows.len(),
         seconds,
         std::env::consts::ARCH,

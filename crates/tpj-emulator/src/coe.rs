@@ -341,8 +341,14 @@ impl SdoServer {
 
 /// An SDO response: CoE header, `command`, index, subindex, `payload`.
 fn sdo_response(command: u8, index: u16, sub_index: u8, payload: &[u8]) -> Vec<u8> {
+    sdo_service(SERVICE_SDO_RESPONSE, command, index, sub_index, payload)
+}
+
+/// One SDO service frame: the CoE header of `service`, then `command`, index,
+/// subindex and `payload`.
+fn sdo_service(service: u16, command: u8, index: u16, sub_index: u8, payload: &[u8]) -> Vec<u8> {
     let mut response = Vec::with_capacity(SDO_HEADER + payload.len());
-    response.extend_from_slice(&(SERVICE_SDO_RESPONSE << 12).to_le_bytes());
+    response.extend_from_slice(&(service << 12).to_le_bytes());
     response.push(command);
     response.extend_from_slice(&index.to_le_bytes());
     response.push(sub_index);
@@ -350,9 +356,18 @@ fn sdo_response(command: u8, index: u16, sub_index: u8, payload: &[u8]) -> Vec<u
     response
 }
 
-/// An abort SDO transfer request carrying `abort`'s code.
+/// An abort SDO transfer carrying `abort`'s code. ETG.1000.6 sends the abort with the
+/// CoE service "SDO request" (2), not "SDO response" (3): a master such as SOEM takes a
+/// reply with service 3 and a matching index for an upload and reads the abort code as
+/// data.
 fn abort_response(index: u16, sub_index: u8, abort: SdoAbort) -> Vec<u8> {
-    sdo_response(SCS_ABORT << 5, index, sub_index, &abort.0.to_le_bytes())
+    sdo_service(
+        SERVICE_SDO_REQUEST,
+        SCS_ABORT << 5,
+        index,
+        sub_index,
+        &abort.0.to_le_bytes(),
+    )
 }
 
 #[cfg(test)]
@@ -396,9 +411,10 @@ mod tests {
     fn aborts() {
         let (mut server, mut app) = (SdoServer::default(), IoDevice::new(0));
         let r = serve(&mut server, &mut app, &[0x40, 0x34, 0x12, 0x00, 0, 0, 0, 0]);
+        // CoE service 2 (SDO request), command 0x80, 0x1234:00, code 0x0602_0000.
         assert_eq!(
             r,
-            [0x00, 0x30, 0x80, 0x34, 0x12, 0x00, 0x00, 0x00, 0x02, 0x06]
+            [0x00, 0x20, 0x80, 0x34, 0x12, 0x00, 0x00, 0x00, 0x02, 0x06]
         );
         // Wrong length for an UNSIGNED16.
         let r = serve(&mut server, &mut app, &[0x2F, 0x00, 0x20, 0x02, 1, 0, 0, 0]);

@@ -31,10 +31,11 @@ use super::servo_model::{COUNTS_PER_RAD, RATED_TORQUE_NM, ServoModel};
 use super::servo_state::DeviceControl;
 use tpj_fieldbus::cia402::{State, error_code};
 use tpj_fieldbus::objects::{
-    CONTROLWORD, DEVICE_NAME, ERROR_CODE, IDENTITY, INTERPOLATION_TIME_PERIOD, MODE_CSP,
-    MODES_OF_OPERATION, MODES_OF_OPERATION_DISPLAY, MOTOR_RATED_TORQUE, POSITION_ACTUAL,
-    STATUSWORD, SUPPORTED_DRIVE_MODES, TARGET_POSITION, TORQUE_ACTUAL, TORQUE_OFFSET,
-    VELOCITY_ACTUAL, VELOCITY_OFFSET,
+    CONTROLWORD, DEVICE_NAME, DEVICE_TYPE, ERROR_CODE, HARDWARE_VERSION, IDENTITY,
+    INTERPOLATION_TIME_PERIOD, MODE_CSP, MODES_OF_OPERATION, MODES_OF_OPERATION_DISPLAY,
+    MOTOR_RATED_TORQUE, POSITION_ACTUAL, SM_COMMUNICATION_TYPE, SOFTWARE_VERSION, STATUSWORD,
+    SUPPORTED_DRIVE_MODES, TARGET_POSITION, TORQUE_ACTUAL, TORQUE_OFFSET, VELOCITY_ACTUAL,
+    VELOCITY_OFFSET,
 };
 
 /// The emulator's vendor ID: "tpj" in ASCII, not an ETG-assigned vendor's.
@@ -45,6 +46,11 @@ pub const PRODUCT_CODE: u32 = 0x0000_0402;
 pub const REVISION: u32 = 1;
 /// Device name (0x1008 and the SII).
 pub const DEVICE_NAME_TEXT: &str = "tpj emulated servo";
+/// Device type 0x1000: CiA 402 (0x0192), a servo drive (additional information 2).
+pub const DEVICE_TYPE_VALUE: u32 = 0x0002_0192;
+/// Sync manager communication types (0x1C00:1..=4, ETG.1000.6): SM0 mailbox out (1),
+/// SM1 mailbox in (2), SM2 process data outputs (3), SM3 process data inputs (4).
+pub const SM_TYPES: [u8; 4] = [1, 2, 3, 4];
 /// Following error limit: a target further than this from the position actual while
 /// tracking faults the drive with error code 0x8611, rad (≈ 41 722 counts).
 pub const FOLLOWING_ERROR_LIMIT_RAD: f64 = 0.25;
@@ -205,7 +211,17 @@ fn dictionary(index: usize, faults: &ServoFaults) -> ObjectDictionary {
     use PdoDirection::{Rx, Tx};
     let var = Object::variable;
     let mut od = ObjectDictionary::new();
+    od.insert(DEVICE_TYPE, var(Entry::new(ReadOnly, DEVICE_TYPE_VALUE)));
     od.insert(DEVICE_NAME, var(Entry::visible_string(DEVICE_NAME_TEXT)));
+    od.insert(HARDWARE_VERSION, var(Entry::visible_string("1")));
+    od.insert(
+        SOFTWARE_VERSION,
+        var(Entry::visible_string(env!("CARGO_PKG_VERSION"))),
+    );
+    od.insert(
+        SM_COMMUNICATION_TYPE,
+        Object::record(SM_TYPES.iter().map(|&t| Entry::new(ReadOnly, t)).collect()),
+    );
     od.insert(
         IDENTITY,
         Object::record(vec![
@@ -414,6 +430,50 @@ mod tests {
 
     fn upload(servo: &mut Servo, index: u16, sub: u8) -> Vec<u8> {
         servo.sdo_upload(index, sub, false).unwrap()
+    }
+
+    #[test]
+    fn every_object_a_master_reads_while_configuring_answers() {
+        let mut servo = Servo::new(0, ServoFaults::default());
+        assert_eq!(
+            upload(&mut servo, DEVICE_TYPE, 0),
+            0x0002_0192u32.to_le_bytes()
+        );
+        assert_eq!(upload(&mut servo, HARDWARE_VERSION, 0), b"1");
+        assert!(!upload(&mut servo, SOFTWARE_VERSION, 0).is_empty());
+        // 0x1C00: four sync managers, types 1..=4, each subindex and complete access.
+        assert_eq!(upload(&mut servo, SM_COMMUNICATION_TYPE, 0), [4]);
+        for (sm, t) in SM_TYPES.iter().enumerate() {
+            assert_eq!(
+                upload(&mut servo, SM_COMMUNICATION_TYPE, sm as u8 + 1),
+                [*t]
+            );
+        }
+        assert_eq!(
+            servo.sdo_upload(SM_COMMUNICATION_TYPE, 0, true),
+            Ok(vec![4, 0, 1, 2, 3, 4])
+        );
+        for (index, sub) in [
+            (0x1018, 1),
+            (0x1C12, 0),
+            (0x1C12, 1),
+            (0x1C13, 1),
+            (0x1600, 0),
+            (0x1A00, 1),
+            (SUPPORTED_DRIVE_MODES, 0),
+            (INTERPOLATION_TIME_PERIOD, 1),
+        ] {
+            assert!(
+                servo.sdo_upload(index, sub, false).is_ok(),
+                "{index:#06x}:{sub}"
+            );
+        }
+        // Absent objects and subindices abort with their standard codes.
+        assert_eq!(servo.sdo_upload(0x2FFF, 0, false), Err(SdoAbort::NO_OBJECT));
+        assert_eq!(
+            servo.sdo_upload(SM_COMMUNICATION_TYPE, 5, false),
+            Err(SdoAbort::NO_SUBINDEX)
+        );
     }
 
     #[test]

@@ -1,8 +1,15 @@
 //! Object dictionary indices both sides of the bus use: the CoE communication area
 //! (ETG.1000.6) and the CiA-402 drive profile objects tpj maps (IEC 61800-7-201).
 
+/// Device type (UNSIGNED32): device profile in the low word (402 = 0x0192 for a drive),
+/// additional information in the high word (2: a servo drive).
+pub const DEVICE_TYPE: u16 = 0x1000;
 /// Device name (VISIBLE_STRING).
 pub const DEVICE_NAME: u16 = 0x1008;
+/// Hardware version (VISIBLE_STRING).
+pub const HARDWARE_VERSION: u16 = 0x1009;
+/// Software version (VISIBLE_STRING).
+pub const SOFTWARE_VERSION: u16 = 0x100A;
 /// Identity object: 1 vendor ID, 2 product code, 3 revision, 4 serial number.
 pub const IDENTITY: u16 = 0x1018;
 /// First RxPDO mapping object (0x1600..=0x17FF): subindex 0 count, 1.. entries
