@@ -54,6 +54,9 @@ pub struct ServoFaults {
     pub no_torque_actual: bool,
     /// The object dictionary has no 0x603F (error code).
     pub no_error_code: bool,
+    /// Natural frequency of the position loop, Hz (`None`: the model's default, 40 Hz):
+    /// a slow plant lags accelerating targets by a/omega^2.
+    pub bandwidth_hz: Option<f64>,
 }
 
 /// A `sim:` interface name that does not describe an emulated bus; shown as an invalid
@@ -211,6 +214,15 @@ impl SimSpec {
                     .ok_or_else(|| format!("`{rad}` is not a finite number of radians"))?;
                 self.servo(drive)?.start_offset_rad = rad;
             }
+            "bandwidth" => {
+                let (drive, hz) = split(value, ':', "`D:HZ`")?;
+                let hz: f64 = hz
+                    .parse()
+                    .ok()
+                    .filter(|f: &f64| f.is_finite() && (0.01..=1000.0).contains(f))
+                    .ok_or_else(|| format!("`{hz}` is not a bandwidth in [0.01, 1000] Hz"))?;
+                self.servo(drive)?.bandwidth_hz = Some(hz);
+            }
             _ => return Err(format!("unknown option `{key}`")),
         }
         Ok(())
@@ -300,6 +312,12 @@ mod tests {
         assert_eq!(spec.servos[1].fault_at, Some(7));
         assert_eq!(spec.servos[1].fault_code, 0);
         assert_eq!(spec.servos[1].start_offset_rad, 0.2);
+        let slow = SimSpec::parse("sim:3?bandwidth=1:2.5").unwrap();
+        assert_eq!(
+            (slow.servos[0].bandwidth_hz, slow.servos[1].bandwidth_hz),
+            (None, Some(2.5))
+        );
+        assert!(SimSpec::parse("sim:3?bandwidth=1:0").is_err());
         assert!(spec.servos[3].stuck_switch_on_disabled);
         assert!(spec.servos[0].fixed_mapping);
         assert!(spec.servos[4].no_torque_actual);

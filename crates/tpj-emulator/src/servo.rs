@@ -27,7 +27,7 @@ use super::application::{AlState, Application, Identity, SdoAbort};
 use super::faults::ServoFaults;
 use super::object_dictionary::{Access, Entry, Object, ObjectDictionary, PdoDirection, Scalar};
 use super::pdo_mapping::PdoMapping;
-use super::servo_model::{COUNTS_PER_RAD, RATED_TORQUE_NM, ServoModel};
+use super::servo_model::{COUNTS_PER_RAD, NATURAL_FREQUENCY_HZ, RATED_TORQUE_NM, ServoModel};
 use super::servo_state::DeviceControl;
 use tpj_fieldbus::cia402::{State, error_code};
 use tpj_fieldbus::objects::{
@@ -98,7 +98,10 @@ impl Servo {
             &DEFAULT_TXPDO,
             faults.fixed_mapping,
         );
-        let model = ServoModel::new(faults.start_offset_rad * COUNTS_PER_RAD);
+        let model = ServoModel::new(
+            faults.start_offset_rad * COUNTS_PER_RAD,
+            faults.bandwidth_hz.unwrap_or(NATURAL_FREQUENCY_HZ),
+        );
         od.set(POSITION_ACTUAL, 0, model.position_actual());
         Servo {
             index,
@@ -583,7 +586,7 @@ mod tests {
         let feedback = feedback.unwrap();
         let lag = f64::from(start + 300 * per_cycle - feedback.position);
         assert!(
-            (lag - ServoModel::ramp_lag(1e6, 0.0)).abs() <= 1.0,
+            (lag - ServoModel::new(0.0, NATURAL_FREQUENCY_HZ).ramp_lag(1e6, 0.0)).abs() <= 1.0,
             "lag {lag}"
         );
         assert!((feedback.velocity - 1_000_000).abs() <= 1);

@@ -6,7 +6,7 @@
 //! offset 0x60B1 as feed-forward):
 //!
 //! ```text
-//! ẍ = ω² (r − x) + 2ζω (v_ff − ẋ),   ω = 2π · 40 Hz, ζ = 1
+//! ẍ = ω² (r − x) + 2ζω (v_ff − ẋ),   ω = 2π · f (default f = 40 Hz), ζ = 1
 //! ```
 //!
 //! Within a cycle the target moves linearly from the previous target to the new one (the
@@ -26,7 +26,8 @@
 
 use std::f64::consts::TAU;
 
-/// Natural frequency of the position response, Hz.
+/// Natural frequency of the position response by default, Hz (`bandwidth=D:HZ` of the
+/// `sim:` syntax sets another).
 pub const NATURAL_FREQUENCY_HZ: f64 = 40.0;
 /// Damping ratio of the position response (critically damped).
 pub const DAMPING_RATIO: f64 = 1.0;
@@ -40,11 +41,6 @@ pub const RATED_TORQUE_NM: f64 = 10.0;
 pub const COUNTS_PER_RAD: f64 = 1_048_576.0 / TAU;
 /// Largest ω·h of one Runge-Kutta substep.
 const MAX_OMEGA_STEP: f64 = 0.1;
-
-/// ω, rad/s.
-fn omega() -> f64 {
-    TAU * NATURAL_FREQUENCY_HZ
-}
 
 /// State of the motor and link. Position and target are kept unwrapped (f64 counts) and
 /// reported as wrapping INTEGER32, so a continuously rotating axis crosses ±2^31 counts
@@ -63,12 +59,16 @@ pub struct ServoModel {
     target: f64,
     /// That target as the master sent it (wrapping INTEGER32).
     target_raw: i32,
+    /// ω = 2π · the natural frequency, rad/s.
+    omega: f64,
 }
 
 impl ServoModel {
-    /// A motor at rest at `position` counts.
-    pub fn new(position: f64) -> ServoModel {
+    /// A motor at rest at `position` counts whose position loop has the natural
+    /// frequency `natural_frequency_hz`.
+    pub fn new(position: f64, natural_frequency_hz: f64) -> ServoModel {
         ServoModel {
+            omega: TAU * natural_frequency_hz,
             position,
             velocity: 0.0,
             acceleration: 0.0,
@@ -82,8 +82,8 @@ impl ServoModel {
     /// `velocity` (counts/s) with velocity offset `velocity_offset` (counts/s):
     /// `2ζ (velocity − velocity_offset) / ω`. The tests' reference.
     #[cfg(test)]
-    pub fn ramp_lag(velocity: f64, velocity_offset: f64) -> f64 {
-        2.0 * DAMPING_RATIO * (velocity - velocity_offset) / omega()
+    pub fn ramp_lag(&self, velocity: f64, velocity_offset: f64) -> f64 {
+        2.0 * DAMPING_RATIO * (velocity - velocity_offset) / self.omega
     }
 
     /// Starts tracking `target_raw` as the target now, taking it as the position nearest
@@ -109,7 +109,7 @@ impl ServoModel {
     /// as feed-forward.
     pub fn step(&mut self, velocity_offset: f64, dt: f64) {
         let (start, end) = (self.previous_target, self.target);
-        let omega = omega();
+        let omega = self.omega;
         let substeps = (omega * dt / MAX_OMEGA_STEP).ceil().max(1.0);
         let h = dt / substeps;
         let slope = (end - start) / dt;
@@ -197,16 +197,35 @@ mod tests {
     }
 
     #[test]
+    fn a_slow_loop_lags_an_acceleration_by_a_over_omega_squared() {
+        // e'' + 2 zeta omega e' + omega^2 e = r'' with the velocity fed forward: a
+        // constant acceleration a settles to e = a / omega^2.
+        let (hz, a) = (2.0, 2e6); // counts/s^2
+        let mut model = ServoModel::new(0.0, hz);
+        for k in 1..=3000 {
+            let t = f64::from(k) * DT;
+            model.retarget(round_to_i32(0.5 * a * t * t));
+            model.step(a * (t - 0.5 * DT), DT); // the cycle's mean velocity
+        }
+        let expected = a / (TAU * hz).powi(2);
+        assert!(
+            (model.following_error() - expected).abs() < 0.01 * expected,
+            "lag {} vs a / omega^2 = {expected}",
+            model.following_error()
+        );
+    }
+
+    #[test]
     fn a_ramp_is_tracked_with_the_analytic_lag() {
         let per_cycle = 167; // counts: ≈ 1 rad/s
         let velocity = f64::from(per_cycle) / DT;
         for velocity_offset in [0.0, 0.5 * velocity, velocity] {
-            let mut model = ServoModel::new(0.0);
+            let mut model = ServoModel::new(0.0, NATURAL_FREQUENCY_HZ);
             for k in 1..=500 {
                 model.retarget(k * per_cycle);
                 model.step(velocity_offset, DT);
             }
-            let lag = ServoModel::ramp_lag(velocity, velocity_offset);
+            let lag = model.ramp_lag(velocity, velocity_offset);
             assert!(
                 (model.following_error() - lag).abs() < 1e-3,
                 "lag {} vs analytic {lag}",
@@ -214,19 +233,25 @@ mod tests {
             );
             assert!((model.velocity_actual() as f64 - velocity).abs() < 2.0);
         }
-        assert!((ServoModel::ramp_lag(COUNTS_PER_RAD, 0.0) - 1328.04).abs() < 0.01);
+        assert!(
+            (ServoModel::new(0.0, NATURAL_FREQUENCY_HZ).ramp_lag(COUNTS_PER_RAD, 0.0) - 1328.04)
+                .abs()
+                < 0.01
+        );
     }
 
     #[test]
     fn a_step_settles_without_overshoot() {
         let step = 10_000.0;
-        let states = run(ServoModel::new(0.0), 100, |_| step);
+        let states = run(ServoModel::new(0.0, NATURAL_FREQUENCY_HZ), 100, |_| step);
         assert!(states.iter().all(|s| s.position <= step + 1e-6));
         assert!(states.windows(2).all(|w| w[1].position >= w[0].position));
         // Critically damped: 1 − (1 + ωt) e^{−ωt} of the step after t; the step is
         // interpolated over the first cycle, which delays it by half a cycle.
         let t = 0.026 - 0.5 * DT;
-        let expected = step * (1.0 - (1.0 + omega() * t) * (-omega() * t).exp());
+        let expected = step
+            * (1.0
+                - (1.0 + TAU * NATURAL_FREQUENCY_HZ * t) * (-TAU * NATURAL_FREQUENCY_HZ * t).exp());
         assert!((states[25].position - expected).abs() < 1.0);
         let last = states.last().unwrap();
         assert_eq!(last.position_actual(), 10_000);
@@ -238,7 +263,7 @@ mod tests {
         // 0.5 rad at 2 Hz: up to 79 rad/s², 395 per mille.
         let amplitude = 0.5 * COUNTS_PER_RAD;
         let w = TAU * 2.0;
-        let states = run(ServoModel::new(0.0), 1000, |k| {
+        let states = run(ServoModel::new(0.0, NATURAL_FREQUENCY_HZ), 1000, |k| {
             amplitude * (w * DT * f64::from(k)).sin()
         });
         let mut peak_torque = 0;
@@ -273,7 +298,7 @@ mod tests {
     #[test]
     fn positions_wrap_around_integer32() {
         let start = f64::from(i32::MAX) - 1000.0;
-        let mut model = ServoModel::new(start);
+        let mut model = ServoModel::new(start, NATURAL_FREQUENCY_HZ);
         model.engage(model.position_actual());
         let mut target = model.position_actual();
         for _ in 0..200 {
@@ -282,13 +307,13 @@ mod tests {
             model.step(0.0, DT);
         }
         assert!(model.position_actual() < 0, "wrapped past i32::MAX");
-        assert!((model.following_error() - ServoModel::ramp_lag(100.0 / DT, 0.0)).abs() < 1.0);
+        assert!((model.following_error() - model.ramp_lag(100.0 / DT, 0.0)).abs() < 1.0);
         assert_eq!(round_to_i32(f64::from(i32::MAX) + 1.0), i32::MIN);
     }
 
     #[test]
     fn engaging_takes_the_target_nearest_the_motor() {
-        let mut model = ServoModel::new(-5.0);
+        let mut model = ServoModel::new(-5.0, NATURAL_FREQUENCY_HZ);
         model.engage(3);
         assert_eq!(model.following_error(), 8.0);
         model.brake();

@@ -159,8 +159,11 @@ enum Cause {
     },
     FollowingError {
         joint: usize,
+        /// |actual - commanded|, rad (m), against the command the feedback answers.
         error: f64,
         limit: f64,
+        /// The commanded velocity of that command, rad/s (m/s).
+        velocity: f64,
     },
     Overrun,
     StartMismatch {
@@ -250,6 +253,8 @@ pub struct Execution {
     /// Commanded joint positions of the last FEEDBACK_LAG + 1 frames sent while
     /// streaming, and how many frames were sent.
     history: [[f64; MAX_DOF]; FEEDBACK_LAG + 1],
+    /// The commanded joint velocities of the same frames.
+    history_qd: [[f64; MAX_DOF]; FEEDBACK_LAG + 1],
     sent: u64,
     /// The trajectory's start position.
     start: [f64; MAX_DOF],
@@ -383,6 +388,7 @@ impl Execution {
             limits,
             phase: Phase::Check,
             history: [[0.0; MAX_DOF]; FEEDBACK_LAG + 1],
+            history_qd: [[0.0; MAX_DOF]; FEEDBACK_LAG + 1],
             sent: 0,
             start,
             start_offset: [0.0; MAX_DOF],
@@ -779,6 +785,7 @@ impl Execution {
             let dof = self.dof();
             let slot = (self.sent % (FEEDBACK_LAG as u64 + 1)) as usize;
             self.history[slot][..dof].copy_from_slice(&self.q[..dof]);
+            self.history_qd[slot][..dof].copy_from_slice(&self.qd[..dof]);
             self.sent += 1;
         }
     }
@@ -801,7 +808,8 @@ impl Execution {
         let Some(answered) = self.sent.checked_sub(FEEDBACK_LAG as u64) else {
             return;
         };
-        let then = self.history[(answered % (FEEDBACK_LAG as u64 + 1)) as usize];
+        let slot = (answered % (FEEDBACK_LAG as u64 + 1)) as usize;
+        let (then, velocity) = (self.history[slot], self.history_qd[slot]);
         for (j, commanded) in then[..dof].iter().enumerate() {
             let error = (self.actual_position(j, feedback) - commanded).abs();
             if error > self.max_following_error.0 {
@@ -814,6 +822,7 @@ impl Execution {
                         joint: j,
                         error,
                         limit,
+                        velocity: velocity[j],
                     },
                     st.cycle,
                 );
@@ -1042,7 +1051,12 @@ impl Execution {
                 joint,
                 error,
                 limit,
-            } => format!("joint {joint} following error {error:.6} exceeds its limit {limit:.6}"),
+                velocity,
+            } => format!(
+                "joint {joint} following error: the drive lags its command by {error:.6} rad \
+                 (measured against the position commanded {FEEDBACK_LAG} cycles earlier, at \
+                 a commanded velocity of {velocity:.4} rad/s), beyond its limit {limit:.6} rad"
+            ),
             Cause::Overrun => self.overruns.describe(
                 "cycles overran their deadline",
                 "cycles overran their deadline",

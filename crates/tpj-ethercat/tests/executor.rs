@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use tpj_core::{PlanOptions, Trajectory};
 use tpj_ethercat::Error;
-use tpj_ethercat::{ExecReport, Executor, ExecutorConfig, StopReason};
+use tpj_ethercat::{ExecReport, Executor, ExecutorConfig, JointDrive, StopReason};
 use tpj_fieldbus::cia402::State;
 
 #[path = "../../../tests/support/industrial6.rs"]
@@ -570,5 +570,62 @@ fn a_reply_later_than_the_cyclic_loop_waits_is_survived_and_the_motion_completes
     eprintln!(
         "late reply: {} lost frames, {} cycles",
         report.lost_frames.total, report.cycles
+    );
+}
+
+/// A slow plant is not a fault: drive 2 with a 2 Hz position loop (`bandwidth=2:2`) lags
+/// the accelerating commands far more than the others. With a limit above its lag the
+/// motion completes; with a limit of half that lag the following-error stop comes when
+/// the measured lag first exceeds it (within one cycle's growth of the lag), naming the
+/// joint, the lag, the commanded velocity and the limit.
+#[test]
+fn a_slow_plant_stops_exactly_where_its_lag_exceeds_the_limit() {
+    let _turn = turn();
+    let with_limit = |limit: f64| ExecutorConfig {
+        joints: (0..6)
+            .map(|d| JointDrive {
+                drive: d,
+                following_error_limit: if d == 2 { limit } else { 0.05 },
+                ..JointDrive::default()
+            })
+            .collect(),
+        ..config()
+    };
+    let slow = sim6("bandwidth=2:2");
+    let (free, _) = run(&slow, &with_limit(1.0));
+    assert_completed(&free);
+    let (lag, joint) = free.max_following_error;
+    assert_eq!(joint, 2, "the slow drive lags most ({lag} rad)");
+    assert!(lag > 0.01, "a 2 Hz loop lags visibly: {lag} rad");
+
+    let limit = 0.5 * lag;
+    let (stopped, _) = run(&slow, &with_limit(limit));
+    assert_eq!(
+        stopped.stop_reason,
+        StopReason::FollowingError,
+        "{}",
+        stopped.detail
+    );
+    assert_disabled(&stopped);
+    let d = &stopped.detail;
+    assert!(
+        d.contains("joint 2 following error") && d.contains("commanded velocity"),
+        "{d}"
+    );
+    assert!(
+        d.contains(&format!("beyond its limit {limit:.6} rad")),
+        "{d}"
+    );
+    let measured: f64 = d
+        .split("lags its command by ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no lag in: {d}"));
+    // Exactly where it is crossed: above the limit, by less than the lag grows in a few
+    // cycles (the lag is smooth: its growth per cycle is far below 5 % of the limit).
+    assert!(
+        measured > limit && measured < 1.05 * limit,
+        "stopped at a lag of {measured} rad for a limit of {limit} rad"
     );
 }
