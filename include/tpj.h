@@ -45,6 +45,18 @@
 #define tpj_trajectory_stats_setup(stats) tpj_trajectory_stats_init((stats), sizeof *(stats))
 
 
+// Most drives one `TpjCycle` steps.
+#define TPJ_CYCLE_MAX_DRIVES 64
+
+// `TpjDriveFeedback::mapped` bit: `velocity` holds 0x606C.
+#define TPJ_FEEDBACK_VELOCITY 1
+
+// `TpjDriveFeedback::mapped` bit: `torque` holds 0x6077.
+#define TPJ_FEEDBACK_TORQUE 2
+
+// `TpjDriveFeedback::mapped` bit: `error_code` holds 0x603F.
+#define TPJ_FEEDBACK_ERROR_CODE 4
+
 // Torque-limited time-optimal baseline (TOPP-RA with Seidel LPs): bang-bang torque.
 #define TPJ_METHOD_TORQUE 0
 
@@ -122,6 +134,27 @@ typedef enum TpjStatus {
   // The executor is already executing a trajectory.
   TPJ_ERR_BUSY = 21,
 } TpjStatus;
+
+// Where a stepped execution is.
+typedef enum TpjCyclePhase {
+  // Waiting for fresh feedback to check the start position.
+  TPJ_PHASE_START_CHECK = 0,
+  // The CiA-402 enable sequence.
+  TPJ_PHASE_ENABLING = 1,
+  // Streaming the trajectory.
+  TPJ_PHASE_MOVING = 2,
+  // Holding the end for the settle time.
+  TPJ_PHASE_SETTLING = 3,
+  // A stop ramp along the path, or the other drives' quick stop.
+  TPJ_PHASE_STOPPING = 4,
+  // Disabling the drives.
+  TPJ_PHASE_DISABLING = 5,
+  // Ended, completed or stopped: `tpj_cycle_report` has the report.
+  TPJ_PHASE_DONE = 6,
+} TpjCyclePhase;
+
+// Opaque handle: one execution of a trajectory on the host's drives.
+typedef struct TpjCycle TpjCycle;
 
 // An open EtherCAT bus with its drives in OP and the cyclic thread running.
 typedef struct TpjExecutor TpjExecutor;
@@ -276,6 +309,44 @@ typedef struct TpjExecReport {
   uint64_t overruns_longest_run;
   uint64_t overruns_worst_window;
 } TpjExecReport;
+
+// One drive's inputs of this cycle, as the host's process image has them (drive units).
+typedef struct TpjDriveFeedback {
+  // Statusword (0x6041).
+  uint16_t statusword;
+  // Position actual (0x6064), counts.
+  int32_t position;
+  // Velocity actual (0x606C), counts/s, when `mapped` says so.
+  int32_t velocity;
+  // Torque actual (0x6077), per mille of rated torque, when `mapped` says so.
+  int16_t torque;
+  // Error code (0x603F), when `mapped` says so.
+  uint16_t error_code;
+  // Which of `velocity`, `torque`, `error_code` the host maps: `TPJ_FEEDBACK_*` bits.
+  uint32_t mapped;
+} TpjDriveFeedback;
+
+// One drive's outputs for this cycle's frame (drive units).
+typedef struct TpjDriveCommand {
+  // Controlword (0x6040).
+  uint16_t controlword;
+  // Target position (0x607A), counts.
+  int32_t target_position;
+  // Velocity offset (0x60B1), counts/s: write it where the drive maps it.
+  int32_t velocity_offset;
+  // Torque offset (0x60B2), per mille of rated torque: write it where mapped.
+  int16_t torque_offset;
+} TpjDriveCommand;
+
+// What `tpj_cycle_step` says after a step.
+typedef struct TpjCycleState {
+  enum TpjCyclePhase phase;
+  // Trajectory time of the commands just written, s (0 before streaming, T after).
+  double time;
+  // `TPJ_OK` while nothing stops the execution and when it completed; otherwise why
+  // it stops or stopped (the statuses of `tpj_execute`).
+  enum TpjStatus stop_status;
+} TpjCycleState;
 
 // Options of `tpj_plan`. Fill with `tpj_plan_options_default`, then change fields.
 // Every limit array is NULL (the default) or holds one value per joint:
@@ -467,6 +538,69 @@ enum TpjStatus tpj_executor_stop(const struct TpjExecutor *executor);
 // # Safety
 // `executor` is NULL or a live handle not used by any other thread.
 void tpj_executor_close(struct TpjExecutor *executor);
+
+// A new execution of `trajectory` on `n_drives` CiA-402 drives of the host's bus (in
+// its order), with `config`'s joint map (`joints`: which drive is which joint, counts
+// per unit, offset, direction, following-error limit), start tolerance and blend,
+// settle time, stop ramp, state timeout and fault criteria (NULL: the defaults; its
+// scheduling and bus settings are the host's and ignored). Positions, velocities and
+// torques cross in drive units, converted with that joint map. On success `*cycle` is a
+// handle to free with `tpj_cycle_free`.
+//
+// # Safety
+// `trajectory` is NULL or a live handle; `config` is NULL or set up by
+// `tpj_executor_config_init` with `joints` holding `n_joints` entries; `cycle` is NULL
+// or writable.
+enum TpjStatus tpj_cycle_new(const struct TpjTrajectory *trajectory,
+                             const struct TpjExecutorConfig *config,
+                             size_t n_drives,
+                             struct TpjCycle **cycle);
+
+// One servo cycle of the host: `feedback` (one per drive) is this cycle's inputs,
+// `fresh` nonzero when they came back with the expected working counter (0: the frame
+// was lost; `feedback` is then not read), `overruns` the deadlines the host missed since
+// the last step. Writes this cycle's outputs to `commands` (one per drive) and where the
+// execution is to `*state`. Call it every servo period until `state->phase` is
+// `TPJ_PHASE_DONE`; after that it keeps the drives disabled where they stand.
+// Real-time safe: no allocation, lock or system call (a Xenomai primary-mode thread may
+// call it).
+//
+// # Safety
+// `cycle` is NULL or a live handle no other thread steps at the same time; `feedback`
+// is NULL or `n_drives` readable entries, `commands` NULL or `n_drives` writable ones;
+// `state` is NULL or writable.
+enum TpjStatus tpj_cycle_step(struct TpjCycle *cycle,
+                              int32_t fresh,
+                              uint32_t overruns,
+                              const struct TpjDriveFeedback *feedback,
+                              struct TpjDriveCommand *commands,
+                              struct TpjCycleState *state);
+
+// Asks the execution to stop: a ramp along the path within the stop ramp time, then the
+// drives disabled; it ends with `TPJ_ERR_STOPPED`. Safe from any thread, also while
+// another steps it; lock-free.
+//
+// # Safety
+// `cycle` is NULL or a live handle.
+enum TpjStatus tpj_cycle_request_stop(const struct TpjCycle *cycle);
+
+// Fills `*report` (set up by `tpj_exec_report_init`; no recording) with the ended
+// execution's report: cycles streamed, the largest following error, lost frames and
+// overruns with their runs and windows, the first drive fault, why it stopped (timing
+// fields are 0: the host measures its own cycle). Returns the stop status, as
+// `tpj_execute` does; `TPJ_ERR_INVALID_ARGUMENT` before `TPJ_PHASE_DONE` or when the
+// report was taken already.
+//
+// # Safety
+// `cycle` is NULL or a live handle no other thread steps; `report` is NULL or set up by
+// `tpj_exec_report_init`.
+enum TpjStatus tpj_cycle_report(struct TpjCycle *cycle, struct TpjExecReport *report);
+
+// Frees a cycle handle; NULL is a no-op.
+//
+// # Safety
+// `cycle` is NULL or a live handle not used by any thread after this call.
+void tpj_cycle_free(struct TpjCycle *cycle);
 
 // Copies the calling thread's last error message into `buffer` (at most `len` bytes
 // including the terminating NUL; truncated if needed, always NUL-terminated when

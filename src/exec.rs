@@ -16,6 +16,8 @@ mod backend;
 #[cfg(not(feature = "ethercat"))]
 #[path = "exec/unsupported.rs"]
 mod backend;
+#[path = "exec/cycle.rs"]
+pub mod cycle;
 
 /// An open EtherCAT bus with its drives in OP and the cyclic thread running.
 pub struct TpjExecutor {

@@ -66,3 +66,54 @@ fn the_executor_is_unsupported_and_says_why() {
         unsafe { tpj_exec_report_init(report.as_mut_ptr(), std::mem::size_of::<TpjExecReport>()) };
     assert_eq!(status, TpjStatus::TPJ_OK);
 }
+
+#[test]
+fn the_per_cycle_execution_is_unsupported_and_says_why() {
+    use tpj::exec::cycle::{TpjCycle, tpj_cycle_new};
+    use tpj::path::{TpjPath, tpj_path_free, tpj_path_from_waypoints};
+    use tpj::plan::tpj_plan;
+    use tpj::robot::{TpjRobot, tpj_robot_free, tpj_robot_parse_urdf};
+    use tpj::trajectory::{TpjTrajectory, tpj_trajectory_free};
+    let pendulum = b"<robot name='p'><link name='base'/><link name='arm'><inertial>\
+        <origin xyz='0.3 0 0'/><mass value='1'/><inertia ixx='0.01' iyy='0.01' izz='0.01' \
+        ixy='0' ixz='0' iyz='0'/></inertial></link><joint name='j' type='revolute'>\
+        <parent link='base'/><child link='arm'/><axis xyz='0 1 0'/>\
+        <limit lower='-3' upper='3' effort='20' velocity='4'/></joint></robot>";
+    let (mut robot, mut path, mut traj): (*mut TpjRobot, *mut TpjPath, *mut TpjTrajectory) = (
+        std::ptr::null_mut(),
+        std::ptr::null_mut(),
+        std::ptr::null_mut(),
+    );
+    let waypoints = [0.0, 1.0];
+    // SAFETY: valid buffers and out-handles; the handles are freed below.
+    unsafe {
+        let null = std::ptr::null();
+        let xml = pendulum.as_ptr().cast::<c_char>();
+        assert_eq!(
+            tpj_robot_parse_urdf(xml, pendulum.len(), null, null, &mut robot),
+            TpjStatus::TPJ_OK
+        );
+        assert_eq!(
+            tpj_path_from_waypoints(waypoints.as_ptr(), 2, 1, &mut path),
+            TpjStatus::TPJ_OK
+        );
+        assert_eq!(
+            tpj_plan(robot, path, std::ptr::null(), &mut traj),
+            TpjStatus::TPJ_OK
+        );
+        let mut cycle: *mut TpjCycle = std::ptr::dangling_mut();
+        assert_eq!(
+            tpj_cycle_new(traj, std::ptr::null(), 1, &mut cycle),
+            TpjStatus::TPJ_ERR_UNSUPPORTED
+        );
+        assert!(cycle.is_null());
+        assert!(
+            last_error().starts_with("tpj_cycle_new:"),
+            "{}",
+            last_error()
+        );
+        tpj_trajectory_free(traj);
+        tpj_path_free(path);
+        tpj_robot_free(robot);
+    }
+}

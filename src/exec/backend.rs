@@ -2,8 +2,14 @@
 //! conversions between the C structs and the executor's Rust types, and the calls.
 
 use tpj_core::{Error, Trajectory};
-use tpj_ethercat::{ExecReport, ExecutorConfig, JointDrive};
+use tpj_ethercat::{
+    DriveCommand, DriveFeedback, ExecReport, ExecutionPhase, ExecutorConfig, JointDrive,
+};
 
+use super::cycle::{
+    TPJ_CYCLE_MAX_DRIVES, TPJ_FEEDBACK_ERROR_CODE, TPJ_FEEDBACK_TORQUE, TPJ_FEEDBACK_VELOCITY,
+    TpjCyclePhase, TpjCycleState, TpjDriveCommand, TpjDriveFeedback,
+};
 use super::{TpjExecReport, TpjExecutorConfig, TpjJointDrive};
 use crate::TpjStatus;
 use crate::boundary::Failure;
@@ -218,6 +224,24 @@ pub(super) fn default_joint(drive: u32) -> Result<TpjJointDrive, Failure> {
     Ok(value)
 }
 
+/// The checked Rust configuration of the C `config` (None: the defaults), its errors
+/// naming the fields as the caller sees them (`config->cpu`, ...).
+///
+/// # Safety
+/// `config`'s `joints` is NULL or holds `n_joints` readable entries.
+unsafe fn rust_config(config: Option<&TpjExecutorConfig>) -> Result<ExecutorConfig, Failure> {
+    let c_config = config
+        .copied()
+        .unwrap_or_else(TpjExecutorConfig::default_value);
+    // SAFETY: forwarded to the caller.
+    let config = unsafe { c_config.to_config() }?;
+    config.validate(None).map_err(|e| match e {
+        tpj_ethercat::Error::Core(e) => Failure::from(e.with_argument_prefix("config->")),
+        e => Failure::from(e),
+    })?;
+    Ok(config)
+}
+
 /// Opens the bus on `interface` with `config` (None: the defaults): `sim:...` is the
 /// in-process emulated bus where the build has it, anything else a network interface.
 ///
@@ -227,16 +251,8 @@ pub(super) unsafe fn open(
     interface: &str,
     config: Option<&TpjExecutorConfig>,
 ) -> Result<Executor, Failure> {
-    let c_config = config
-        .copied()
-        .unwrap_or_else(TpjExecutorConfig::default_value);
     // SAFETY: forwarded to the caller.
-    let config = unsafe { c_config.to_config() }?;
-    // Name the fields as the caller sees them (`config->cpu`, ...).
-    config.validate(None).map_err(|e| match e {
-        tpj_ethercat::Error::Core(e) => Failure::from(e.with_argument_prefix("config->")),
-        e => Failure::from(e),
-    })?;
+    let config = unsafe { rust_config(config) }?;
     if interface.starts_with("sim:") {
         return open_sim(interface, &config);
     }
@@ -291,4 +307,96 @@ pub(super) unsafe fn execute(
 /// Asks a running execution to stop.
 pub(super) fn stop(executor: &Executor) {
     executor.stop();
+}
+
+pub(super) type Cycle = tpj_ethercat::Cycle;
+pub(super) type CycleStop = tpj_ethercat::CycleStop;
+
+/// A host-stepped execution of `trajectory` on `drives` drives, and its stop handle.
+///
+/// # Safety
+/// `config`'s `joints` is NULL or holds `n_joints` readable entries.
+pub(super) unsafe fn cycle_new(
+    trajectory: &Trajectory,
+    config: Option<&TpjExecutorConfig>,
+    drives: usize,
+) -> Result<(Cycle, CycleStop), Failure> {
+    // SAFETY: forwarded to the caller.
+    let config = unsafe { rust_config(config) }?;
+    let cycle = Cycle::new(trajectory, &config, drives)?;
+    let stop = cycle.stop_handle();
+    Ok((cycle, stop))
+}
+
+/// One step with the host's feedback and commands (one per drive); no allocation.
+pub(super) fn cycle_step(
+    cycle: &mut Cycle,
+    fresh: bool,
+    overruns: u32,
+    feedback: &[TpjDriveFeedback],
+    commands: &mut [TpjDriveCommand],
+) -> TpjCycleState {
+    let n = feedback.len().min(TPJ_CYCLE_MAX_DRIVES);
+    let mut ours = [DriveFeedback::default(); TPJ_CYCLE_MAX_DRIVES];
+    for (o, f) in ours.iter_mut().zip(feedback) {
+        let has = |bit: u32| f.mapped & bit != 0;
+        *o = DriveFeedback {
+            statusword: f.statusword,
+            position: f.position,
+            velocity: has(TPJ_FEEDBACK_VELOCITY).then_some(f.velocity),
+            torque: has(TPJ_FEEDBACK_TORQUE).then_some(f.torque),
+            error_code: has(TPJ_FEEDBACK_ERROR_CODE).then_some(f.error_code),
+        };
+    }
+    let mut out = [DriveCommand::default(); TPJ_CYCLE_MAX_DRIVES];
+    let state = cycle.step(fresh, overruns, &ours[..n], &mut out[..n]);
+    for (c, o) in commands.iter_mut().zip(&out[..n]) {
+        *c = TpjDriveCommand {
+            controlword: o.controlword,
+            target_position: o.target,
+            velocity_offset: o.velocity_offset,
+            torque_offset: o.torque_offset,
+        };
+    }
+    TpjCycleState {
+        phase: match state.phase {
+            ExecutionPhase::StartCheck => TpjCyclePhase::TPJ_PHASE_START_CHECK,
+            ExecutionPhase::Enabling => TpjCyclePhase::TPJ_PHASE_ENABLING,
+            ExecutionPhase::Moving => TpjCyclePhase::TPJ_PHASE_MOVING,
+            ExecutionPhase::Settling => TpjCyclePhase::TPJ_PHASE_SETTLING,
+            ExecutionPhase::Stopping => TpjCyclePhase::TPJ_PHASE_STOPPING,
+            ExecutionPhase::Disabling => TpjCyclePhase::TPJ_PHASE_DISABLING,
+            ExecutionPhase::Done => TpjCyclePhase::TPJ_PHASE_DONE,
+        },
+        time: state.time,
+        stop_status: state.stop_reason.map_or(TpjStatus::TPJ_OK, TpjStatus::from),
+    }
+}
+
+/// Asks a host-stepped execution to stop.
+pub(super) fn cycle_stop(stop: &CycleStop) {
+    stop.request();
+}
+
+/// The report of an ended host-stepped execution into `report`; its stop status.
+pub(super) fn cycle_report(
+    cycle: &mut Cycle,
+    report: &mut TpjExecReport,
+) -> Result<TpjStatus, Failure> {
+    let r = cycle.report().ok_or_else(|| {
+        Error::invalid(
+            "cycle",
+            "has not ended (step it until TPJ_PHASE_DONE), or its report was taken",
+        )
+    })?;
+    let capacity = report.record_capacity;
+    report.record_capacity = 0;
+    // SAFETY: no recording is copied (capacity 0).
+    unsafe { report.fill(&r, 0) };
+    report.record_capacity = capacity;
+    let status = TpjStatus::from(r.stop_reason);
+    if status != TpjStatus::TPJ_OK {
+        crate::last_error::set(format!("tpj_cycle_report: {}", r.detail));
+    }
+    Ok(status)
 }

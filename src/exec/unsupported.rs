@@ -45,3 +45,33 @@ pub(super) unsafe fn execute(
 pub(super) fn stop(executor: &Executor) {
     match *executor {}
 }
+
+/// No cycle can be made in this build.
+pub(super) enum Cycle {}
+pub(super) enum CycleStop {}
+
+pub(super) unsafe fn cycle_new(
+    _: &Trajectory,
+    _: Option<&TpjExecutorConfig>,
+    _: usize,
+) -> Result<(Cycle, CycleStop), Failure> {
+    Err(unsupported())
+}
+
+pub(super) fn cycle_step(
+    cycle: &mut Cycle,
+    _: bool,
+    _: u32,
+    _: &[super::cycle::TpjDriveFeedback],
+    _: &mut [super::cycle::TpjDriveCommand],
+) -> super::cycle::TpjCycleState {
+    match *cycle {}
+}
+
+pub(super) fn cycle_stop(stop: &CycleStop) {
+    match *stop {}
+}
+
+pub(super) fn cycle_report(cycle: &mut Cycle, _: &mut TpjExecReport) -> Result<TpjStatus, Failure> {
+    match *cycle {}
+}

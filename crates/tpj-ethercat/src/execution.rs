@@ -231,6 +231,25 @@ struct Limits {
     link_loss_cycles: u32,
 }
 
+/// The phase of an execution as a host stepping it sees it ([`Execution::progress`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExecutionPhase {
+    /// Waiting for fresh feedback to check the start position.
+    StartCheck,
+    /// CiA-402 enable sequence.
+    Enabling,
+    /// Streaming the trajectory.
+    Moving,
+    /// Holding the end for the settle time.
+    Settling,
+    /// A stop ramp along the path, or the other drives' quick stop.
+    Stopping,
+    /// Disabling the drives.
+    Disabling,
+    /// Ended (completed or stopped); the report is ready.
+    Done,
+}
+
 /// What a drive maps, as far as the execution cares.
 #[derive(Debug, Clone, Copy)]
 struct DriveCaps {
@@ -959,6 +978,24 @@ impl Execution {
             };
         }
         rec.push(time, &self.row);
+    }
+
+    /// Where the execution is: its phase, the trajectory time of the last command (s) and,
+    /// once a stop has begun or it completed, why. Allocates nothing.
+    pub fn progress(&self) -> (ExecutionPhase, f64, Option<StopReason>) {
+        let phase = match self.phase {
+            Phase::Check => ExecutionPhase::StartCheck,
+            Phase::Enable => ExecutionPhase::Enabling,
+            Phase::Stream if self.stream_time() >= self.trajectory.duration() => {
+                ExecutionPhase::Settling
+            }
+            Phase::Stream => ExecutionPhase::Moving,
+            Phase::Ramp { .. } | Phase::QuickStop { .. } => ExecutionPhase::Stopping,
+            Phase::Disable { .. } => ExecutionPhase::Disabling,
+            Phase::Done => ExecutionPhase::Done,
+        };
+        let time = self.stream_time().min(self.trajectory.duration());
+        (phase, time, self.cause.map(Cause::reason))
     }
 
     /// The report of the ended execution, with the cycle `timing` the cyclic thread

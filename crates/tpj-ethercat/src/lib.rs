@@ -20,6 +20,7 @@
 mod bus;
 mod cia402_control;
 pub mod config;
+mod cycle;
 mod cyclic;
 mod drive;
 pub mod error;
@@ -39,8 +40,10 @@ mod test_trajectory;
 mod timing;
 
 pub use config::{ExecutorConfig, JointDrive};
+pub use cycle::{Cycle, CycleState, CycleStop};
 pub use drive::{DriveId, DriveInfo, ObjectAddress};
 pub use error::{Error, Result, SdoAccess};
+pub use execution::{DriveCommand, DriveFeedback, ExecutionPhase};
 pub use executor::Executor;
 pub use fault_window::FaultSummary;
 pub use realtime::DEFAULT_PRIORITY as DEFAULT_REALTIME_PRIORITY;
