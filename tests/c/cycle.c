@@ -5,9 +5,9 @@
  *  - the drives are enabled, the trajectory runs to its end at one period per step, the
  *    drives end at q(T) and disabled, the report says completed;
  *  - 10,000 steps make no allocation (a counting allocator) and no system call: they run
- *    on a thread under seccomp's strict mode, where any system call but read, write,
- *    exit and sigreturn kills the process (not under valgrind, which makes system calls
- *    of its own);
+ *    again in a child process under seccomp's strict mode, where any system call but
+ *    read, write, exit and sigreturn kills it (not under valgrind, which makes system
+ *    calls of its own);
  *  - a stop requested from another thread while moving ends in the stop ramp with the
  *    drives disabled and TPJ_ERR_STOPPED; a host that loses every frame loses the link;
  *  - bad arguments are named.
@@ -17,8 +17,10 @@
 #define _GNU_SOURCE /* RTLD_NEXT */
 #include <linux/seccomp.h>
 #include <pthread.h>
+#include <sys/mman.h>
 #include <sys/prctl.h>
 #include <sys/syscall.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "alloc_count.h"
@@ -66,13 +68,14 @@ typedef struct {
     Drive drives[N];
 } Run;
 
-static void *step_all(void *arg) {
-    Run *r = arg;
+/* Steps the whole run; with `r->strict`, in seccomp's strict mode, leaving by the exit
+ * system call (the only way out of it). */
+static void step_all(Run *r) {
     TpjDriveFeedback fb[N];
     TpjDriveCommand cmd[N];
     drives_at_start(r->traj, r->drives);
     counting = 1;
-    if (r->strict && prctl(PR_SET_SECCOMP, SECCOMP_MODE_STRICT) != 0) r->worst = TPJ_ERR_UNSUPPORTED;
+    if (r->strict && prctl(PR_SET_SECCOMP, SECCOMP_MODE_STRICT) != 0) syscall(SYS_exit, 3);
     for (int k = 0; k < STEPS; ++k) {
         feedback_of(r->drives, fb);
         TpjStatus s = tpj_cycle_step(r->cycle, 1, 0, fb, cmd, &r->last);
@@ -83,8 +86,7 @@ static void *step_all(void *arg) {
     }
     counting = 0;
     r->allocations = atomic_load(&counted_allocations);
-    if (r->strict) syscall(SYS_exit, 0); /* the only way out of strict mode */
-    return NULL;
+    if (r->strict) syscall(SYS_exit, 0);
 }
 
 static int under_valgrind(void) {
@@ -101,12 +103,30 @@ static TpjExecutorConfig quick(void) {
 
 static void completes_without_allocation_or_system_call(const Fixture *f) {
     TpjExecutorConfig c = quick();
-    Run r = {.traj = f->traj, .strict = !under_valgrind(), .worst = TPJ_OK, .done_at = -1};
+    const int strict = !under_valgrind();
+    if (strict) {
+        /* The same run in a child in strict mode: killed by the first system call. */
+        Run *shared = mmap(NULL, sizeof *shared, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+        *shared = (Run){.traj = f->traj, .strict = 1, .worst = TPJ_OK, .done_at = -1};
+        CHECK_OK(tpj_cycle_new(f->traj, &c, N, &shared->cycle));
+        fflush(NULL);
+        pid_t child = fork();
+        if (child == 0) step_all(shared);
+        int status = 0;
+        waitpid(child, &status, 0);
+        CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0,
+              "the stepping process under seccomp strict mode %s %d (a system call kills it)",
+              WIFEXITED(status) ? "exited with" : "was killed by signal",
+              WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status));
+        CHECK(shared->last.phase == TPJ_PHASE_DONE && shared->worst == TPJ_OK,
+              "strict run: phase %d, %s", (int)shared->last.phase, tpj_status_name(shared->worst));
+        tpj_cycle_free(shared->cycle);
+        munmap(shared, sizeof *shared);
+    }
+    Run r = {.traj = f->traj, .strict = 0, .worst = TPJ_OK, .done_at = -1};
     CHECK_OK(tpj_cycle_new(f->traj, &c, N, &r.cycle));
     if (!r.cycle) return;
-    pthread_t t;
-    pthread_create(&t, NULL, step_all, &r);
-    pthread_join(t, NULL);
+    step_all(&r);
     CHECK(r.worst == TPJ_OK, "a step returned %s", tpj_status_name(r.worst));
     CHECK(r.allocations == 0, "%ld allocations in %d steps", r.allocations, STEPS);
     CHECK(r.last.phase == TPJ_PHASE_DONE && r.last.stop_status == TPJ_OK && r.done_at > 0,
@@ -132,7 +152,7 @@ static void completes_without_allocation_or_system_call(const Fixture *f) {
     CHECK_ERROR(tpj_cycle_report(r.cycle, &report), TPJ_ERR_INVALID_ARGUMENT, "report was taken");
     tpj_cycle_free(r.cycle);
     printf("tpj_cycle_step: %d steps, %ld allocations, %s\n", STEPS, r.allocations,
-           r.strict ? "no system call (seccomp strict)" : "system calls not checked (valgrind)");
+           strict ? "no system call (seccomp strict)" : "system calls not checked (valgrind)");
 }
 
 static void *request_stop(void *cycle) {
