@@ -286,6 +286,14 @@ pub(crate) struct EmulateArgs {
     /// The drives and injected faults, as for `tpj execute --interface sim:...`.
     #[arg(long, default_value = "sim:6")]
     drives: String,
+    /// SCHED_FIFO priority of the serving thread (1-99): the emulated drives stand in for
+    /// hardware that does not share the host's CPU, so by default they run below the
+    /// executor's threads (80) and above everything else.
+    #[arg(long, default_value_t = 70)]
+    rt_priority: i32,
+    /// Serve at normal scheduling priority.
+    #[arg(long)]
+    no_realtime: bool,
 }
 
 /// Set by SIGINT/SIGTERM: `tpj execute` stops the motion, `tpj emulate` stops serving.
@@ -310,6 +318,11 @@ pub(crate) fn emulate(args: &EmulateArgs) -> Result<(), Box<dyn std::error::Erro
     let spec = SimSpec::parse(&args.drives)?;
     let mut bus = EmulatedBus::from_spec(&spec);
     install_stop_handler();
+    if !args.no_realtime
+        && let Err(w) = tpj_ethercat::fifo_priority(args.rt_priority)
+    {
+        eprintln!("tpj emulate: {w}; serving at normal priority");
+    }
     eprintln!(
         "tpj emulate: {} emulated drives on {}",
         spec.drives, args.interface

@@ -46,6 +46,6 @@ pub use error::{Error, Result, SdoAccess};
 pub use execution::{DriveCommand, DriveFeedback, ExecutionPhase};
 pub use executor::Executor;
 pub use fault_window::FaultSummary;
-pub use realtime::DEFAULT_PRIORITY as DEFAULT_REALTIME_PRIORITY;
+pub use realtime::{DEFAULT_PRIORITY as DEFAULT_REALTIME_PRIORITY, fifo_priority};
 pub use report::{DriveFault, ExecReport, JointSample, Recording};
 pub use stop_reason::StopReason;
