@@ -308,7 +308,7 @@ fn run_bus(
         Ok(up) => up,
     };
     if let Some(w) = realtime::apply_realtime(config) {
-        eprintln!("tpj: cyclic thread: {w}");
+        eprintln!("tpj: executor threads: {w}");
     }
     // Outside the loop, so a panicking loop leaves the running request here to answer.
     let mut job = None;
