@@ -58,6 +58,19 @@ def master():
         subprocess.run(["ip", "netns", "del", ns], check=False)
 
 
+def reach_op(m):
+    """From the SAFE-OP that config_map leaves to OP, with process data flowing."""
+    assert m.state_check(pysoem.SAFEOP_STATE, 50000) == pysoem.SAFEOP_STATE
+    m.state = pysoem.OP_STATE
+    cycle(m)
+    m.write_state()
+    for _ in range(500):
+        cycle(m)
+        if m.state_check(pysoem.OP_STATE, 1000) == pysoem.OP_STATE:
+            return
+    raise AssertionError("the bus did not reach OP")
+
+
 def cycle(m, sleep=0.001):
     m.send_processdata()
     m.receive_processdata(2000)
@@ -86,16 +99,7 @@ def test_soem_configures_maps_and_runs_csp(master):
     assert m.config_map() == 2 * (RX.size + TX.size)
     assert all((len(s.output), len(s.input)) == (RX.size, TX.size) for s in m.slaves)
     assert m.config_dc()
-    assert m.state_check(pysoem.SAFEOP_STATE, 50000) == pysoem.SAFEOP_STATE
-
-    m.state = pysoem.OP_STATE
-    cycle(m)
-    m.write_state()
-    for _ in range(500):
-        cycle(m)
-        if m.state_check(pysoem.OP_STATE, 1000) == pysoem.OP_STATE:
-            break
-    assert m.read_state() == pysoem.OP_STATE
+    reach_op(m)
 
     # CiA 402: shutdown, switch on, enable operation, each with the target at the actual
     # position, until both drives report Operation enabled.
@@ -182,15 +186,7 @@ def bring_up(m):
         s.sdo_write(0x6060, 0, bytes([8]))  # CSP
     m.config_map()
     m.config_dc()
-    assert m.state_check(pysoem.SAFEOP_STATE, 50000) == pysoem.SAFEOP_STATE
-    m.state = pysoem.OP_STATE
-    cycle(m)
-    m.write_state()
-    for _ in range(500):
-        cycle(m)
-        if m.state_check(pysoem.OP_STATE, 1000) == pysoem.OP_STATE:
-            return
-    raise AssertionError("the bus did not reach OP")
+    reach_op(m)
 
 
 def run_cycle(m, lib, traj, stop_at=None):
