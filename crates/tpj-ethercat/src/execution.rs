@@ -231,7 +231,7 @@ struct Limits {
     link_loss_cycles: u32,
 }
 
-/// The phase of an execution as a host stepping it sees it ([`Execution::progress`]).
+/// The phase of an execution as a host stepping it sees it ([`crate::Cycle::step`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ExecutionPhase {
     /// Waiting for fresh feedback to check the start position.
