@@ -389,11 +389,9 @@ pub(super) fn cycle_report(
             "has not ended (step it until TPJ_PHASE_DONE), or its report was taken",
         )
     })?;
-    let capacity = report.record_capacity;
-    report.record_capacity = 0;
-    // SAFETY: no recording is copied (capacity 0).
+    // SAFETY: a cycle records nothing (`Cycle::new` asks for no recording), so no buffer
+    // is written.
     unsafe { report.fill(&r, 0) };
-    report.record_capacity = capacity;
     let status = TpjStatus::from(r.stop_reason);
     if status != TpjStatus::TPJ_OK {
         crate::last_error::set(format!("tpj_cycle_report: {}", r.detail));

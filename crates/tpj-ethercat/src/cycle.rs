@@ -69,24 +69,7 @@ impl Cycle {
                 "is 0; a cycle steps at least one drive",
             ));
         }
-        let infos: Vec<DriveInfo> = (0..drives)
-            .map(|d| DriveInfo {
-                name: format!("drive {d}"),
-                subdevice: d,
-                address: 0,
-                vendor_id: 0,
-                product_code: 0,
-                revision: 0,
-                serial: 0,
-                remapped: true,
-                velocity_offset: true,
-                torque_offset: true,
-                velocity_actual: true,
-                torque_actual: true,
-                error_code: true,
-                distributed_clocks: false,
-            })
-            .collect();
+        let infos: Vec<DriveInfo> = (0..drives).map(DriveInfo::of_host).collect();
         Ok(Cycle {
             execution: Some(Execution::new(trajectory, config, &infos, 0)?),
             feedback: vec![DriveFeedback::default(); drives],

@@ -66,6 +66,27 @@ pub struct DriveInfo {
 }
 
 impl DriveInfo {
+    /// Drive `d` of a host's own bus (the per-cycle API): no identity, every CSP object
+    /// mapped, no distributed clocks.
+    pub(crate) fn of_host(d: usize) -> DriveInfo {
+        DriveInfo {
+            name: format!("drive {d}"),
+            subdevice: d,
+            address: 0,
+            vendor_id: 0,
+            product_code: 0,
+            revision: 0,
+            serial: 0,
+            remapped: true,
+            velocity_offset: true,
+            torque_offset: true,
+            velocity_actual: true,
+            torque_actual: true,
+            error_code: true,
+            distributed_clocks: false,
+        }
+    }
+
     /// How errors and reports name drive `k` (its index among the drives, bus order).
     pub fn id(&self, k: usize) -> DriveId {
         DriveId {

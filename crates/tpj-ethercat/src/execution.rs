@@ -1127,19 +1127,10 @@ mod tests {
     fn info(d: usize) -> DriveInfo {
         DriveInfo {
             name: format!("fake{d}"),
-            subdevice: d,
             address: 0x1000 + d as u16,
-            vendor_id: 0,
-            product_code: 0,
-            revision: 0,
-            serial: 0,
-            remapped: true,
-            velocity_offset: true,
-            torque_offset: true,
             velocity_actual: false,
             torque_actual: false,
-            error_code: true,
-            distributed_clocks: false,
+            ..DriveInfo::of_host(d)
         }
     }
 
