@@ -21,10 +21,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use clap::Parser;
-use tpj_core::metrics::Stats;
+use tpj_core::Method;
 use tpj_core::plan::plan_details;
-use tpj_core::{Method, Trajectory};
-use tpj_corpus::{Case, Corpus, Half, JERK_MAX, PathKind};
+use tpj_corpus::{Case, Corpus, Half, PathKind};
 
 /// Relative excess over a limit that still counts as within it (rounding).
 const LIMIT_TOL: f64 = 1e-6;
@@ -106,27 +105,6 @@ fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     (times[(times.len() - 1) / 2], out)
 }
 
-/// The largest limit fraction of `traj` at the servo samples (torque by RNEA, velocity,
-/// analytic jerk against [`JERK_MAX`] when `jerk`).
-fn worst_fraction(case: &Case, traj: &Trajectory, jerk: bool) -> Result<f64, String> {
-    let robot = traj.robot();
-    let options = case.options(Method::Torque, robot.dof());
-    let limits = options.limits(robot).map_err(|e| e.to_string())?;
-    let jerk_max = vec![JERK_MAX; robot.dof()];
-    let stats = Stats::measure(traj, &limits, jerk.then_some(&jerk_max[..]), SERVO)
-        .map_err(|e| e.to_string())?;
-    let p = &stats.peaks;
-    let mut worst = p
-        .tau_fraction
-        .iter()
-        .chain(&p.qd_fraction)
-        .fold(0.0_f64, |a, &b| a.max(b));
-    if let Some(j) = &stats.jerk_fraction {
-        worst = j.iter().fold(worst, |a, &b| a.max(b));
-    }
-    Ok(worst)
-}
-
 fn run_case<'a>(corpus: &Corpus, case: &'a Case, reference: bool) -> Row<'a> {
     let robot = corpus.robot(case);
     let path = match case.path.build(robot.dof()) {
@@ -141,7 +119,7 @@ fn run_case<'a>(corpus: &Corpus, case: &'a Case, reference: bool) -> Row<'a> {
         |seconds: f64, result: &tpj_core::Result<tpj_core::plan::PlanDetails>, jerk: bool| {
             match result {
                 Ok(d) => {
-                    let worst = worst_fraction(case, &d.trajectory, jerk);
+                    let worst = case.worst_fraction(&d.trajectory, jerk, SERVO);
                     Run {
                         ok: true,
                         error: worst.clone().err().unwrap_or_default(),

@@ -17,7 +17,8 @@ use std::sync::Arc;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use tpj_core::{Method, PlanOptions, Robot};
+use tpj_core::metrics::Stats;
+use tpj_core::{Method, PlanOptions, Robot, Trajectory};
 
 pub use paths::{PathKind, PathSpec};
 pub use robots::{CorpusRobot, ROBOTS, Source};
@@ -124,6 +125,39 @@ impl Case {
             jerk_max: Some(vec![JERK_MAX; dof]),
             ..PlanOptions::default()
         }
+    }
+
+    /// The largest fraction of any limit of this case (torque by RNEA, joint velocity,
+    /// and with `jerk` the analytic joint jerk against [`JERK_MAX`]) that `trajectory`
+    /// reaches at its samples `servo_period` (s) apart; errors name what could not be
+    /// measured.
+    pub fn worst_fraction(
+        &self,
+        trajectory: &Trajectory,
+        jerk: bool,
+        servo_period: f64,
+    ) -> Result<f64, String> {
+        let robot = trajectory.robot();
+        let options = self.options(Method::Torque, robot.dof());
+        let limits = options.limits(robot).map_err(|e| e.to_string())?;
+        let jerk_max = vec![JERK_MAX; robot.dof()];
+        let stats = Stats::measure(
+            trajectory,
+            &limits,
+            jerk.then_some(&jerk_max[..]),
+            servo_period,
+        )
+        .map_err(|e| e.to_string())?;
+        let p = &stats.peaks;
+        let mut worst = p
+            .tau_fraction
+            .iter()
+            .chain(&p.qd_fraction)
+            .fold(0.0_f64, |a, &b| a.max(b));
+        if let Some(j) = &stats.jerk_fraction {
+            worst = j.iter().fold(worst, |a, &b| a.max(b));
+        }
+        Ok(worst)
     }
 }
 

@@ -185,18 +185,22 @@ impl PointData {
         violation(joint, kind, width / scale.max(f64::MIN_POSITIVE))
     }
 
-    /// The largest squared path velocity that the joint velocity limits allow here
-    /// (`+inf` when none binds), and its derivative along s, 1/s^2 per unit s (0 when no
-    /// limit binds).
-    pub fn x_velocity_max_slope(&self, limits: &Limits) -> (f64, f64) {
+    /// The largest squared path velocity that the joint velocity limits allow at
+    /// s + `ds` (`+inf` when none binds), and its derivative along s, 1/s^2 per unit s (0
+    /// when no limit binds), with q' taken to first order from here: (qd_max_j /
+    /// (q'_j + q''_j ds))^2 for the binding joint j. Exact at `ds` = 0; near a point where
+    /// q' vanishes (a stationary end) it follows the 1 / ds^2 growth that a tangent of x
+    /// itself would cut through zero.
+    pub fn x_velocity_max_slope(&self, limits: &Limits, ds: f64) -> (f64, f64) {
         let mut best = (f64::INFINITY, 0.0);
         for j in 0..self.dof {
-            if self.dq[j] == 0.0 {
+            let dq = self.dq[j] + self.ddq[j] * ds;
+            if dq == 0.0 {
                 continue;
             }
-            let x = (limits.qd_max[j] / self.dq[j]).powi(2);
+            let x = (limits.qd_max[j] / dq).powi(2);
             if x < best.0 {
-                best = (x, -2.0 * x * self.ddq[j] / self.dq[j]);
+                best = (x, -2.0 * x * self.ddq[j] / dq);
             }
         }
         best

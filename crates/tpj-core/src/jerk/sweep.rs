@@ -368,8 +368,7 @@ impl Sweep<'_> {
         let s = self.s_of(sigma);
         let (mut x, mut u) = self.target.guide(s);
         let x_base = x;
-        let (x_vel, dx_vel) = p.x_velocity_max_slope(self.problem.plan);
-        let x_vel = x_vel + dx_vel * (s - p.s);
+        let (x_vel, dx_vel) = p.x_velocity_max_slope(self.problem.plan, s - p.s);
         if x_vel < x {
             (x, u) = (x_vel, 0.5 * dx_vel);
         }
@@ -440,7 +439,7 @@ impl Sweep<'_> {
     fn ceiling(&self, sigma: f64, p: &PointData) -> f64 {
         let s = self.s_of(sigma);
         let mut x = self.target.baseline(s).0;
-        x = x.min(p.x_velocity_max_slope(self.problem.plan).0);
+        x = x.min(p.x_velocity_max_slope(self.problem.plan, 0.0).0);
         if let Some(landing) = self.landing
             && s >= landing.first_s()
         {
@@ -618,7 +617,7 @@ impl Sweep<'_> {
         // the joint velocity limits.
         let clear = |p: &PointData, z: &Sample, lo: f64, hi: f64| {
             let m = MID_CHECK_CLEARANCE * (hi - lo);
-            let x_max = p.x_velocity_max_slope(pr.check).0;
+            let x_max = p.x_velocity_max_slope(pr.check, 0.0).0;
             z.a >= lo + m && z.a <= hi - m && z.v * z.v <= (1.0 - MID_CHECK_CLEARANCE) * x_max
         };
         if !(clear(p, z, lo, hi) && clear(p1, &z1, lo1, hi1)) {

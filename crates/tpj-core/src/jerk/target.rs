@@ -80,20 +80,38 @@ pub struct Target {
 /// grid points either side): the largest profile below `x` made of pieces at least
 /// 2 radius + 1 points wide, i.e. `x` with every hump narrower than that cut off at its
 /// base. A jerk-limited trajectory cannot follow such humps anyway; tracking them only
-/// makes it brake for each.
+/// makes it brake for each. Linear in the length of `x`, whatever the radius.
 fn opening(x: &[f64], radius: usize) -> Vec<f64> {
+    let eroded = sliding_extremum(x, radius, |a, b| a <= b);
+    let dilated = sliding_extremum(&eroded, radius, |a, b| a >= b);
+    dilated
+        .iter()
+        .zip(x)
+        .map(|(d, &xi)| d.max(0.0).min(xi))
+        .collect()
+}
+
+/// The extremum of `x` over the window [i - radius, i + radius] (clipped to the ends) at
+/// every i, where `keeps(a, b)` says that a is at least as extreme as b (`<=` for the
+/// minimum, `>=` for the maximum). A monotone queue of candidate indices: each index
+/// enters and leaves it once, so the cost is linear in the length of `x`.
+fn sliding_extremum(x: &[f64], radius: usize, keeps: impl Fn(f64, f64) -> bool) -> Vec<f64> {
     let n = x.len();
-    let window = |i: usize| i.saturating_sub(radius)..(i + radius + 1).min(n);
-    let eroded: Vec<f64> = (0..n)
-        .map(|i| x[window(i)].iter().copied().fold(f64::INFINITY, f64::min))
-        .collect();
+    let mut queue = std::collections::VecDeque::with_capacity(n.min(2 * radius + 1));
+    let mut next = 0;
     (0..n)
         .map(|i| {
-            eroded[window(i)]
-                .iter()
-                .copied()
-                .fold(0.0, f64::max)
-                .min(x[i])
+            while next < n && next <= i + radius {
+                while queue.back().is_some_and(|&k: &usize| keeps(x[next], x[k])) {
+                    queue.pop_back();
+                }
+                queue.push_back(next);
+                next += 1;
+            }
+            while queue.front().is_some_and(|&k| k + radius < i) {
+                queue.pop_front();
+            }
+            x[*queue.front().expect("the window holds i")]
         })
         .collect()
 }
@@ -227,5 +245,47 @@ impl Target {
             f *= g;
         }
         (f, df)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The opening by its definition: the window minimum, then the window maximum of that.
+    fn opening_by_definition(x: &[f64], radius: usize) -> Vec<f64> {
+        let n = x.len();
+        let window = |i: usize| i.saturating_sub(radius)..(i + radius + 1).min(n);
+        let eroded: Vec<f64> = (0..n)
+            .map(|i| x[window(i)].iter().copied().fold(f64::INFINITY, f64::min))
+            .collect();
+        (0..n)
+            .map(|i| {
+                eroded[window(i)]
+                    .iter()
+                    .copied()
+                    .fold(0.0, f64::max)
+                    .min(x[i])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn opening_matches_its_definition() {
+        // A deterministic rough profile with plateaus (equal values) and narrow humps.
+        let x: Vec<f64> = (0..257)
+            .map(|i| {
+                let t = f64::from(i);
+                ((t * 0.37).sin() + 0.5 * (t * 1.9).cos() + 2.0).floor() * 0.5 + 0.01 * (t % 7.0)
+            })
+            .collect();
+        for radius in [0, 1, 2, 5, 31, 128, 300] {
+            assert_eq!(
+                opening(&x, radius),
+                opening_by_definition(&x, radius),
+                "radius {radius}"
+            );
+        }
+        assert_eq!(opening(&[], 3), Vec::<f64>::new());
     }
 }
