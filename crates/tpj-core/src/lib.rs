@@ -8,6 +8,7 @@
 //! [`metrics`] measures a result the way the paper's Table III does, [`io`] reads the
 //! waypoint and piecewise-polynomial files the command line takes.
 
+mod banded;
 pub mod constraints;
 pub mod error;
 pub mod io;

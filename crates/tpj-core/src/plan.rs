@@ -37,7 +37,8 @@ pub enum Method {
     Jerk,
     /// Torque and jerk limits, the convex reference: the third-order problem on the grid
     /// with the jerk limits linearized around the previous iterate, solved by a sequence
-    /// of clarabel SOCPs until the duration changes by less than 1e-4
+    /// of convex subproblems (a banded interior-point method, linear in the grid size)
+    /// until the duration changes by less than 1e-4
     /// ([`crate::jerk::convex`]); its profile is then tracked and verified like
     /// [`Method::Jerk`]'s. Seconds rather than milliseconds: the yardstick of `Jerk`.
     JerkConvex,

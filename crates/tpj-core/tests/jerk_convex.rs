@@ -531,32 +531,26 @@ fn rejects_bad_arguments() {
     };
     let e = convex::solve_with(&pc, &path, &vec![250.0; n], 0.0, 0.0, &options).unwrap_err();
     assert!(matches!(e, tpj_core::Error::InvalidArgument { .. }), "{e}");
-    for tolerance in [0.0, -1e-7, f64::NAN, f64::INFINITY] {
+    for gap in [0.0, -1e-7, f64::NAN, f64::INFINITY] {
         let options = ConvexJerkOptions {
-            accuracy: convex::SolverAccuracy {
-                tolerance,
-                refinement: false,
-            },
+            gap,
             ..Default::default()
         };
         let e = convex::solve_with(&pc, &path, &vec![250.0; n], 0.0, 0.0, &options).unwrap_err();
-        assert!(e.to_string().contains("accuracy.tolerance"), "{e}");
+        assert!(e.to_string().contains("gap finite"), "{e}");
     }
     let (other, _) = setup("panda", "panda_short", 20);
     assert!(convex::solve(&other, &path, &vec![250.0; n], 0.0, 0.0).is_err());
 }
 
-/// The SOCPs solved to 1e-7 without iterative refinement (what the planner's coarse
-/// convex guide does) give the duration of the 1e-10 refined solves to 1e-6.
+/// The subproblems solved to a duality gap of 1e-7 (what the planner's coarse convex
+/// guide does) give the duration of the 1e-10 solves to 1e-6.
 #[test]
 fn a_loose_solve_gives_the_tight_duration() {
     let (pc, path) = setup("industrial6", "industrial6_pick", 200);
     let jerk = vec![250.0; pc.dof()];
     let loose = ConvexJerkOptions {
-        accuracy: convex::SolverAccuracy {
-            tolerance: 1e-7,
-            refinement: false,
-        },
+        gap: 1e-7,
         ..Default::default()
     };
     let t_loose = convex::solve_with(&pc, &path, &jerk, 0.0, 0.0, &loose).unwrap();

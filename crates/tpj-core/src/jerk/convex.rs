@@ -1,6 +1,7 @@
 //! The convex reference of the jerk-limited problem ("TOPP3" by sequential convex
 //! programming): the yardstick that the fast planner of [`crate::jerk`] is measured
-//! against. Slow (one clarabel SOCP per iteration, 4-6 iterations), not a planner.
+//! against. Each iteration is one convex subproblem, solved by the banded interior-point
+//! method of `jerk::interior` (private) in time linear in the number of grid points.
 //!
 //! # Discretization
 //!
@@ -97,20 +98,20 @@
 //!
 //! # Objective
 //!
-//! Minimum time, as in the torque-only SOCP of `crate::topp`: with y_i <= sqrt(x_i) and the
-//! segment time t_i (y_i + y_{i+1}) >= 2 Δ_i (3 Δ_i on a cubic end segment; rotated
-//! cones), minimize sum t_i. That is the exact time of a constant-sddot segment, and a
-//! second-order approximation for linear u; the reported durations are that sum for the
-//! result ([`ConvexJerk::duration`]).
+//! Minimum time, as in the torque-only SOCP of `crate::topp`: minimize
+//! sum_i 2 Δ_i / (sqrt(x_i) + sqrt(x_{i+1})) (3 Δ_i on a cubic end segment), a convex
+//! function of x. That is the exact time of a constant-sddot segment, and a second-order
+//! approximation for linear u; the reported durations are that sum for the result
+//! ([`ConvexJerk::duration`]).
 
 use crate::Path;
 use crate::constraints::PathConstraints;
 use crate::error::{Error, LimitKind, Result};
 use crate::path::BREAK_NUDGE;
-pub use crate::topp::convex::SolverAccuracy;
-use crate::topp::convex::{Problem, Rows, push_time_cones, run_linear};
+use crate::topp::convex::Rows;
 use crate::topp::{self, DEG_TOL, Profile};
-use clarabel::algebra::CscMatrix;
+
+use super::interior::{self, Subproblem};
 
 /// Where x̂ is below this fraction of its largest value it is raised to it before the
 /// jerk rows are linearized (the tangent stays an inner approximation, see the module
@@ -140,7 +141,7 @@ pub enum JerkPoints {
 /// Options of [`solve_with`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ConvexJerkOptions {
-    /// Most SOCPs solved (>= 1).
+    /// Most subproblems solved (>= 1).
     pub max_iterations: usize,
     /// Converged when |T_k - T_{k-1}| <= tolerance * T_k between two iterates.
     pub tolerance: f64,
@@ -150,8 +151,8 @@ pub struct ConvexJerkOptions {
     /// constant-path-jerk start s ~ t^3 (module docs); `false`: linear u there as
     /// everywhere else.
     pub cubic_rest_ends: bool,
-    /// How far each SOCP is solved.
-    pub accuracy: SolverAccuracy,
+    /// How far each subproblem is solved: its duality gap relative to its duration.
+    pub gap: f64,
 }
 
 impl Default for ConvexJerkOptions {
@@ -161,7 +162,7 @@ impl Default for ConvexJerkOptions {
             tolerance: 1e-4,
             jerk_points: JerkPoints::default(),
             cubic_rest_ends: true,
-            accuracy: SolverAccuracy::TIGHT,
+            gap: 1e-8,
         }
     }
 }
@@ -175,7 +176,7 @@ pub struct ConvexJerk {
     pub profile: Profile,
     /// sddot at the grid points (piecewise linear in s), length N.
     pub u_grid: Vec<f64>,
-    /// SOCPs solved.
+    /// Subproblems solved.
     pub iterations: usize,
     /// The duration ([`ConvexJerk::duration`]) after each iteration, s.
     pub durations: Vec<f64>,
@@ -229,8 +230,9 @@ pub fn solve(
 /// [`ConvexJerk::converged`]. Errors: [`Error::InvalidArgument`] (lengths, limits, end
 /// values, fewer than 4 grid points, options); [`Error::Infeasible`] when the
 /// torque-limited problem already is (from [`topp::reachability`], naming the grid point
-/// and joint), for a row that no u and x can meet, or when clarabel proves a subproblem
-/// infeasible; [`Error::Solver`] for any other solver failure.
+/// and joint), for a row that no u and x can meet, or when a subproblem has no strictly
+/// feasible point (naming the grid point of the row where that shows); [`Error::Solver`]
+/// when the interior-point method fails numerically.
 pub fn solve_with(
     pc: &PathConstraints,
     path: &Path,
@@ -268,17 +270,16 @@ pub fn solve_with(
             format!("the jerk-limited convex reference needs >= 4, got {n}"),
         ));
     }
-    let solver_tolerance = options.accuracy.tolerance;
     if options.max_iterations == 0
         || options.tolerance.is_nan()
         || options.tolerance < 0.0
-        || !(solver_tolerance.is_finite() && solver_tolerance > 0.0)
+        || !(options.gap.is_finite() && options.gap > 0.0)
     {
         return Err(Error::invalid(
             "options",
             format!(
-                "max_iterations must be >= 1, tolerance >= 0 and accuracy.tolerance finite \
-                 and > 0, got {options:?}"
+                "max_iterations must be >= 1, tolerance >= 0 and gap finite and > 0, got \
+                 {options:?}"
             ),
         ));
     }
@@ -288,14 +289,15 @@ pub fn solve_with(
     let model = Model { ends, n };
     let static_rows = StaticRows::new(pc, &model, x_start, x_end)?;
     let samples = jerk_samples(pc, path, &model, options.jerk_points);
-    let mut q = vec![0.0; VARS * n - 1];
-    for i in 0..n - 1 {
-        q[col_t(i)] = 1.0;
-    }
+    let grid = pc.grid();
+    let time: Vec<f64> = (0..n - 1)
+        .map(|i| model.time_factor(i) * (grid[i + 1] - grid[i]))
+        .collect();
 
-    // The linearization point as a variable vector (only x and u are read): the
-    // reachability profile, u at a grid point the average of its segments' u.
-    let mut z_hat = vec![0.0; VARS * n - 1];
+    // The linearization point as a variable vector: the reachability profile, u at a
+    // grid point the average of its segments' u. It is also the first start point (the
+    // barrier method scales it into the interior).
+    let mut z_hat = vec![0.0; VARS * n];
     for i in 0..n {
         z_hat[col_x(i)] = base.x[i];
         if i > 0 && i < n - 1 {
@@ -306,8 +308,18 @@ pub fn solve_with(
     let mut converged = false;
     let mut last = None;
     for _ in 0..options.max_iterations {
-        let problem = static_rows.with_jerk(pc, &model, &samples, jerk_max, &z_hat);
-        let z = run_linear(&q, &problem, pc.grid()[0], options.accuracy)?;
+        let inequalities = static_rows.with_jerk(&samples, jerk_max, &z_hat);
+        let subproblem = Subproblem {
+            n,
+            time: &time,
+            equalities: &static_rows.zero,
+            inequalities: &inequalities,
+        };
+        // From the second iteration on the start is the last iterate, feasible for this
+        // subproblem (module docs).
+        let settings = interior::Settings { gap: options.gap };
+        let z = interior::solve(&subproblem, &z_hat, settings)
+            .map_err(|f| subproblem_failed(pc, &static_rows, &f))?;
         let (profile, u_grid, duration) = extract(pc, &model, &z, x_start, x_end);
         if let Some(&prev) = durations.last() {
             converged = (duration - prev).abs() <= options.tolerance * duration;
@@ -332,20 +344,51 @@ pub fn solve_with(
     })
 }
 
-/// Variables per grid point, interleaved so the matrix is banded: x_i, y_i (<= sqrt x_i),
-/// u_i, and t_i (time of segment i; absent at the last point).
-const VARS: usize = 4;
+/// Variables per grid point, interleaved so the Newton systems are banded: x_i, u_i
+/// (the layout of [`interior`]).
+const VARS: usize = 2;
 fn col_x(i: usize) -> usize {
     VARS * i
 }
-fn col_y(i: usize) -> usize {
+fn col_u(i: usize) -> usize {
     VARS * i + 1
 }
-fn col_u(i: usize) -> usize {
-    VARS * i + 2
-}
-fn col_t(i: usize) -> usize {
-    VARS * i + 3
+
+/// The error of a subproblem the barrier method could not solve: infeasible at the
+/// grid point of the first row without an interior, a solver failure otherwise.
+fn subproblem_failed(
+    pc: &PathConstraints,
+    rows: &StaticRows,
+    failure: &interior::Failure,
+) -> Error {
+    match failure {
+        interior::Failure::NoInteriorPoint { row } => {
+            // The static rows come first; each names its grid point.
+            let point = rows.nonneg_point.get(*row).copied();
+            let i = point.unwrap_or(0);
+            Error::Infeasible {
+                grid_point: i,
+                s: pc.grid()[i],
+                joint: None,
+                limit: None,
+                detail: match point {
+                    Some(_) => format!(
+                        "the jerk-limited subproblem has no strictly feasible point: row {row} \
+                         (a torque, acceleration or velocity limit at grid point {i}) is \
+                         violated even near rest"
+                    ),
+                    None => format!(
+                        "the jerk-limited subproblem has no strictly feasible point: jerk \
+                         row {row} is violated even near rest"
+                    ),
+                },
+            }
+        }
+        interior::Failure::Numerical { detail } => Error::Solver {
+            solver: "interior-point",
+            detail: detail.clone(),
+        },
+    }
 }
 
 /// A linear expression in the variables: (column, coefficient) pairs, columns distinct.
@@ -625,6 +668,8 @@ fn rest_jerk_ratios(
 struct StaticRows {
     zero: Rows,
     nonneg: Rows,
+    /// The grid point of each row of `nonneg`.
+    nonneg_point: Vec<usize>,
 }
 
 impl StaticRows {
@@ -659,6 +704,7 @@ impl StaticRows {
             }
         }
         let mut nonneg = Rows::default();
+        let mut nonneg_point = Vec::new();
         for (i, &s) in grid.iter().enumerate() {
             nonneg.push(&[(col_x(i), -1.0)], 0.0);
             // As a coefficient, not a right-hand side: x_max may reach 1e30 where q' -> 0.
@@ -701,25 +747,19 @@ impl StaticRows {
                     nonneg.push(&[(ui, -a), (xi, -b)], c - row.lo);
                 }
             }
+            nonneg_point.resize(nonneg.b.len(), i);
         }
-        Ok(StaticRows { zero, nonneg })
+        Ok(StaticRows {
+            zero,
+            nonneg,
+            nonneg_point,
+        })
     }
 
-    /// The SOCP of one iteration: these rows, the jerk rows of `samples` linearized at
-    /// `z_hat` (x and u of the previous iterate), and the cones of the objective.
-    fn with_jerk(
-        &self,
-        pc: &PathConstraints,
-        model: &Model,
-        samples: &[Sample],
-        jerk_max: &[f64],
-        z_hat: &[f64],
-    ) -> Problem {
-        let n = pc.num_points();
-        let grid = pc.grid();
+    /// The inequalities of one iteration: the static ones, then the jerk rows of
+    /// `samples` linearized at `z_hat` (x and u of the previous iterate).
+    fn with_jerk(&self, samples: &[Sample], jerk_max: &[f64], z_hat: &[f64]) -> Rows {
         let mut rows = Rows::default();
-        append(&mut rows, &self.zero);
-        let n_zero = rows.b.len();
         append(&mut rows, &self.nonneg);
 
         let x_hat: Vec<f64> = samples.iter().map(|s| eval_terms(&s.x, z_hat)).collect();
@@ -747,18 +787,7 @@ impl StaticRows {
                 }
             }
         }
-        let n_nonneg = rows.b.len() - n_zero;
-
-        // t_i (y_i + y_{i+1}) >= 2 Δ_i, or 3 Δ_i on a cubic end segment.
-        let cones = push_time_cones(&mut rows, n, n_zero, n_nonneg, [col_x, col_y, col_t], |i| {
-            model.time_factor(i) * (grid[i + 1] - grid[i])
-        });
-        let m_rows = rows.b.len();
-        Problem {
-            a: CscMatrix::new_from_triplets(m_rows, VARS * n - 1, rows.i, rows.j, rows.v),
-            b: rows.b,
-            cones,
-        }
+        rows
     }
 }
 
@@ -808,4 +837,115 @@ fn extract(
     };
     let duration = profile.duration() + extra;
     (profile, u_grid, duration)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::topp::convex::{SolverAccuracy, push_time_cones, run_linear};
+    use crate::{PlanOptions, Robot};
+    use clarabel::algebra::CscMatrix;
+
+    /// The same subproblem as the clarabel SOCP of the time cones (t_i (y_i + y_{i+1}) at
+    /// least c_i, y_i^2 at most x_i; variables x, y, u, t per point): its optimal duration,
+    /// rest to rest.
+    fn clarabel_duration(sub: &Subproblem) -> f64 {
+        let n = sub.n;
+        // x_i, u_i of the interleaved layout at 4 i, 4 i + 2; y_i, t_i at 4 i + 1, 4 i + 3.
+        let wide = |c: usize| 4 * (c / 2) + 2 * (c % 2);
+        let mut rows = Rows::default();
+        for (src, _) in [(sub.equalities, 0), (sub.inequalities, 1)] {
+            let mut r = 0;
+            let mut entries = Vec::new();
+            for k in 0..=src.i.len() {
+                if k == src.i.len() || src.i[k] != r {
+                    // Flush every row up to src.i[k] (rows without entries included).
+                    let end = if k == src.i.len() {
+                        src.b.len()
+                    } else {
+                        src.i[k]
+                    };
+                    while r < end {
+                        rows.push(&entries, src.b[r]);
+                        entries.clear();
+                        r += 1;
+                    }
+                }
+                if k < src.i.len() {
+                    entries.push((wide(src.j[k]), src.v[k]));
+                }
+            }
+        }
+        let (n_zero, n_nonneg) = (sub.equalities.b.len(), sub.inequalities.b.len());
+        let cols: [fn(usize) -> usize; 3] = [|i| 4 * i, |i| 4 * i + 1, |i| 4 * i + 3];
+        let cones = push_time_cones(&mut rows, n, n_zero, n_nonneg, cols, |i| sub.time[i]);
+        let m = rows.b.len();
+        let problem = crate::topp::convex::Problem {
+            a: CscMatrix::new_from_triplets(m, 4 * n - 1, rows.i, rows.j, rows.v),
+            b: rows.b,
+            cones,
+        };
+        let mut q = vec![0.0; 4 * n - 1];
+        for i in 0..n - 1 {
+            q[4 * i + 3] = 1.0;
+        }
+        let z = run_linear(&q, &problem, 0.0, SolverAccuracy::TIGHT).unwrap();
+        // The duration of clarabel's x with the end values set exactly, as `extract`
+        // does: clarabel meets x_0 = 0 to its feasibility tolerance only (4e-8 here), and
+        // near sdot = 0 that much x changes the first segment's time by 5e-5 of the total.
+        let mut v: Vec<f64> = (0..2 * n).map(|c| z[wide(c)]).collect();
+        v[0] = 0.0;
+        v[2 * (n - 1)] = 0.0;
+        interior::duration(sub.time, &v)
+    }
+
+    /// Two iterations of the sequential programme on the shipped short move, each
+    /// subproblem solved by the interior-point method and, independently, by clarabel:
+    /// the optimal durations agree to 1e-9.
+    #[test]
+    fn the_interior_point_method_agrees_with_clarabel() {
+        let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots"));
+        let robot = Robot::from_urdf_file(&root.join("industrial6.urdf"), None, None).unwrap();
+        let w = crate::io::read_waypoints_csv(&root.join("paths/industrial6_short.csv")).unwrap();
+        let path = Path::from_waypoints(&w.values, w.n, w.dof).unwrap();
+        let limits = PlanOptions::default().limits(&robot).unwrap();
+        let n = 120;
+        let pc = PathConstraints::build(&robot, &path, &limits, n).unwrap();
+        let jerk = vec![250.0; pc.dof()];
+        let base = topp::reachability(&pc, 0.0, 0.0).unwrap();
+        let model = Model {
+            ends: end_kinds(&pc, &path, 0.0, 0.0, true),
+            n,
+        };
+        let static_rows = StaticRows::new(&pc, &model, 0.0, 0.0).unwrap();
+        let samples = jerk_samples(&pc, &path, &model, JerkPoints::Segments);
+        let grid = pc.grid();
+        let time: Vec<f64> = (0..n - 1)
+            .map(|i| model.time_factor(i) * (grid[i + 1] - grid[i]))
+            .collect();
+        let mut z_hat = vec![0.0; VARS * n];
+        for i in 0..n {
+            z_hat[col_x(i)] = base.x[i];
+            if i > 0 && i < n - 1 {
+                z_hat[col_u(i)] = 0.5 * (base.u[i - 1] + base.u[i]);
+            }
+        }
+        for iteration in 0..2 {
+            let inequalities = static_rows.with_jerk(&samples, &jerk, &z_hat);
+            let sub = Subproblem {
+                n,
+                time: &time,
+                equalities: &static_rows.zero,
+                inequalities: &inequalities,
+            };
+            let z = interior::solve(&sub, &z_hat, interior::Settings { gap: 1e-10 }).unwrap();
+            let ours = interior::duration(&time, &z);
+            let theirs = clarabel_duration(&sub);
+            assert!(
+                (ours - theirs).abs() <= 1e-9 * theirs,
+                "iteration {iteration}: {ours} s against clarabel's {theirs} s"
+            );
+            z_hat = z;
+        }
+    }
 }

@@ -36,6 +36,7 @@
 //! is needed and the bounds hold by construction at every step.
 
 pub mod convex;
+mod interior;
 mod sweep;
 mod target;
 
@@ -87,7 +88,7 @@ pub enum Guide {
 /// profile and as on the baseline: the first wins on most shipped paths and jerk limits,
 /// the second where the tracking needs many dents (at 100 and 500 rad/s^3 on
 /// `industrial6_pick`, 3.0% and 4.6% above the converged reference against 6.1% and
-/// 5.8%). The SOCPs are solved once for both.
+/// 5.8%). The convex subproblems are solved once for both.
 const GUIDES: [Guide; 5] = [
     Guide::Baseline,
     Guide::CoarseConvex {
@@ -107,11 +108,11 @@ const GUIDES: [Guide; 5] = [
 /// time.
 const GUIDE_PENALTY: f64 = 1.15;
 /// Grid points of [`Guide::CoarseConvex`], where its jerk rows sit, the relative change
-/// of duration at which its sequential SOCPs stop (a guide needs the shape, not the last
-/// 1e-4) and how far each SOCP is solved (1e-7 without iterative refinement: the same
-/// guide duration to 1e-6 for 0.8 of the time of 1e-10). It is tried only where the
+/// of duration at which its sequential subproblems stop (a guide needs the shape, not the
+/// last 1e-4) and the duality gap to which each is solved (1e-7: the same guide duration to
+/// 1e-6 as 1e-10). It is tried only where the
 /// best plan so far needed dents (a short path that the first guide follows without any
-/// is not helped by it, and the SOCPs would cost it 50x its time). On the shipped
+/// is not helped by it, and the subproblems would cost it 50x its time). On the shipped
 /// pick-and-place paths, 200 points put every plan within 2.1% of the converged
 /// reference, 150 and 250 within 2.9% and 2.6%, 100 points (with these rows) 3.4%; the
 /// 100 points with the segment midpoint rows that the guide had before needed a second
@@ -119,10 +120,7 @@ const GUIDE_PENALTY: f64 = 1.15;
 const CONVEX_GUIDE_POINTS: usize = 200;
 const CONVEX_GUIDE_ROWS: convex::JerkPoints = convex::JerkPoints::Segments;
 const CONVEX_GUIDE_TOLERANCE: f64 = 1e-2;
-const CONVEX_GUIDE_ACCURACY: convex::SolverAccuracy = convex::SolverAccuracy {
-    tolerance: 1e-7,
-    refinement: false,
-};
+const CONVEX_GUIDE_GAP: f64 = 1e-7;
 /// See [`jerk_cap`].
 const JERK_CAP_FACTOR: f64 = 1e3;
 /// Deepest dent tried (relative lowering of x).
@@ -478,7 +476,7 @@ fn coarse_convex_profile(
     let solve_options = convex::ConvexJerkOptions {
         tolerance: CONVEX_GUIDE_TOLERANCE,
         jerk_points: CONVEX_GUIDE_ROWS,
-        accuracy: CONVEX_GUIDE_ACCURACY,
+        gap: CONVEX_GUIDE_GAP,
         ..Default::default()
     };
     let (x0, x1) = (options.sdot_start.powi(2), options.sdot_end.powi(2));

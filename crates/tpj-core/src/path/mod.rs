@@ -6,7 +6,6 @@
 //! - `quintic`: the C^4 quintic spline through waypoints, chord-length parameterized.
 //! - `banded`: the small banded SPD solver the spline uses.
 
-mod banded;
 mod ppoly;
 mod quintic;
 

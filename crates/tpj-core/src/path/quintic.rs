@@ -19,8 +19,8 @@
 //! q''''(s_{k+1}-)= (360 d - 168 v_0 - 192 v_1) / h^3 + (36 a_1 - 24 a_0) / h^2,
 //! from which the rows below follow (L = segment left of the knot, R = right of it).
 
-use super::banded::SymBand;
 use super::ppoly::Pieces;
+use crate::banded::SymBand;
 use crate::error::{Error, Result};
 
 /// Chords below this (rad) make a waypoint a repeat of its predecessor.
