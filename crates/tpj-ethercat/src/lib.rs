@@ -15,7 +15,8 @@
 //! thread; dropping the executor (or `close`) takes the bus back to INIT. The module
 //! documentation of each of these private modules details its part (the stop design is
 //! in `execution`, the ethercrab timeouts in `bus`, the allocation-free loop in
-//! `cyclic`).
+//! `cyclic`). A host that steps a [`Cycle`] on a bus of its own can have tpj's bring-up
+//! without the cyclic thread: [`Master`] (`master`) leaves the process image to it.
 
 mod bus;
 mod cia402_control;
@@ -28,6 +29,7 @@ mod execution;
 mod executor;
 pub mod fault_window;
 mod link;
+mod master;
 mod pdo_layout;
 mod raw_link;
 mod realtime;
@@ -46,6 +48,7 @@ pub use error::{Error, Result, SdoAccess};
 pub use execution::{DriveCommand, DriveFeedback, ExecutionPhase};
 pub use executor::Executor;
 pub use fault_window::FaultSummary;
+pub use master::{DriveImage, Master};
 pub use realtime::{DEFAULT_PRIORITY as DEFAULT_REALTIME_PRIORITY, fifo_priority};
 pub use report::{DriveFault, ExecReport, JointSample, Recording};
 pub use stop_reason::StopReason;
