@@ -2,7 +2,8 @@
 # project is:
 #
 #   scripts/install --prefix /tmp/tpj
-#   cmake -S examples-c -B build/examples -DCMAKE_PREFIX_PATH=/tmp/tpj
+#   cmake -S examples-c -B build/examples -DCMAKE_PREFIX_PATH=/tmp/tpj \
+#         -DTPJ_SIM_MASTER_LIBRARY=$PWD/target/release/libtpj_sim_master.so   (for 06)
 #   cmake --build build/examples
 cmake_minimum_required(VERSION 3.16)
 project(tpj_examples C CXX)
@@ -32,6 +33,27 @@ target_link_libraries(03_controller_loop PRIVATE tpj::tpj Threads::Threads ${CMA
 add_executable(05_execute 05_execute.c)
 set_target_properties(05_execute PROPERTIES C_EXTENSIONS OFF)
 target_link_libraries(05_execute PRIVATE tpj::tpj Threads::Threads)
+
+# 06 drives a master of its own through master.h. Linked here against
+# libtpj_sim_master.so (crates/tpj-sim-master: master.h on emulated drives, built by
+# cargo), named by TPJ_SIM_MASTER_LIBRARY; a SOEM application links its own master.h
+# implementation instead.
+set(TPJ_SIM_MASTER_LIBRARY "" CACHE FILEPATH "libtpj_sim_master.so (cargo's release build)")
+option(TPJ_REQUIRE_SIM_MASTER "fail when TPJ_SIM_MASTER_LIBRARY is not given" OFF)
+if(EXISTS "${TPJ_SIM_MASTER_LIBRARY}")
+  add_library(tpj_sim_master SHARED IMPORTED)
+  set_target_properties(tpj_sim_master PROPERTIES IMPORTED_LOCATION "${TPJ_SIM_MASTER_LIBRARY}"
+                                                  IMPORTED_NO_SONAME TRUE)
+  add_executable(06_own_master 06_own_master.c)
+  set_target_properties(06_own_master PROPERTIES C_EXTENSIONS OFF)
+  target_link_libraries(06_own_master PRIVATE tpj::tpj tpj_sim_master Threads::Threads ${CMAKE_DL_LIBS} m)
+else()
+  set(_why "06_own_master is not built: TPJ_SIM_MASTER_LIBRARY ('${TPJ_SIM_MASTER_LIBRARY}') is not libtpj_sim_master.so; build it with cargo build --release -p tpj-sim-master and pass -DTPJ_SIM_MASTER_LIBRARY=<target>/release/libtpj_sim_master.so")
+  if(TPJ_REQUIRE_SIM_MASTER)
+    message(FATAL_ERROR "${_why}")
+  endif()
+  message(WARNING "${_why}")
+endif()
 
 # KDL and kdl_parser as Debian packages them (liborocos-kdl-dev, libkdl-parser-dev).
 # kdl_parser's own CMake package drags in the ROS 2 build system, so it is found by hand.

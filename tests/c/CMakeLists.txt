@@ -3,7 +3,8 @@
 # of this:
 #
 #   scripts/install --prefix /tmp/tpj
-#   cmake -S tests/c -B target/c-tests -DCMAKE_PREFIX_PATH=/tmp/tpj
+#   cmake -S tests/c -B target/c-tests -DCMAKE_PREFIX_PATH=/tmp/tpj \
+#         -DTPJ_SIM_MASTER_LIBRARY=$PWD/target/release/libtpj_sim_master.so
 #   cmake --build target/c-tests && ctest --test-dir target/c-tests
 cmake_minimum_required(VERSION 3.16)
 project(tpj_c_tests C CXX)
@@ -14,6 +15,8 @@ find_package(tpj 0.2 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 # The KDL cross-check is part of the suite: it must not silently drop out.
 set(TPJ_REQUIRE_KDL ON CACHE BOOL "fail when KDL or kdl_parser is missing" FORCE)
+# So is the example of a master of one's own: scripts/test-c passes the shim cargo built.
+set(TPJ_REQUIRE_SIM_MASTER ON CACHE BOOL "fail when TPJ_SIM_MASTER_LIBRARY is not given" FORCE)
 
 add_subdirectory("${TPJ_ROOT}/examples-c" examples)
 enable_testing()
@@ -67,6 +70,10 @@ add_test(NAME example_controller_loop COMMAND 03_controller_loop ${R}/industrial
 # One second of the real 1 ms loop (sleeping to deadlines, SCHED_FIFO where permitted).
 add_test(NAME example_controller_loop_realtime COMMAND 03_controller_loop ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv --cycles 1000)
 add_test(NAME example_execute COMMAND 05_execute ${R}/industrial6.urdf sim:6 ${CMAKE_CURRENT_BINARY_DIR}/execute_record.csv)
+# A controller's own master (emulated drives behind master.h) stepping tpj_cycle_step: to
+# the end within the following-error limit, and stopped mid-motion (the program checks).
+add_test(NAME example_own_master COMMAND 06_own_master ${R}/industrial6.urdf sim:6)
+add_test(NAME example_own_master_stop COMMAND 06_own_master ${R}/industrial6.urdf sim:6 --stop-at 0.3)
 add_test(NAME example_replace_topp_stage COMMAND 04_replace_topp_stage ${R}/industrial6.urdf ${R}/paths/industrial6_pick.csv)
 # Random states and a jerk-limited trajectory along each shipped path (<robot>_<name>.csv).
 foreach(path industrial6_fig6 industrial6_pick industrial6_short ur5e_pick ur5e_short panda_pick panda_short)
