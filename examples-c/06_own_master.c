@@ -290,7 +290,11 @@ int main(int argc, char **argv) {
         return EXIT_FAILURE;
     }
     Servo servo = {.master = master, .stop_at = stop_at, .step_error = TPJ_OK};
-    for (int d = 0; d < DOF; ++d) master_drive_image(master, (size_t)d, &servo.drives[d]);
+    for (int d = 0; d < DOF; ++d)
+        if (master_drive_image(master, (size_t)d, &servo.drives[d]) != 0) {
+            fprintf(stderr, "master_drive_image %d failed\n", d);
+            return EXIT_FAILURE;
+        }
     servo.expected_wkc = master_expected_wkc(master);
     if (!reach_op(master, 5000, 10)) {
         fprintf(stderr, "the bus did not reach OP\n");

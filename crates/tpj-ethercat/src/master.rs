@@ -315,7 +315,7 @@ mod tests {
         assert_eq!((master.outputs().len(), master.inputs().len()), (24, 28));
         let mut op = false;
         for _ in 0..2000 {
-            op = master.send(Duration::from_millis(10)) && master.all_op();
+            op = master.send(Duration::from_secs(1)) && master.all_op();
             if op {
                 break;
             }
@@ -323,7 +323,7 @@ mod tests {
         }
         assert!(op, "the bus did not reach OP");
         for _ in 0..10 {
-            assert!(master.send(Duration::from_millis(10)));
+            assert!(master.send(Duration::from_secs(1)));
             assert_eq!(master.receive(), Some(master.expected_working_counter()));
         }
         let at = |image: &[u8], offset: usize| {

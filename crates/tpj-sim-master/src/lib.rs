@@ -311,3 +311,106 @@ pub unsafe extern "C" fn master_close(master: *mut SimMaster) {
     let handle = unsafe { Box::from_raw(master) };
     guard((), move || drop(handle));
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::ptr::{null, null_mut};
+
+    /// `master_open` of `name`: the status, the handle and the message.
+    fn open(name: &CStr) -> (i32, *mut SimMaster, String) {
+        let mut master = std::ptr::dangling_mut::<SimMaster>();
+        let mut error = [0 as c_char; 256];
+        // SAFETY: a NUL-terminated name, a writable handle and buffer.
+        let status = unsafe {
+            master_open(
+                name.as_ptr(),
+                1_000_000,
+                &mut master,
+                error.as_mut_ptr(),
+                256,
+            )
+        };
+        // SAFETY: NUL-terminated by `report` (or still all zero).
+        let message = unsafe { CStr::from_ptr(error.as_ptr()) };
+        (status, master, message.to_string_lossy().into_owned())
+    }
+
+    #[test]
+    fn bad_arguments_get_an_error_return() {
+        let (status, master, message) = open(c"sim:0");
+        assert_eq!((status, master), (-1, null_mut()));
+        assert!(message.contains("sim:0"), "{message}");
+        let (status, _, message) = open(c"eth0");
+        assert_eq!(status, -1);
+        assert!(message.contains("sim:N"), "{message}");
+        let mut handle = null_mut();
+        // SAFETY: NULL arguments are part of each function's contract.
+        unsafe {
+            assert_eq!(master_open(null(), 1, &mut handle, null_mut(), 0), -1);
+            assert_eq!(
+                master_open(c"sim:1".as_ptr(), 0, &mut handle, null_mut(), 0),
+                -1
+            );
+            assert_eq!(
+                master_open(c"sim:1".as_ptr(), 1, null_mut(), null_mut(), 0),
+                -1
+            );
+            assert!(handle.is_null());
+            assert_eq!(master_drive_count(null_mut()), 0);
+            assert_eq!(master_drive_image(null_mut(), 0, null_mut()), -1);
+            let mut len = 7;
+            assert!(master_outputs(null_mut(), &mut len).is_null());
+            assert_eq!(len, 0);
+            assert!(master_inputs(null_mut(), null_mut()).is_null());
+            assert_eq!(master_send_processdata(null_mut()), -1);
+            assert_eq!(master_receive_processdata(null_mut()), -1);
+            assert_eq!(master_expected_wkc(null_mut()), -1);
+            assert_eq!(master_all_op(null_mut()), 0);
+            master_close(null_mut());
+        }
+    }
+
+    #[test]
+    fn an_open_bus_describes_its_drives_and_refuses_a_drive_it_lacks() {
+        let (status, master, message) = open(c"sim:2");
+        assert_eq!(status, 0, "{message}");
+        let mut image = MasterDriveImage {
+            outputs: 0,
+            output_bytes: 0,
+            inputs: 0,
+            input_bytes: 0,
+            controlword: 0,
+            target_position: 0,
+            velocity_offset: 0,
+            torque_offset: 0,
+            statusword: 0,
+            position_actual: 0,
+            velocity_actual: 0,
+            torque_actual: 0,
+            error_code: 0,
+        };
+        // SAFETY: a live handle, writable arguments; closed last.
+        unsafe {
+            assert_eq!(master_drive_count(master), 2);
+            assert_eq!(master_drive_image(master, 1, &mut image), 0);
+            assert_eq!(
+                (image.outputs, image.inputs, image.error_code),
+                (12, 14, 12)
+            );
+            assert_eq!(master_drive_image(master, 2, &mut image), -1);
+            assert_eq!(master_drive_image(master, 0, null_mut()), -1);
+            let mut len = 0;
+            assert!(!master_outputs(master, &mut len).is_null());
+            assert_eq!(len, 24);
+            assert!(!master_inputs(master, &mut len).is_null());
+            assert_eq!(len, 28);
+            assert_eq!(master_expected_wkc(master), 6);
+            assert_eq!(master_receive_processdata(master), -1, "nothing sent yet");
+            // A frame goes around within the period (a loaded machine may lose one).
+            assert!((0..100).any(|_| master_send_processdata(master) == 0));
+            assert_eq!(master_receive_processdata(master), 6);
+            master_close(master);
+        }
+    }
+}
