@@ -12,7 +12,8 @@
  * Threads, as in a real-time controller (docs/executor.md, "Xenomai and PREEMPT_RT"):
  *   - main, not real-time: plans, opens the bus, takes it to OP, creates the cycle;
  *     after the motion takes the report and frees everything;
- *   - the servo thread (SCHED_FIFO 80 where permitted), one cycle per 1 ms deadline:
+ *   - the servo thread (SCHED_FIFO 80 where permitted; a real controller also locks its
+ *     memory first, as 03_controller_loop does), one cycle per 1 ms deadline:
  *     receive -> feedback from the input image -> tpj_cycle_step -> commands into the
  *     output image -> send, until the cycle is done;
  *   - a signal watcher: Ctrl-C (SIGINT, SIGTERM) asks for the stop ramp with
@@ -118,7 +119,7 @@ static void next_deadline(struct timespec *t) {
 
 static void *servo_loop(void *arg) {
     Servo *s = arg;
-    TpjDriveFeedback feedback[DOF];
+    TpjDriveFeedback feedback[DOF] = {{0}}; /* read by tpj only when fresh */
     TpjDriveCommand commands[DOF];
     uint8_t *outputs = master_outputs(s->master, NULL);
     const uint8_t *inputs = master_inputs(s->master, NULL);
