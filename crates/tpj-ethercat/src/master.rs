@@ -236,7 +236,9 @@ impl Master {
     }
 
     /// Copies the inputs of the last reply into the input image and returns its working
-    /// counter; `None` (the image unchanged) when the last send got no reply.
+    /// counter; `None` (the image unchanged) when the last send got no reply. A drive's
+    /// block is zeros until the drive has written its inputs once: the emulated drives
+    /// write them after each frame from SAFE-OP on, so the first frame reads zeros.
     pub fn receive(&mut self) -> Option<u16> {
         let last = self.last?;
         let bus = self.bus.as_ref()?;
