@@ -350,17 +350,11 @@ fn main() {
 
 /// The tables on stdout: per half, per path kind, per grid size, and the worst cases.
 fn report(rows: &[Row], seconds: f64) {
-    let today = std::process::Command::new("date")
-        .args(["-u", "+%F"])
-        .output()
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
-        .unwrap_or_default();
+    let (today, machine) = tpj_corpus::run_stamp();
     println!(
-        "corpus: {} cases in {:.0} s on {today}, {} ({} cores)",
+        "corpus: {} cases in {:.0} s on {today}, {machine}",
         rows.len(),
         seconds,
-        std::env::consts::ARCH,
-        std::thread::available_parallelism().map_or(1, |n| n.get())
     );
     println!("median / p95 / max over the cases; times in one run, single-threaded\n");
     table_header("half");

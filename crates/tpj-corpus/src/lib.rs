@@ -180,3 +180,15 @@ fn draw_within_limits(robot: &Robot, kind: PathKind, seed: u64) -> Option<PathSp
             .then_some(spec)
     })
 }
+
+/// The date (UTC, from `date`) and a machine description (architecture and cores) that
+/// the benches print above their tables.
+pub fn run_stamp() -> (String, String) {
+    let today = std::process::Command::new("date")
+        .args(["-u", "+%F"])
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+        .unwrap_or_default();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    (today, format!("{} ({cores} cores)", std::env::consts::ARCH))
+}
