@@ -43,6 +43,7 @@
 #define tpj_executor_config_default(config) tpj_executor_config_init((config), sizeof *(config))
 #define tpj_exec_report_setup(report) tpj_exec_report_init((report), sizeof *(report))
 #define tpj_trajectory_stats_setup(stats) tpj_trajectory_stats_init((stats), sizeof *(stats))
+#define tpj_plan_report_setup(report) tpj_plan_report_init((report), sizeof *(report))
 
 
 // Most drives one `TpjCycle` steps.
@@ -66,6 +67,20 @@
 // Torque- and jerk-limited planning by sequential convex programming (clarabel): the
 // slow reference that `TPJ_METHOD_JERK` is measured against.
 #define TPJ_METHOD_JERK_CONVEX 2
+
+// No jerk-limited refinement ran (the torque method, or a trajectory not made by
+// `tpj_plan`).
+#define TPJ_GUIDE_NONE 0
+
+// The refinement tracked the torque-limited baseline itself (or, for
+// `TPJ_METHOD_JERK_CONVEX`, the converged convex reference).
+#define TPJ_GUIDE_BASELINE 1
+
+// It tracked the convex reference solved on a coarse grid.
+#define TPJ_GUIDE_COARSE_CONVEX 2
+
+// It tracked the baseline with its narrow humps cut off.
+#define TPJ_GUIDE_OPENED 3
 
 // Largest number of joints of a robot, and the length of the per-joint arrays of
 // `TpjTrajectoryStats` (only the first `dof` entries are meaningful).
@@ -397,6 +412,42 @@ typedef struct TpjPlanOptions {
   int32_t check_position_limits;
 } TpjPlanOptions;
 
+// What `tpj_plan` did, filled by `tpj_trajectory_plan_report`. Times are wall clock, s.
+typedef struct TpjPlanReport {
+  // `sizeof(TpjPlanReport)` as the caller's tpj.h has it, set by
+  // `tpj_plan_report_init`: nothing beyond it is written.
+  uint32_t struct_size;
+  // The `TPJ_GUIDE_*` whose result was kept.
+  uint32_t guide;
+  // Guides planned (each integrated and verified, or given up on).
+  uint32_t guides_tried;
+  // Convex subproblems solved: the reference's (`TPJ_METHOD_JERK_CONVEX`) and the
+  // coarse convex guide's.
+  uint32_t convex_iterations;
+  // Dents (local slow-downs found by bisection) in the kept result.
+  uint32_t dents;
+  // Integration and verification rounds of the kept result.
+  uint32_t rounds;
+  // Bounded-jerk integration steps in all, trials included.
+  uint64_t integration_steps;
+  // The factor on the guide's sdot^2 of the kept result: 1, or less where the last
+  // resort (a uniform slow-down) was taken.
+  double slowdown;
+  // All of `tpj_plan`.
+  double total_time;
+  // Path evaluation and the dynamics coefficients at the grid points.
+  double coefficients_time;
+  // The torque-limited baseline's reachability passes.
+  double baseline_time;
+  // The convex reference's programme (`TPJ_METHOD_JERK_CONVEX`; else 0).
+  double reference_time;
+  // The jerk-limited refinement, the coarse convex guide included (0 for the torque
+  // method).
+  double refinement_time;
+  // The coarse convex guide's subproblems alone (0 when it was not needed).
+  double convex_guide_time;
+} TpjPlanReport;
+
 // Options of `tpj_trajectory_stats`. Fill with `tpj_stats_options_default`, then change
 // fields. Pass the limits the trajectory was planned with: every limit array is NULL (the
 // default) or holds one value per joint; NULL `tau_max` means the URDF effort, NULL
@@ -694,6 +745,29 @@ enum TpjStatus tpj_plan(const struct TpjRobot *robot,
                         const struct TpjPath *path,
                         const struct TpjPlanOptions *options,
                         struct TpjTrajectory **trajectory);
+
+// Fills the caller's `size` bytes at `report` with an empty report (`guide` =
+// `TPJ_GUIDE_NONE`, `slowdown` = 1, counts and times 0) and `struct_size = size`, never
+// writing past them; pass `sizeof *report` (the header's `tpj_plan_report_setup(report)`
+// does). A size smaller than any released `TpjPlanReport` is
+// `TPJ_ERR_INVALID_ARGUMENT`.
+//
+// # Safety
+// `report` is NULL or points to `size` writable bytes.
+enum TpjStatus tpj_plan_report_init(struct TpjPlanReport *report, size_t size);
+
+// Writes what `tpj_plan` did to make `trajectory` to `*report`, no further than
+// `report->struct_size` (set up with `tpj_plan_report_init`): the stages and their
+// times, the guide kept, the guides tried, the convex subproblems, dents, rounds and
+// integration steps, and `slowdown` < 1 when the last resort was taken. A trajectory not
+// made by `tpj_plan` reports that nothing ran. Cheap (a copy); not for the real-time
+// loop only because nothing there needs it.
+//
+// # Safety
+// `trajectory` is NULL or a live handle; `report` is NULL or a writable `TpjPlanReport`
+// whose `struct_size` was set by `tpj_plan_report_init`.
+enum TpjStatus tpj_trajectory_plan_report(const struct TpjTrajectory *trajectory,
+                                          struct TpjPlanReport *report);
 
 // Loads the URDF file `path` and builds the chain from `base_link` to `tip_link` (NULL:
 // the root link, and the single leaf link). On success `*robot` is a new handle to free

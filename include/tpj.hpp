@@ -512,6 +512,15 @@ public:
         return t;
     }
 
+    // What tpj_plan did to make this trajectory: stages and their times, the guide kept,
+    // repairs and iterations (TpjPlanReport; tpj_trajectory_plan_report).
+    TpjPlanReport plan_report() const {
+        TpjPlanReport r;
+        check(tpj_plan_report_setup(&r), "tpj_plan_report_init");
+        check(tpj_trajectory_plan_report(get(), &r), "tpj_trajectory_plan_report");
+        return r;
+    }
+
     // Limit fractions, jerks and torque rates at the servo cycles.
     Stats stats(const StatsOptions &options = StatsOptions()) const {
         const std::size_t n = dof();

@@ -13,6 +13,7 @@ pub mod exec;
 pub mod last_error;
 pub mod path;
 pub mod plan;
+pub mod plan_report;
 pub mod robot;
 pub mod stats;
 pub mod status;

@@ -201,8 +201,12 @@ pub unsafe extern "C" fn tpj_plan(
                     struct_size::read(options, TpjPlanOptions::default_value())?
                 };
                 let options = c_options.to_options(robot.robot.dof())?;
-                let trajectory = tpj_core::plan(&robot.robot, &path.path, &options)?;
-                Ok(TpjTrajectory { trajectory })
+                let details = tpj_core::plan::plan_details(&robot.robot, &path.path, &options)?;
+                let report = crate::plan_report::TpjPlanReport::of(&details);
+                Ok(TpjTrajectory {
+                    trajectory: details.trajectory,
+                    report,
+                })
             })
         }
     })

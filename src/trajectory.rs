@@ -10,12 +10,18 @@ use tpj_core::Trajectory;
 /// Opaque trajectory handle. Immutable: may be sampled from several threads at once.
 pub struct TpjTrajectory {
     pub(crate) trajectory: Trajectory,
+    /// What `tpj_plan` did to make it (`tpj_trajectory_plan_report`); the default for a
+    /// trajectory made elsewhere.
+    pub(crate) report: crate::plan_report::TpjPlanReport,
 }
 
 /// A handle for a trajectory planned in Rust (for Rust code that hands trajectories to C).
 impl From<Trajectory> for TpjTrajectory {
     fn from(trajectory: Trajectory) -> Self {
-        TpjTrajectory { trajectory }
+        TpjTrajectory {
+            trajectory,
+            report: crate::plan_report::TpjPlanReport::empty(),
+        }
     }
 }
 

@@ -21,7 +21,7 @@ set(TPJ_REQUIRE_SIM_MASTER ON CACHE BOOL "fail when TPJ_SIM_MASTER_LIBRARY is no
 add_subdirectory("${TPJ_ROOT}/examples-c" examples)
 enable_testing()
 
-foreach(test plan_limits errors stats null_arguments nonfinite sizes struct_sizes plan_options last_error threads executor end_state time_law position_limits robot_identity cycle)
+foreach(test plan_limits errors stats plan_report null_arguments nonfinite sizes struct_sizes plan_options last_error threads executor end_state time_law position_limits robot_identity cycle)
   add_executable(${test} ${test}.c)
   target_include_directories(${test} PRIVATE "${TPJ_ROOT}/examples-c")
   target_compile_options(${test} PRIVATE -Wall -Wextra -Werror -pedantic)
@@ -47,6 +47,7 @@ add_test(NAME plan_limits COMMAND plan_limits
   ${R}/panda.urdf ${R}/paths/panda_short.csv)
 add_test(NAME errors COMMAND errors ${R}/industrial6.urdf)
 add_test(NAME stats COMMAND stats ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv)
+add_test(NAME plan_report COMMAND plan_report ${R}/industrial6.urdf ${R}/paths/industrial6_short.csv)
 add_test(NAME null_arguments COMMAND null_arguments ${R}/industrial6.urdf)
 add_test(NAME nonfinite COMMAND nonfinite ${R}/industrial6.urdf)
 add_test(NAME sizes COMMAND sizes ${R}/industrial6.urdf)

@@ -210,6 +210,10 @@ void plan_calls(const std::string &urdf, const std::vector<double> &waypoints) {
     limits.jerk_max = copy.jerk_max;
     const tpj::Stats stats = traj.stats(limits);
     expect(stats.duration == duration && stats.samples > 100 && stats.planning_time > 0.0, "stats header");
+    const TpjPlanReport report = traj.plan_report();
+    expect(report.total_time == stats.planning_time && report.guide != TPJ_GUIDE_NONE &&
+               report.guides_tried >= 1 && report.integration_steps > 0 && report.slowdown == 1.0,
+           "the plan report of a jerk-limited plan");
     for (std::size_t j = 0; j < n; ++j)
         expect(stats.jerk_fraction[j] <= 1.0 + 1e-6 && stats.tau_fraction[j] <= 1.0 + 1e-6 &&
                    stats.qd_fraction[j] <= 1.0 + 1e-6,

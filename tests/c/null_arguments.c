@@ -244,6 +244,12 @@ static void trajectory_queries(const TpjTrajectory *traj, double duration) {
                 CHECK(same_bits(one[k], all[k], N), "tpj_trajectory_sample with output %d NULL: %d differs", skip, k);
     }
 
+    TpjPlanReport report;
+    CHECK_NULL(tpj_plan_report_init(NULL, sizeof report), "report");
+    CHECK_OK(tpj_plan_report_setup(&report));
+    CHECK_NULL(tpj_trajectory_plan_report(NULL, &report), "trajectory");
+    CHECK_NULL(tpj_trajectory_plan_report(traj, NULL), "report");
+
     TpjStatsOptions sopt;
     TpjTrajectoryStats a, b;
     a.struct_size = b.struct_size = (uint32_t)sizeof a;

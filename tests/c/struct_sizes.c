@@ -1,6 +1,6 @@
 /*
  * Growth of the structs that cross the ABI (TpjPlanOptions, TpjStatsOptions,
- * TpjTrajectoryStats, TpjExecutorConfig, TpjExecReport), by the header's rule: an init
+ * TpjTrajectoryStats, TpjPlanReport, TpjExecutorConfig, TpjExecReport), by the header's rule: an init
  * function takes the caller's sizeof and writes no further; a struct is read and written
  * only up to its struct_size; a smaller size than the first release's is refused by name;
  * a newer caller's larger struct works, its unknown fields zeroed by the init function,
@@ -35,6 +35,11 @@ typedef struct {
     TpjTrajectoryStats known;
     double future_stat[TPJ_MAX_DOF];
 } NewerStats;
+
+typedef struct {
+    TpjPlanReport known;
+    double future_time;
+} NewerPlanReport;
 
 typedef struct {
     TpjExecutorConfig known;
@@ -99,6 +104,7 @@ static TpjStatus init_plan(void *p, size_t n) { return tpj_plan_options_init(p, 
 static TpjStatus init_stats_options(void *p, size_t n) { return tpj_stats_options_init(p, n); }
 static TpjStatus init_stats(void *p, size_t n) { return tpj_trajectory_stats_init(p, n); }
 static TpjStatus init_config(void *p, size_t n) { return tpj_executor_config_init(p, n); }
+static TpjStatus init_plan_report(void *p, size_t n) { return tpj_plan_report_init(p, n); }
 static TpjStatus init_report(void *p, size_t n) { return tpj_exec_report_init(p, n); }
 
 /* The init rules for one struct of `size` bytes whose first release had `first` (`newer`:
@@ -235,6 +241,35 @@ static void stats(const TpjTrajectory *traj) {
     unguard(&h);
 }
 
+static void plan_report(const TpjTrajectory *traj) {
+    check_init("TpjPlanReport", init_plan_report, sizeof(TpjPlanReport), sizeof(TpjPlanReport),
+               sizeof(NewerPlanReport), "report");
+    /* At the edge of a page: the report arrives, nothing beyond. */
+    Guarded h;
+    TpjPlanReport *r = guarded(&h, sizeof *r);
+    CHECK_OK(tpj_plan_report_setup(r));
+    CHECK_OK(tpj_trajectory_plan_report(traj, r));
+    CHECK(r->total_time > 0.0 && r->struct_size == sizeof *r, "report: total %g s", r->total_time);
+    unguard(&h);
+    /* A newer caller's struct: the known part written, its own field untouched. */
+    NewerPlanReport *newer = guarded(&h, sizeof *newer);
+    CHECK_OK(tpj_plan_report_init(&newer->known, sizeof *newer));
+    newer->future_time = 42.0;
+    CHECK_OK(tpj_trajectory_plan_report(traj, &newer->known));
+    CHECK(newer->future_time == 42.0 && newer->known.total_time > 0.0 &&
+              newer->known.struct_size == sizeof *newer,
+          "newer report: tail %g, total %g s", newer->future_time, newer->known.total_time);
+    unguard(&h);
+    /* A refused output (too small) is left as it was. */
+    r = guarded(&h, sizeof *r);
+    CHECK_OK(tpj_plan_report_setup(r));
+    r->struct_size = 8;
+    r->total_time = 77.0;
+    CHECK_ERROR(tpj_trajectory_plan_report(traj, r), TPJ_ERR_INVALID_ARGUMENT, "`report->struct_size`");
+    CHECK(r->total_time == 77.0 && r->struct_size == 8, "a failed call wrote the report");
+    unguard(&h);
+}
+
 static void executor(const TpjTrajectory *traj) {
     /* 0.1 ended both before the fault-window fields. */
     const size_t config_0_1 = offsetof(TpjExecutorConfig, lost_frame_run);
@@ -310,6 +345,7 @@ int main(int argc, char **argv) {
     Fixture f = fixture_make(argv[1]);
     plan_options(f.robot, f.path, f.duration);
     stats(f.traj);
+    plan_report(f.traj);
     executor(f.traj);
     fixture_free(&f);
     return finish("struct_size: structs grow in both directions, nothing past the caller's struct");

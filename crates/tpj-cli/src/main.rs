@@ -334,6 +334,11 @@ struct Summary<'a> {
     planning_ms: f64,
     coefficients_ms: f64,
     passes_ms: f64,
+    /// The convex reference's programme (method jerk-convex; else 0) and its subproblems.
+    reference_ms: f64,
+    reference_iterations: Option<usize>,
+    /// The jerk-limited refinement (0 for the torque method).
+    refinement_ms: f64,
     /// Limits used (JSON null = unconstrained).
     tau_min: &'a [f64],
     tau_max: &'a [f64],
@@ -358,6 +363,17 @@ struct Refinement {
     /// Factor on the guide's sdot^2 (1 unless the last resort was taken).
     scale: f64,
     slowed_down: bool,
+    /// Every guide planned, in order, with its wall time.
+    guides: Vec<GuideRun>,
+    /// The coarse convex guide's subproblems (0 when it was not needed) and their time.
+    convex_iterations: usize,
+    convex_ms: f64,
+}
+
+#[derive(serde::Serialize)]
+struct GuideRun {
+    guide: String,
+    ms: f64,
 }
 
 impl Refinement {
@@ -369,6 +385,16 @@ impl Refinement {
             integration_steps: stats.steps,
             scale: stats.scale,
             slowed_down: stats.scale < 1.0,
+            guides: stats
+                .guide_runs
+                .iter()
+                .map(|(g, t)| GuideRun {
+                    guide: format!("{g:?}"),
+                    ms: t * 1e3,
+                })
+                .collect(),
+            convex_iterations: stats.convex_iterations,
+            convex_ms: stats.convex_seconds * 1e3,
         }
     }
 }
@@ -376,7 +402,7 @@ impl Refinement {
 fn text(s: &Summary) -> String {
     let mut out = format!(
         "robot      {} ({} joints)\npath       {}\nmethod     {}, {} grid points\n\
-         duration   {:.6} s\nplanning   {:.3} ms (coefficients {:.3} ms, TOPP passes {:.3} ms)\n\
+         duration   {:.6} s\nplanning   {:.3} ms (coefficients {:.3} ms, TOPP passes {:.3} ms{}{})\n\
          samples    {} every {} s\n\n",
         s.robot,
         s.dof,
@@ -387,12 +413,27 @@ fn text(s: &Summary) -> String {
         s.planning_ms,
         s.coefficients_ms,
         s.passes_ms,
+        s.reference_iterations.map_or(String::new(), |k| format!(
+            ", convex reference {:.3} ms in {k} subproblems",
+            s.reference_ms
+        )),
+        if s.refinement.is_some() {
+            format!(", refinement {:.3} ms", s.refinement_ms)
+        } else {
+            String::new()
+        },
         s.peaks.samples,
         s.peaks.dt
     );
     if let Some(r) = &s.refinement {
+        let tried: Vec<String> = r
+            .guides
+            .iter()
+            .map(|g| format!("{} {:.1} ms", g.guide, g.ms))
+            .collect();
         out += &format!(
-            "refinement guide {}, {} dents, {} rounds, {} integration steps{}\n\n",
+            "refinement guide {}, {} dents, {} rounds, {} integration steps{}\n\
+             guides     {}{}\n\n",
             r.guide,
             r.dents,
             r.rounds,
@@ -401,6 +442,15 @@ fn text(s: &Summary) -> String {
                 format!(
                     ", SLOWED DOWN to {} of the guide's sdot^2 (last resort)",
                     r.scale
+                )
+            } else {
+                String::new()
+            },
+            tried.join(", "),
+            if r.convex_iterations > 0 {
+                format!(
+                    " (coarse convex guide: {} subproblems, {:.1} ms)",
+                    r.convex_iterations, r.convex_ms
                 )
             } else {
                 String::new()
@@ -461,6 +511,9 @@ fn plan(args: &PlanArgs) -> Result<(), Error> {
         planning_ms: timing.total * 1e3,
         coefficients_ms: timing.coefficients * 1e3,
         passes_ms: timing.passes * 1e3,
+        reference_ms: timing.reference * 1e3,
+        reference_iterations: details.reference_iterations,
+        refinement_ms: timing.refinement * 1e3,
         tau_min: &limits.tau_min,
         tau_max: &limits.tau_max,
         qd_max: &limits.qd_max,

@@ -261,6 +261,8 @@ pub struct PlanDetails {
     /// What the jerk-limited refinement did (its dents among it); `None` for
     /// [`Method::Torque`].
     pub refinement: Option<RefineStats>,
+    /// The convex subproblems the reference solved ([`Method::JerkConvex`] only).
+    pub reference_iterations: Option<usize>,
 }
 
 /// Plans a trajectory of `robot` along `path` under `options`.
@@ -302,6 +304,8 @@ pub fn plan_details(
         options.sdot_end * options.sdot_end,
     )?;
     let passes_done = Instant::now();
+    let mut reference_done = passes_done;
+    let mut reference_iterations = None;
     let (trajectory, refinement) = match jerk_max {
         None => (
             Trajectory::from_profile(robot.clone(), path.clone(), &profile)?,
@@ -315,7 +319,10 @@ pub fn plan_details(
                         options.sdot_start * options.sdot_start,
                         options.sdot_end * options.sdot_end,
                     );
-                    convex = jerk::convex::solve(&constraints, path, &jerk_max, x0, x1)?.profile;
+                    let solved = jerk::convex::solve(&constraints, path, &jerk_max, x0, x1)?;
+                    reference_iterations = Some(solved.iterations);
+                    reference_done = Instant::now();
+                    convex = solved.profile;
                     &convex
                 }
                 _ => &profile,
@@ -332,15 +339,23 @@ pub fn plan_details(
             (trajectory, Some(stats))
         }
     };
+    let done = Instant::now();
     let timing = PlanTiming {
         coefficients: (coefficients_done - started).as_secs_f64(),
         passes: (passes_done - coefficients_done).as_secs_f64(),
-        total: started.elapsed().as_secs_f64(),
+        reference: (reference_done - passes_done).as_secs_f64(),
+        refinement: if refinement.is_some() {
+            (done - reference_done).as_secs_f64()
+        } else {
+            0.0
+        },
+        total: (done - started).as_secs_f64(),
     };
     Ok(PlanDetails {
         trajectory: trajectory.with_timing(timing),
         constraints,
         baseline: profile,
         refinement,
+        reference_iterations,
     })
 }

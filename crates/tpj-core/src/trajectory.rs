@@ -28,8 +28,13 @@ pub struct PathState {
 pub struct PlanTiming {
     /// Path evaluation and per-grid-point dynamics coefficients.
     pub coefficients: f64,
-    /// The TOPP passes (and, later, the jerk refinement).
+    /// The TOPP passes of the torque-limited baseline.
     pub passes: f64,
+    /// The convex reference's sequential programme (`Method::JerkConvex` only; else 0).
+    pub reference: f64,
+    /// The jerk-limited refinement: guides, bounded-jerk integration, dents and
+    /// verification (0 for the torque method).
+    pub refinement: f64,
     /// Everything from the call to the returned trajectory.
     pub total: f64,
 }

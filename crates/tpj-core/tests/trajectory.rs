@@ -486,6 +486,8 @@ fn trajectory_samples_the_path_and_its_torques() {
     let timing = PlanTiming {
         coefficients: 1.0,
         passes: 2.0,
+        reference: 0.25,
+        refinement: 0.125,
         total: 3.5,
     };
     assert_eq!(traj.clone().with_timing(timing).timing(), timing);

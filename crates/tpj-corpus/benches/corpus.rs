@@ -2,7 +2,8 @@
 //! plan, the jerk-limited plan and (with `--reference`) the converged convex reference,
 //! each timed in the same run; every jerk-limited result sampled at 1 kHz (torque by RNEA,
 //! analytic joint jerk) against its limits. Reports distributions per half (median, p95,
-//! max), per path kind, the fallbacks taken and the worst cases, and writes one CSV row
+//! max), per path kind, the fallbacks taken (a uniform slow-down; guides beyond the
+//! first, the coarse convex guide among them) and the worst cases, and writes one CSV row
 //! per case.
 //!
 //!     cargo bench -p tpj-corpus --bench corpus                        # jerk vs torque
@@ -77,6 +78,10 @@ struct JerkRun {
     scale: f64,
     dents: usize,
     rounds: usize,
+    /// Guides planned, the coarse convex guide's subproblems and its time (s).
+    guides_tried: usize,
+    convex_iterations: usize,
+    convex_seconds: f64,
 }
 
 struct Row<'a> {
@@ -147,6 +152,9 @@ fn run_case<'a>(corpus: &Corpus, case: &'a Case, reference: bool) -> Row<'a> {
         jerk.scale = stats.scale;
         jerk.dents = stats.dents.len();
         jerk.rounds = stats.rounds;
+        jerk.guides_tried = stats.guide_runs.len();
+        jerk.convex_iterations = stats.convex_iterations;
+        jerk.convex_seconds = stats.convex_seconds;
     }
     let reference = reference.then(|| {
         let (t, r) = plan(Method::JerkConvex, 1);
@@ -197,6 +205,13 @@ fn summary(title: &str, rows: &[&Row]) {
         })
         .count();
     let slowed = planned.iter().filter(|r| r.jerk.scale < 1.0).count();
+    // The portfolio reached: plans that needed guides beyond the first, and the coarse
+    // convex guide among them.
+    let more_guides = planned.iter().filter(|r| r.jerk.guides_tried > 1).count();
+    let convex_guide = planned
+        .iter()
+        .filter(|r| r.jerk.convex_iterations > 0)
+        .count();
     let time_ratio = spread(
         planned
             .iter()
@@ -217,7 +232,7 @@ fn summary(title: &str, rows: &[&Row]) {
         .filter(|r| over_reference(r) < 1.0 - 1e-4)
         .count();
     println!(
-        "| {title} | {} | {failed} | {violations} | {slowed} | {reference_behind} | {} | {} | {} | {} |",
+        "| {title} | {} | {failed} | {violations} | {slowed} | {more_guides} | {convex_guide} | {reference_behind} | {} | {} | {} | {} |",
         rows.len(),
         fmt3(jerk_ms, 1),
         fmt3(time_ratio, 1),
@@ -228,10 +243,10 @@ fn summary(title: &str, rows: &[&Row]) {
 
 fn table_header(first: &str) {
     println!(
-        "| {first} | cases | failed | over a limit | slowed down | reference behind | jerk plan, ms | \
-         time / torque-only | T / torque-only T | T / reference T |"
+        "| {first} | cases | failed | over a limit | slowed down | more guides | coarse convex | \
+         reference behind | jerk plan, ms | time / torque-only | T / torque-only T | T / reference T |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
 }
 
 fn write_csv(path: &std::path::Path, rows: &[Row]) -> std::io::Result<()> {
@@ -242,7 +257,7 @@ fn write_csv(path: &std::path::Path, rows: &[Row]) -> std::io::Result<()> {
     writeln!(
         f,
         "id,half,kind,robot,grid,torque_ok,torque_s,torque_T,jerk_ok,jerk_s,jerk_T,jerk_worst,\
-         guide,scale,dents,rounds,reference_ok,reference_s,reference_T,reference_worst,error"
+         guide,scale,dents,rounds,guides_tried,convex_iterations,convex_s,reference_ok,reference_s,reference_T,reference_worst,error"
     )?;
     for r in rows {
         let c = r.case;
@@ -250,7 +265,7 @@ fn write_csv(path: &std::path::Path, rows: &[Row]) -> std::io::Result<()> {
         let robot = c.id.split('/').next().unwrap_or("");
         writeln!(
             f,
-            "{},{},{},{robot},{},{},{:.6e},{:.6},{},{:.6e},{:.6},{:.7},{},{},{},{},{},{:.6e},{:.6},{:.7},\"{}\"",
+            "{},{},{},{robot},{},{},{:.6e},{:.6},{},{:.6e},{:.6},{:.7},{},{},{},{},{},{},{:.6e},{},{:.6e},{:.6},{:.7},\"{}\"",
             c.id,
             c.half.name(),
             c.kind.name(),
@@ -266,6 +281,9 @@ fn write_csv(path: &std::path::Path, rows: &[Row]) -> std::io::Result<()> {
             r.jerk.scale,
             r.jerk.dents,
             r.jerk.rounds,
+            r.jerk.guides_tried,
+            r.jerk.convex_iterations,
+            r.jerk.convex_seconds,
             reference.ok,
             reference.seconds,
             reference.duration,

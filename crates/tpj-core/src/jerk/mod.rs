@@ -44,6 +44,7 @@ pub use target::Dent;
 mod verify;
 
 use std::sync::Arc;
+use std::time::Instant;
 
 use crate::constraints::coefficient_table::CoefficientTable;
 use crate::constraints::{Limits, PathConstraints};
@@ -188,6 +189,13 @@ pub struct RefineStats {
     /// `STEP_BUDGET` times the steps of one sweep over the baseline, so that a plan that
     /// cannot be repaired fails in bounded time.
     pub step_limit: usize,
+    /// Every guide planned, in order, with its wall time in s (integration, dents and
+    /// verification; a guide that gave up or failed is listed too), over all scales.
+    pub guide_runs: Vec<(Guide, f64)>,
+    /// The convex subproblems of the coarse convex guide (0 when it was not needed) and
+    /// their wall time, s.
+    pub convex_iterations: usize,
+    pub convex_seconds: f64,
 }
 
 fn shrink(limits: &Limits, margin: f64) -> Limits {
@@ -280,7 +288,11 @@ pub fn refine(
                 // A convex guide that cannot be had (the coarse problem fails) is skipped.
                 Guide::CoarseConvex { braking } => {
                     let profile = coarse_convex.get_or_insert_with(|| {
-                        coarse_convex_profile(robot, path, limits, options).ok()
+                        let started = Instant::now();
+                        let solved = coarse_convex_profile(robot, path, limits, options).ok();
+                        stats.convex_seconds = started.elapsed().as_secs_f64();
+                        stats.convex_iterations = solved.as_ref().map_or(0, |c| c.iterations);
+                        solved.map(|c| c.profile)
                     });
                     match profile {
                         Some(profile) => convex_guide(profile, &scaled, braking),
@@ -292,6 +304,7 @@ pub fn refine(
                 guide,
                 ..stats.clone()
             };
+            let started = Instant::now();
             let best_law = best.as_ref().map_or(Vec::new(), |(b, _)| {
                 let knots = b.time_law().knots();
                 knots.iter().map(|kn| (kn.s, kn.t)).collect()
@@ -304,6 +317,9 @@ pub fn refine(
                 robot, path, limits, &problem, &bound, target, options, &mut run,
             );
             stats.steps = run.steps;
+            stats
+                .guide_runs
+                .push((guide, started.elapsed().as_secs_f64()));
             match result {
                 Ok(t)
                     if best
@@ -324,6 +340,9 @@ pub fn refine(
         }
         if let Some((trajectory, mut run)) = best {
             run.steps = stats.steps;
+            run.guide_runs = stats.guide_runs;
+            run.convex_iterations = stats.convex_iterations;
+            run.convex_seconds = stats.convex_seconds;
             return Ok((trajectory, run));
         }
     }
@@ -471,7 +490,7 @@ fn coarse_convex_profile(
     path: &Path,
     limits: &Limits,
     options: &JerkOptions,
-) -> Result<Profile> {
+) -> Result<convex::ConvexJerk> {
     let coarse = PathConstraints::build(robot, path, limits, CONVEX_GUIDE_POINTS)?;
     let solve_options = convex::ConvexJerkOptions {
         tolerance: CONVEX_GUIDE_TOLERANCE,
@@ -480,7 +499,7 @@ fn coarse_convex_profile(
         ..Default::default()
     };
     let (x0, x1) = (options.sdot_start.powi(2), options.sdot_end.powi(2));
-    Ok(convex::solve_with(&coarse, path, &options.jerk_max, x0, x1, &solve_options)?.profile)
+    convex::solve_with(&coarse, path, &options.jerk_max, x0, x1, &solve_options)
 }
 
 /// The target of [`Guide::CoarseConvex`] on the grid of `baseline`: the coarse convex
