@@ -373,6 +373,22 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Vec<
         active.rhs.push(h);
         active.ptr.push(active.col.len());
     }
+    // Runs of consecutive rows over the same columns in the same order (the jerk rows of
+    // one sample point: both signs, every joint): their Hessian terms are summed pair by
+    // pair in registers before they reach the band.
+    let mut groups = vec![0];
+    for k in 1..=rows.len() {
+        let same = k < rows.len() && {
+            let (a, b) = (
+                active.ptr[k - 1]..active.ptr[k],
+                active.ptr[k]..active.ptr[k + 1],
+            );
+            active.col[a] == active.col[b]
+        };
+        if !same {
+            groups.push(k);
+        }
+    }
     let slacks = |v: &[f64], out: &mut [f64]| {
         for (k, s) in out.iter_mut().enumerate() {
             *s = active.rhs[k] - active.dot(k, v);
@@ -381,6 +397,7 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Vec<
     let m = active.len();
     let mut s_now = vec![0.0; m];
     let mut s_trial = vec![0.0; m];
+    let mut inv_s2 = vec![0.0; m];
     slacks(&v, &mut s_now);
 
     // The first centering at a duality gap of the start's own duration.
@@ -420,7 +437,10 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Vec<
         if s.iter().any(|&sk| sk <= 0.0) {
             return f64::INFINITY;
         }
-        t * duration(sub.time, v) - s.iter().map(|sk| sk.ln()).sum::<f64>()
+        // The logarithm of products of 8 slacks: an eighth of the logarithms, and no
+        // product leaves the range of a double (slacks lie within 1e-30 .. 1e30).
+        let log_sum: f64 = s.chunks(8).map(|c| c.iter().product::<f64>().ln()).sum();
+        t * duration(sub.time, v) - log_sum
     };
 
     loop {
@@ -436,15 +456,22 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Vec<
                     kkt.add(pos_var[a], pos_var[b], h);
                 }
             });
-            for (k, &sk) in s_now.iter().enumerate() {
-                let inv = 1.0 / (sk * sk);
-                let span = active.ptr[k]..active.ptr[k + 1];
-                for p in span.clone() {
-                    let (ca, aa) = (pos_var[active.col[p]], active.val[p] * inv);
-                    for q in span.start..=p {
+            for (sk, inv) in s_now.iter().zip(inv_s2.iter_mut()) {
+                *inv = 1.0 / (sk * sk);
+            }
+            for group in groups.windows(2) {
+                let (first, last) = (group[0], group[1]);
+                let width = active.ptr[first + 1] - active.ptr[first];
+                for p in 0..width {
+                    let ca = pos_var[active.col[active.ptr[first] + p]];
+                    for q in 0..=p {
+                        let cb = pos_var[active.col[active.ptr[first] + q]];
+                        let mut h = 0.0;
+                        for k in first..last {
+                            let row = active.ptr[k];
+                            h += active.val[row + p] * active.val[row + q] * inv_s2[k];
+                        }
                         // A column twice in one row meets itself twice off the diagonal.
-                        let cb = pos_var[active.col[q]];
-                        let h = aa * active.val[q];
                         kkt.add(ca, cb, if ca == cb && p != q { 2.0 * h } else { h });
                     }
                 }
