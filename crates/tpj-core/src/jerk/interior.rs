@@ -466,11 +466,13 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Vec<
                     let ca = pos_var[active.col[active.ptr[first] + p]];
                     for q in 0..=p {
                         let cb = pos_var[active.col[active.ptr[first] + q]];
-                        let mut h = 0.0;
-                        for k in first..last {
-                            let row = active.ptr[k];
-                            h += active.val[row + p] * active.val[row + q] * inv_s2[k];
-                        }
+                        let h: f64 = (first..last)
+                            .zip(&inv_s2[first..last])
+                            .map(|(k, inv)| {
+                                let row = active.ptr[k];
+                                active.val[row + p] * active.val[row + q] * inv
+                            })
+                            .sum();
                         // A column twice in one row meets itself twice off the diagonal.
                         kkt.add(ca, cb, if ca == cb && p != q { 2.0 * h } else { h });
                     }
