@@ -237,6 +237,14 @@ pub fn refine(
         });
     }
     check_no_interior_stop(baseline)?;
+    // The budgets of the sweeps (their length, the steps of repair) are multiples of one
+    // sweep over the path: at least the baseline's duration, and at least the time of the
+    // rest-to-rest move under the jerk limit alone, which on short moves is the longer one
+    // by up to 20x (and the baseline's duration alone cut their sweeps off).
+    let horizon = baseline
+        .duration()
+        .max(jerk_time_floor(path, baseline, &options.jerk_max));
+    let horizon_steps = ((horizon / options.dt).min(MAX_SWEEP_STEPS) as usize).max(1);
     let plan = shrink(limits, LIMIT_MARGIN);
     let check = shrink(limits, 0.5 * LIMIT_MARGIN);
     let jerk_of = |m: f64| -> Vec<f64> { options.jerk_max.iter().map(|j| j * (1.0 - m)).collect() };
@@ -251,7 +259,8 @@ pub fn refine(
         check_jerk: &check_jerk,
         dt: options.dt,
         jerk_cap: jerk_cap(path, baseline, &options.jerk_max),
-        max_samples: MAX_SWEEP_LENGTH * sweep_steps as usize,
+        max_samples: MAX_SWEEP_LENGTH * horizon_steps,
+        horizon_steps,
     };
     let mut stats = RefineStats::default();
     let mut failure = None;
@@ -442,8 +451,7 @@ fn refine_target(
     stats: &mut RefineStats,
 ) -> Result<Trajectory> {
     let baseline = bound.baseline;
-    let sweep_steps = (baseline.duration() / options.dt).min(1e9) as usize;
-    stats.step_limit = stats.steps + STEP_BUDGET * sweep_steps.max(1);
+    stats.step_limit = stats.steps + STEP_BUDGET * problem.horizon_steps;
     let mut last = None;
     for round in 0..MAX_ROUNDS {
         stats.rounds = round + 1;
@@ -523,9 +531,14 @@ fn convex_guide(profile: &Profile, baseline: &Profile, braking: f64) -> Target {
     Target::with_guide(baseline, guide, GuideSddot::PerSegment, braking)
 }
 
-/// [`Problem::jerk_cap`]: [`JERK_CAP_FACTOR`] times the path jerk that the tightest
-/// jerk limit allows where the path moves fastest in s.
+/// [`Problem::jerk_cap`]: [`JERK_CAP_FACTOR`] times [`uniform_path_jerk`].
 fn jerk_cap(path: &Path, baseline: &Profile, jerk_max: &[f64]) -> f64 {
+    JERK_CAP_FACTOR * uniform_path_jerk(path, baseline, jerk_max)
+}
+
+/// The path jerk that the tightest jerk limit allows where the path moves fastest in s
+/// (1/s^3): min_j J_j / max_s |q'_j(s)| over the baseline's grid, state terms aside.
+fn uniform_path_jerk(path: &Path, baseline: &Profile, jerk_max: &[f64]) -> f64 {
     let n = path.dof();
     let mut dq = vec![0.0; n];
     let mut dq_max = 0.0f64;
@@ -534,7 +547,16 @@ fn jerk_cap(path: &Path, baseline: &Profile, jerk_max: &[f64]) -> f64 {
         dq_max = dq.iter().fold(dq_max, |m, d| m.max(d.abs()));
     }
     let j_min = jerk_max.iter().copied().fold(f64::INFINITY, f64::min);
-    JERK_CAP_FACTOR * j_min / dq_max.max(f64::MIN_POSITIVE)
+    j_min / dq_max.max(f64::MIN_POSITIVE)
+}
+
+/// The duration of the rest-to-rest move over the path's length L with the path jerk
+/// bounded by [`uniform_path_jerk`] alone (jerk +J, -J, -J, +J for a quarter each):
+/// (32 L / J)^(1/3), s. The jerk-limited plans of the corpus' 36 short moves last 1.002 to
+/// 1.058 times this.
+fn jerk_time_floor(path: &Path, baseline: &Profile, jerk_max: &[f64]) -> f64 {
+    let length = path.s_end() - path.s_start();
+    (32.0 * length / uniform_path_jerk(path, baseline, jerk_max)).cbrt()
 }
 
 /// The s of the baseline's first interior local minimum (where the stretch that rises

@@ -99,6 +99,9 @@ pub struct Problem<'a> {
     /// Most samples one sweep may hold: a sweep that creeps (sdot nearly 0 without
     /// stopping) fails as a stall instead of running on.
     pub max_samples: usize,
+    /// Steps of one sweep over the path (at the longer of the baseline's duration and the
+    /// jerk-limited move's floor): the unit of the sweeps' budgets.
+    pub horizon_steps: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

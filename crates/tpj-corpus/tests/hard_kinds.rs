@@ -1,0 +1,63 @@
+//! The path kinds the jerk-limited planner once failed on, planned on every robot or the
+//! shipped ones: the plan exists, keeps every limit at every 1 kHz sample and needs no
+//! uniform slow-down.
+//!
+//! - Cubic splines with clamped ends (q' = 0 at both ends: every joint at rest whatever
+//!   sdot is). Near such an end the joint velocity limits allow an sdot^2 that grows like
+//!   1 / (s - s_end)^2; the bounded-jerk integration once extrapolated that cap along its
+//!   tangent, which crossed zero within one step and stalled the integration at the end.
+//! - Short moves (< 0.3 s), where the jerk limit, not the torque, sets the duration (6 to
+//!   20 times the torque-limited one): the sweeps' budgets were multiples of the
+//!   torque-limited duration and cut them off.
+
+use std::sync::Arc;
+
+use tpj_core::Method;
+use tpj_core::plan::plan_details;
+use tpj_corpus::{Case, Corpus, PathKind, Source};
+
+/// Plans every case of `kind` that `keep` selects and checks it; returns how many.
+fn plan_all(kind: PathKind, keep: impl Fn(&Corpus, &Case) -> bool, max_ratio: f64) -> usize {
+    let corpus = Corpus::generate().unwrap_or_else(|e| panic!("{e}"));
+    let cases: Vec<&Case> = corpus
+        .cases
+        .iter()
+        .filter(|c| c.kind == kind && keep(&corpus, c))
+        .collect();
+    for case in &cases {
+        let robot = corpus.robot(case);
+        let path = Arc::new(case.path.build(robot.dof()).expect("corpus paths build"));
+        let plan = |method| plan_details(robot, &path, &case.options(method, robot.dof()));
+        let jerk = plan(Method::Jerk).unwrap_or_else(|e| panic!("{}: {e}", case.id));
+        let torque = plan(Method::Torque).unwrap_or_else(|e| panic!("{}: {e}", case.id));
+        let worst = case
+            .worst_fraction(&jerk.trajectory, true, 1e-3)
+            .unwrap_or_else(|e| panic!("{}: {e}", case.id));
+        assert!(worst <= 1.0 + 1e-6, "{}: {worst} of a limit", case.id);
+        let refinement = jerk.refinement.expect("a jerk plan reports its refinement");
+        assert_eq!(refinement.scale, 1.0, "{}: slowed down uniformly", case.id);
+        let ratio = jerk.trajectory.duration() / torque.trajectory.duration();
+        assert!(
+            (1.0..max_ratio).contains(&ratio),
+            "{}: T / torque-only T = {ratio}",
+            case.id
+        );
+    }
+    cases.len()
+}
+
+#[test]
+fn clamped_spline_ends_plan_within_every_limit() {
+    let shipped = |corpus: &Corpus, c: &Case| corpus.robots[c.robot].0.source == Source::Shipped;
+    // The jerk limit costs time, but not a multiple: these are 2-15 s moves.
+    let n = plan_all(PathKind::CubicClamped, shipped, 1.3);
+    assert_eq!(n, 12, "3 shipped robots x 4 paths");
+}
+
+#[test]
+fn short_moves_plan_within_every_limit() {
+    // On every robot: 0.005-0.03 s torque-limited moves that the jerk limit makes 6-20
+    // times longer.
+    let n = plan_all(PathKind::Short, |_, _| true, 30.0);
+    assert_eq!(n, 36, "9 robots x 4 paths");
+}
