@@ -6,6 +6,15 @@
 //!     cargo bench --bench peers -- --paths 10    # the first 10 paths (5 per robot)
 //!     cargo bench --bench peers -- --grid 100    # another grid size
 //!     cargo bench --bench peers -- --lp          # TOPP3-LP as well as TOPP3-SOCP
+//!     cargo bench --bench peers -- --corpus --half tuning --paths 40
+//!                                                # the robustness corpus' paths instead
+//!
+//! With `--corpus` the paths are the corpus' (`tpj_corpus`: 9 robots, 9 path kinds) on
+//! the chosen grid size (`--grid`, default 500: the corpus' first two paths of each robot
+//! and kind), in corpus order, optionally one half only, with the corpus' limits (URDF
+//! torque and velocity, 250 rad/s^3); the convex reference (`Method::JerkConvex`) is then
+//! compared with copp's TOPP3-SOCP as well, the two solving the same discretized
+//! third-order problem.
 //!
 //! Both libraries see the same problem: each path is tpj's quintic spline through 4-6
 //! random waypoints (fixed seeds) and copp gets q, q', q'', q''' of that spline at tpj's
@@ -61,7 +70,7 @@ const SCP_MAX: usize = 10;
 
 /// One benchmark problem: a robot, a path and the limits both planners get.
 struct Case {
-    robot_name: &'static str,
+    robot_name: String,
     /// Whether the limits include joint accelerations.
     accelerations: bool,
     robot: Arc<Robot>,
@@ -140,12 +149,36 @@ fn cases(count: usize) -> Vec<Case> {
                 ..PlanOptions::default()
             };
             Case {
-                robot_name: name,
+                robot_name: (*name).to_owned(),
                 accelerations,
                 robot: robot.clone(),
                 path,
                 limits: options.limits(robot).expect("limits"),
                 jerk: vec![JERK_MAX; robot.dof()],
+            }
+        })
+        .collect()
+}
+
+/// The corpus' cases on `grid` points (of `half` only, if given), the first `count`.
+fn corpus_cases(count: usize, grid: usize, half: Option<&str>) -> Vec<Case> {
+    let corpus = tpj_corpus::Corpus::generate().unwrap_or_else(|e| panic!("{e}"));
+    corpus
+        .cases
+        .iter()
+        .filter(|c| c.grid_points == grid && half.is_none_or(|h| c.half.name() == h))
+        .take(count)
+        .map(|c| {
+            let robot = corpus.robot(c).clone();
+            let path = Arc::new(c.path.build(robot.dof()).expect("corpus paths build"));
+            let options = c.options(Method::Torque, robot.dof());
+            Case {
+                robot_name: corpus.robots[c.robot].0.name.to_owned(),
+                accelerations: false,
+                limits: options.limits(&robot).expect("limits"),
+                jerk: vec![JERK_MAX; robot.dof()],
+                robot,
+                path,
             }
         })
         .collect()
@@ -622,33 +655,26 @@ fn usage_row(c: &Column) -> String {
     )
 }
 
+#[derive(clap::Parser)]
 struct Args {
+    /// Number of paths (random ones; with --corpus, the first of the corpus' cases).
+    #[arg(long, default_value_t = 56)]
     paths: usize,
+    /// Grid points.
+    #[arg(long, default_value_t = 500)]
     grid: usize,
+    /// TOPP3-LP as well as TOPP3-SOCP.
+    #[arg(long)]
     lp: bool,
-}
-
-fn args() -> Args {
-    let mut a = Args {
-        paths: 56,
-        grid: 500,
-        lp: false,
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(arg) = it.next() {
-        let mut value = |name: &str| -> usize {
-            it.next()
-                .and_then(|v| v.parse().ok())
-                .unwrap_or_else(|| panic!("{name} needs a positive integer"))
-        };
-        match arg.as_str() {
-            "--paths" => a.paths = value("--paths").max(1),
-            "--grid" => a.grid = value("--grid").max(10),
-            "--lp" => a.lp = true,
-            _ => {} // `cargo bench` passes --bench
-        }
-    }
-    a
+    /// The robustness corpus' paths instead of random ones, and the convex reference.
+    #[arg(long)]
+    corpus: bool,
+    /// With --corpus: only this half (tuning or held-out).
+    #[arg(long)]
+    half: Option<String>,
+    /// `cargo bench` passes this; ignored.
+    #[arg(long, hide = true)]
+    bench: bool,
 }
 
 /// Threads of this process (Linux), to show that every call ran on one.
@@ -663,15 +689,20 @@ fn threads() -> Option<usize> {
     reason = "the report's tables, one after the other"
 )]
 fn main() {
-    let args = args();
-    let n = args.grid;
-    let cases = cases(args.paths);
+    let args = <Args as clap::Parser>::parse();
+    let n = args.grid.max(10);
+    let cases = if args.corpus {
+        corpus_cases(args.paths, n, args.half.as_deref())
+    } else {
+        cases(args.paths.max(1))
+    };
     let started = Instant::now();
     let mut torque = Column::new("tpj Torque");
     let mut ra = Column::new("copp TOPP2-RA");
     let mut jerk = Column::new("tpj Jerk");
     let mut socp = Column::new("copp TOPP3-SOCP");
     let mut lp = Column::new("copp TOPP3-LP");
+    let mut reference = Column::new("tpj JerkConvex");
     let mut max_threads = threads().unwrap_or(0);
     for (i, case) in cases.iter().enumerate() {
         // tpj's own grid, handed to copp as it is.
@@ -742,6 +773,20 @@ fn main() {
             )
         };
         third(&mut socp, Topp3Backend::Socp);
+        if args.corpus {
+            let options = tpj_options(case, Method::JerkConvex, n);
+            reference.push(
+                i,
+                guarded(|| {
+                    let started = Instant::now();
+                    let traj = plan_tpj(&options)?;
+                    Ok(Run {
+                        usage: Some(tpj_usage(&traj, case)),
+                        ..Run::new(started.elapsed().as_secs_f64(), traj.duration())
+                    })
+                }),
+            );
+        }
         if args.lp {
             third(&mut lp, Topp3Backend::Lp);
         }
@@ -760,13 +805,17 @@ fn main() {
     }
 
     let with_acc = cases.iter().filter(|c| c.accelerations).count();
+    let mut robots: Vec<&str> = cases.iter().map(|c| c.robot_name.as_str()).collect();
+    robots.sort_unstable();
+    robots.dedup();
+    let (date, machine) = tpj_corpus::run_stamp();
     println!(
-        "tpj vs copp {}: {} random paths ({} industrial6, {} panda; {with_acc} of them with \
+        "tpj vs copp {} on {date}, {machine}: {} {} paths ({}; {with_acc} of them with \
          acceleration limits), N = {n} grid points, jerk limit {JERK_MAX} rad/s^3 per joint",
         copp_version(),
         cases.len(),
-        cases.len().div_ceil(2),
-        cases.len() / 2,
+        if args.corpus { "corpus" } else { "random" },
+        robots.join(", "),
     );
     println!();
     let mut pairs = vec![
@@ -775,6 +824,9 @@ fn main() {
     ];
     if args.lp {
         pairs.push(("Jerk vs TOPP3-LP", &jerk, &lp));
+    }
+    if args.corpus {
+        pairs.push(("JerkConvex vs TOPP3-SOCP", &reference, &socp));
     }
     let header = "| tpj vs copp | paths | failures tpj / copp | tpj time | copp time | copp time / tpj time | tpj T | copp T | T tpj / copp - 1 | range |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
     println!("{header}");
@@ -791,7 +843,7 @@ fn main() {
     println!();
     println!("{header}");
     for (label, a, b) in &pairs {
-        for robot in ["industrial6", "panda"] {
+        for &robot in &robots {
             for acc in [false, true] {
                 let keep = |i: usize| cases[i].robot_name == robot && cases[i].accelerations == acc;
                 if (0..cases.len()).any(keep) {
@@ -811,11 +863,14 @@ fn main() {
     if args.lp {
         thirds.push(&lp);
     }
+    if args.corpus {
+        thirds.push(&reference);
+    }
     for c in &thirds {
         println!("{}", usage_row(c));
     }
     println!();
-    for c in thirds.iter().skip(1) {
+    for c in thirds.iter().skip(1).filter(|c| c.name.starts_with("copp")) {
         let runs: Vec<&Run> = c.runs.iter().flatten().collect();
         let med = |f: &dyn Fn(&Run) -> f64| median(runs.iter().map(|r| f(r)).collect());
         println!(
@@ -828,7 +883,7 @@ fn main() {
             fmt_time(med(&|r| r.split.1 / r.iterations.max(1) as f64)),
         );
     }
-    for c in [&torque, &ra, &jerk, &socp, &lp] {
+    for c in [&torque, &ra, &jerk, &socp, &lp, &reference] {
         for e in &c.errors {
             println!("{} failed on {e}", c.name);
         }
