@@ -128,7 +128,8 @@ impl Case {
     }
 
     /// The largest fraction of any limit of this case (torque by RNEA, joint velocity,
-    /// and with `jerk` the analytic joint jerk against [`JERK_MAX`]) that `trajectory`
+    /// and with `jerk` the joint jerk against [`JERK_MAX`], both the analytic one and the
+    /// servo-rate one a drive sees, (qdd(t_k+1) - qdd(t_k)) / dt) that `trajectory`
     /// reaches at its samples `servo_period` (s) apart; errors name what could not be
     /// measured.
     pub fn worst_fraction(
@@ -156,6 +157,7 @@ impl Case {
             .fold(0.0_f64, |a, &b| a.max(b));
         if let Some(j) = &stats.jerk_fraction {
             worst = j.iter().fold(worst, |a, &b| a.max(b));
+            worst = p.jerk_abs.iter().fold(worst, |a, &b| a.max(b / JERK_MAX));
         }
         Ok(worst)
     }

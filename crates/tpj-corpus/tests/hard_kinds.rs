@@ -9,6 +9,10 @@
 //! - Short moves (< 0.3 s), where the jerk limit, not the torque, sets the duration (6 to
 //!   20 times the torque-limited one): the sweeps' budgets were multiples of the
 //!   torque-limited duration and cut them off.
+//! - Dense polylines (100-300 waypoints): the analytic jerk, checked at every sample, can
+//!   peak between two of them, and the servo-rate jerk a drive sees (the mean over the
+//!   period) exceeded the limit by up to 0.05% on four of them until the verification
+//!   checked it too.
 
 use std::sync::Arc;
 
@@ -60,4 +64,12 @@ fn short_moves_plan_within_every_limit() {
     // times longer.
     let n = plan_all(PathKind::Short, |_, _| true, 30.0);
     assert_eq!(n, 36, "9 robots x 4 paths");
+}
+
+#[test]
+fn dense_polylines_keep_the_servo_rate_jerk() {
+    let shipped = |corpus: &Corpus, c: &Case| corpus.robots[c.robot].0.source == Source::Shipped;
+    // 1.4-1.8 times the torque-limited duration: the corners of a polyline.
+    let n = plan_all(PathKind::DensePolyline, shipped, 2.0);
+    assert_eq!(n, 12, "3 shipped robots x 4 paths");
 }

@@ -6,6 +6,11 @@
 //! switches. Torque is continuous in time and nothing distinguishes a knot for it (the
 //! integration has checked it there, with the exact dynamics of each step end), so the
 //! knots skip the RNEA, which would otherwise be most of the cost of verifying.
+//!
+//! Between two servo samples the analytic jerk can peak above both; what a drive that is
+//! commanded every period sees of it is the servo-rate jerk (qdd(t_k+1) - qdd(t_k)) / dt,
+//! the mean of the analytic jerk over the period, which is checked too (at the middle of
+//! the period).
 
 use crate::constraints::Limits;
 use crate::metrics::servo_times;
@@ -42,13 +47,42 @@ pub fn violations(
     let knots = law.knots();
     let path = trajectory.path();
     let mut found = Vec::new();
-    let mut check = |t: f64, state: PathState, before: Option<f64>, torque: bool| {
-        if let Some(v) = check_state(trajectory, limits, jerk_max, t, &state, before, torque) {
-            found.push(v);
-        }
-    };
+    let n = trajectory.dof();
+    let mut qdd = [0.0; MAX_DOF];
+    let mut check =
+        |t: f64, state: PathState, before: Option<f64>, torque: bool, qdd: &mut [f64]| {
+            if let Some(v) =
+                check_state(trajectory, limits, jerk_max, t, &state, before, torque, qdd)
+            {
+                found.push(v);
+            }
+        };
+    let mut previous: Option<(f64, [f64; MAX_DOF])> = None;
+    let mut servo_rate = Vec::new();
     for t in servo_times(trajectory.duration(), servo_period) {
-        check(t, law.state(t).0, None, true);
+        let state = law.state(t).0;
+        check(t, state, None, true, &mut qdd);
+        if let Some((t0, qdd0)) = previous
+            && t > t0
+        {
+            let h = t - t0;
+            let worst = (0..n)
+                .map(|j| ((qdd[j] - qdd0[j]).abs() / h / jerk_max[j], j))
+                .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+            if worst.0 > 1.0 + VERIFY_TOLERANCE {
+                let mid = 0.5 * (t0 + t);
+                let at = law.state(mid).0;
+                servo_rate.push(Violation {
+                    t: mid,
+                    s: at.s,
+                    sd: at.sd,
+                    joint: worst.1,
+                    kind: LimitKind::Jerk,
+                    ratio: worst.0,
+                });
+            }
+        }
+        previous = Some((t, qdd));
     }
     let breaks = path.breaks();
     let near = BREAK_NUDGE * (path.s_end() - path.s_start());
@@ -66,13 +100,13 @@ pub fn violations(
         let on_break = breaks.get(i).is_some_and(|&b| b <= kn.s + near);
         let before = (k > 0 && !on_break && kn.sd > 0.0).then(|| knots[k - 1].sddd);
         if k + 1 < knots.len() {
-            check(kn.t, state, before, false);
+            check(kn.t, state, before, false, &mut qdd);
         } else if let Some(sddd) = before {
-            check(kn.t, PathState { sddd, ..state }, None, false);
+            check(kn.t, PathState { sddd, ..state }, None, false, &mut qdd);
         }
         if k > 0 && before.is_none() {
             let t = kn.t - 1e-9 * (kn.t - knots[k - 1].t);
-            check(t, law.state(t).0, None, false);
+            check(t, law.state(t).0, None, false, &mut qdd);
         }
     }
     for &b in &breaks[1..breaks.len() - 1] {
@@ -91,15 +125,18 @@ pub fn violations(
         }
         // Just before and just after the crossing: each side on its own piece and its
         // own segment of the time law.
-        check(lo, law.state(lo).0, None, true);
-        check(hi, law.state(hi).0, None, true);
+        check(lo, law.state(lo).0, None, true, &mut qdd);
+        check(hi, law.state(hi).0, None, true, &mut qdd);
     }
+    found.extend(servo_rate);
     found.sort_by(|a, b| a.t.total_cmp(&b.t));
     found
 }
 
 /// The worst limit exceeded at one path state, if any (torque only when `torque`); with
 /// `before`, the joint jerk also for that path jerk (the segment that ends at a knot).
+/// The joint accelerations there are left in `qdd`.
+#[allow(clippy::too_many_arguments)]
 fn check_state(
     trajectory: &Trajectory,
     limits: &Limits,
@@ -108,11 +145,11 @@ fn check_state(
     state: &PathState,
     before: Option<f64>,
     torque: bool,
+    qdd: &mut [f64],
 ) -> Option<Violation> {
     let n = trajectory.dof();
     let path = trajectory.path();
-    let (mut q, mut qd, mut qdd, mut qddd, mut tau) = (
-        [0.0; MAX_DOF],
+    let (mut q, mut qd, mut qddd, mut tau) = (
         [0.0; MAX_DOF],
         [0.0; MAX_DOF],
         [0.0; MAX_DOF],
