@@ -256,7 +256,9 @@ pub struct PlanDetails {
     /// [`topp::max_velocity_curve`]).
     pub constraints: PathConstraints,
     /// The torque-limited baseline: x = sdot^2 (1/s^2) at the grid points, sddot on the
-    /// segments. For [`Method::JerkConvex`] the tracked target was the convex profile.
+    /// segments: the reachability profile, and for [`Method::Jerk`] the envelope of every
+    /// torque-feasible profile ([`topp::reachable_envelope`]). For [`Method::JerkConvex`]
+    /// the tracked target was the convex profile.
     pub baseline: Profile,
     /// What the jerk-limited refinement did (its dents among it); `None` for
     /// [`Method::Torque`].
@@ -298,11 +300,18 @@ pub fn plan_details(
     };
     let constraints = PathConstraints::build(robot, path, &limits, options.grid_points)?;
     let coefficients_done = Instant::now();
-    let profile = topp::reachability(
-        &constraints,
+    let (x_start, x_end) = (
         options.sdot_start * options.sdot_start,
         options.sdot_end * options.sdot_end,
-    )?;
+    );
+    // The jerk method tracks below, and checks against, the envelope of every
+    // torque-feasible profile; the torque method's result is the greedy profile itself
+    // (the two are the same except at a zero-inertia point, `topp::reachable_envelope`).
+    let profile = if options.method == Method::Jerk {
+        topp::reachable_envelope(&constraints, x_start, x_end)?
+    } else {
+        topp::reachability(&constraints, x_start, x_end)?
+    };
     let passes_done = Instant::now();
     let mut reference_done = passes_done;
     let mut reference_iterations = None;
@@ -315,11 +324,8 @@ pub fn plan_details(
             let convex;
             let profile = match options.method {
                 Method::JerkConvex => {
-                    let (x0, x1) = (
-                        options.sdot_start * options.sdot_start,
-                        options.sdot_end * options.sdot_end,
-                    );
-                    let solved = jerk::convex::solve(&constraints, path, &jerk_max, x0, x1)?;
+                    let solved =
+                        jerk::convex::solve(&constraints, path, &jerk_max, x_start, x_end)?;
                     reference_iterations = Some(solved.iterations);
                     reference_done = Instant::now();
                     convex = solved.profile;

@@ -8,7 +8,7 @@
 use std::path::{Path as FsPath, PathBuf};
 use std::sync::Arc;
 
-use tpj_core::constraints::Limits;
+use tpj_core::constraints::{Limits, PathConstraints};
 use tpj_core::metrics::{limit_fraction, servo_times};
 use tpj_core::{Error, Method, Path, PlanOptions, Robot, Trajectory};
 
@@ -479,11 +479,12 @@ fn a_sweep_that_cannot_land_names_the_binding_limit() {
 }
 
 /// A grid so coarse (24 points on a 17 rad path of the 6-axis arm, found by the fuzzer)
-/// that the torque-limited baseline comes to rest mid-path (sdot^2 = 8e-12 at grid point
-/// 17): the jerk method says so at once, naming the point, instead of trying every guide
-/// and global scale for seconds before failing there. On 50 points it plans.
+/// that the greedy torque-limited profile comes to rest mid-path (sdot^2 = 8e-12 at grid
+/// point 17), while the envelope of every torque-feasible profile, which the jerk method
+/// tracks and checks against, does not: the jerk method plans it within every limit, as on
+/// 50 points.
 #[test]
-fn a_baseline_at_rest_mid_path_is_named() {
+fn a_greedy_profile_at_rest_mid_path_still_plans() {
     let root = FsPath::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
     let robot =
         Arc::new(Robot::from_urdf_file(&root.join("robots/industrial6.urdf"), None, None).unwrap());
@@ -503,12 +504,24 @@ fn a_baseline_at_rest_mid_path_is_named() {
         check_position_limits: false,
         ..jerk_options(6, JERK)
     };
-    match tpj_core::plan(&robot, &path, &options(24)) {
-        Err(e @ Error::Infeasible { grid_point: 17, .. }) => {
-            assert!(e.to_string().contains("comes to rest"), "{e}");
-        }
-        other => panic!("expected infeasible at grid point 17, got {other:?}"),
+    let limits = options(24).limits(&robot).unwrap();
+    let pc = PathConstraints::build(&robot, &path, &limits, 24).unwrap();
+    let greedy = tpj_core::topp::reachability(&pc, 0.0, 0.0).unwrap();
+    let envelope = tpj_core::topp::reachable_envelope(&pc, 0.0, 0.0).unwrap();
+    let top = greedy.x.iter().copied().fold(0.0, f64::max);
+    assert!(greedy.x[17] < 1e-9 * top, "greedy x[17] = {}", greedy.x[17]);
+    assert!(
+        envelope.x[17] > 1e-3 * top,
+        "envelope x[17] = {}",
+        envelope.x[17]
+    );
+    for (i, (g, e)) in greedy.x.iter().zip(&envelope.x).enumerate() {
+        assert!(
+            *e >= g * (1.0 - 1e-9),
+            "grid point {i}: envelope {e} below greedy {g}"
+        );
     }
+    plan_within_every_limit("industrial6 coarse, 24 points", &robot, &path, &options(24));
     plan_within_every_limit("industrial6 coarse, 50 points", &robot, &path, &options(50));
 }
 

@@ -361,9 +361,11 @@ pub fn refine(
 /// Refuses a baseline that comes to rest at an interior grid point (x at most
 /// [`STOP_FRACTION`] of its largest x), naming the point: every target lies below the
 /// baseline, and the sweeps, which fail where the path velocity reaches zero before the
-/// end, cannot stop and restart there. Without this the refinement tried every guide and
-/// global scale before failing at that point (8 s on a 24-point grid of a 17 rad path,
-/// whose conservative segment constraints brought the baseline to x = 8e-12 mid-path).
+/// end, cannot stop and restart there. The baseline of [`crate::Method::Jerk`] is the
+/// envelope of every torque-feasible profile (`topp::reachable_envelope`), which rests
+/// only where every profile must; the greedy profile alone also drops to rest at
+/// zero-inertia points (a 24-point grid of a 17 rad path, whose greedy profile reached
+/// x = 8e-12 mid-path, plans on the envelope).
 fn check_no_interior_stop(baseline: &Profile) -> Result<()> {
     let n = baseline.x.len();
     let fastest = baseline.x.iter().copied().fold(0.0f64, f64::max);

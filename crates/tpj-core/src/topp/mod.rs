@@ -73,6 +73,24 @@ pub fn reachability(pc: &PathConstraints, x_start: f64, x_end: f64) -> crate::Re
     reachability::solve(pc, x_start, x_end)
 }
 
+/// The upper envelope of every profile the limits allow on the grid: at each grid point
+/// the least of the controllable set's top (from where the end can still be reached) and
+/// the reachable set's top (the largest x that any profile from the start reaches there,
+/// one 2-variable LP per stage over the whole of the previous reachable set). The greedy
+/// profile of [`reachability`] is the envelope wherever the discrete problem has a
+/// pointwise-largest profile; where it has none (a zero-inertia point: a joint that
+/// reverses with Coulomb friction, whose torque row barely depends on sddot, lets the
+/// greedy pass reach a top of K_i from which only a full stop continues) the greedy profile
+/// drops to rest while the envelope does not. The envelope itself need not be a feasible
+/// profile; it bounds every feasible one from above. Errors as [`reachability`].
+pub fn reachable_envelope(
+    pc: &PathConstraints,
+    x_start: f64,
+    x_end: f64,
+) -> crate::Result<Profile> {
+    reachability::envelope(pc, x_start, x_end)
+}
+
 /// The controllable sets K_i = [lo_i, hi_i] of the backward pass (squared path
 /// velocities, 1/s^2, from which `x_end` can be reached at the end of the path within every
 /// limit), as two vectors of length N. Errors as [`reachability`].

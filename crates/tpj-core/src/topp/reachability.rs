@@ -478,6 +478,54 @@ pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Pr
     })
 }
 
+/// See [`super::reachable_envelope`].
+pub(crate) fn envelope(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Profile> {
+    check_x("x_start", x_start)?;
+    check_x("x_end", x_end)?;
+    let n = pc.num_points();
+    let grid = pc.grid();
+    let mut k = backward(pc, x_end, x_cap(x_start, x_end))?;
+    check_start(pc, x_start, k.lo[0], k.hi[0], k.active0)?;
+    // F_{i+1}.hi = max x_i + 2 Δ u over the stage's rows with x_i in K_i, x_i <= F_i.hi
+    // and x_{i+1} in K_{i+1}: the largest x that any profile from the start reaches there
+    // (F's lower end is not needed for an upper bound, and dropping it only widens F).
+    let mut x = vec![0.0; n];
+    x[0] = x_start;
+    for i in 0..n - 1 {
+        let two = 2.0 * (grid[i + 1] - grid[i]);
+        let next = (k.lo[i + 1], k.hi[i + 1]);
+        x[i + 1] = if i + 2 == n {
+            x_end
+        } else if k
+            .stage
+            .load(pc, i, next, x_cap(x_start, x_end), None)
+            .is_err()
+        {
+            // Loaded by the backward pass already: it cannot fail now; keep the bound.
+            k.hi[i + 1]
+        } else {
+            let mut bounds = k.stage.bounds;
+            bounds.x_lo = bounds.x_lo.max(k.lo[i]);
+            bounds.x_hi = bounds.x_hi.min(x[i]);
+            if bounds.x_lo > bounds.x_hi {
+                bounds.x_lo = bounds.x_hi;
+            }
+            match k.stage.lp.maximize([two, 1.0], &bounds, [NONE; 2]) {
+                Outcome::Optimal { u, x: xi, .. } => (xi + two * u).clamp(0.0, k.hi[i + 1]),
+                Outcome::Infeasible { .. } => k.hi[i + 1].min(x[i] + two * bounds.u_hi.max(0.0)),
+            }
+        };
+    }
+    let u = (0..n - 1)
+        .map(|i| (x[i + 1] - x[i]) / (2.0 * (grid[i + 1] - grid[i])))
+        .collect();
+    Ok(Profile {
+        s: grid.to_vec(),
+        x,
+        u,
+    })
+}
+
 /// Checks K_{N-1} = {x_end}: x_end within the velocity bound, and some u meets every row
 /// at s_{N-1}.
 fn check_end(pc: &PathConstraints, x_end: f64) -> Result<()> {
