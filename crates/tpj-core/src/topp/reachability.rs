@@ -491,6 +491,8 @@ pub(crate) fn envelope(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result
     // (F's lower end is not needed for an upper bound, and dropping it only widens F).
     let mut x = vec![0.0; n];
     x[0] = x_start;
+    // The previous stage's optimal vertex, to start the next LP from.
+    let mut warm = [NONE; 2];
     for i in 0..n - 1 {
         let two = 2.0 * (grid[i + 1] - grid[i]);
         let next = (k.lo[i + 1], k.hi[i + 1]);
@@ -510,8 +512,11 @@ pub(crate) fn envelope(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result
             if bounds.x_lo > bounds.x_hi {
                 bounds.x_lo = bounds.x_hi;
             }
-            match k.stage.lp.maximize([two, 1.0], &bounds, [NONE; 2]) {
-                Outcome::Optimal { u, x: xi, .. } => (xi + two * u).clamp(0.0, k.hi[i + 1]),
+            match k.stage.lp.maximize([two, 1.0], &bounds, warm) {
+                Outcome::Optimal { u, x: xi, active } => {
+                    warm = active;
+                    (xi + two * u).clamp(0.0, k.hi[i + 1])
+                }
                 Outcome::Infeasible { .. } => k.hi[i + 1].min(x[i] + two * bounds.u_hi.max(0.0)),
             }
         };
