@@ -3,7 +3,8 @@
 //!
 //! # Method
 //!
-//! 1. **Target.** The torque-limited baseline x*(s) bounds every torque-feasible profile
+//! 1. **Target.** The torque-limited baseline x*(s), the envelope of every
+//!    torque-feasible profile ([`crate::topp::reachable_envelope`]), bounds each of them
 //!    from above; it is the `target::Target` that the integration tracks. Where the
 //!    jerk limit costs much (`GUIDE_PENALTY`) other [`Guide`]s are planned too: the
 //!    convex reference on a coarse grid, and the baseline with its narrow humps cut off;
