@@ -51,8 +51,9 @@ struct Args {
     /// At most this many cases (after the filters).
     #[arg(long)]
     limit: Option<usize>,
-    /// Where the per-case CSV goes.
-    #[arg(long, default_value = "target/corpus/results.csv")]
+    /// Where the per-case CSV goes (default: `corpus/results.csv` in the build's
+    /// scratch directory under the workspace's target directory).
+    #[arg(long, default_value = concat!(env!("CARGO_TARGET_TMPDIR"), "/corpus/results.csv"))]
     csv: std::path::PathBuf,
     /// `cargo bench` passes this; ignored.
     #[arg(long, hide = true)]
