@@ -289,21 +289,8 @@ pub fn solve_with(
     let model = Model { ends, n };
     let static_rows = StaticRows::new(pc, &model, x_start, x_end)?;
     let samples = jerk_samples(pc, path, &model, options.jerk_points);
-    let grid = pc.grid();
-    let time: Vec<f64> = (0..n - 1)
-        .map(|i| model.time_factor(i) * (grid[i + 1] - grid[i]))
-        .collect();
-
-    // The linearization point as a variable vector: the reachability profile, u at a
-    // grid point the average of its segments' u. It is also the first start point (the
-    // barrier method scales it into the interior).
-    let mut z_hat = vec![0.0; VARS * n];
-    for i in 0..n {
-        z_hat[col_x(i)] = base.x[i];
-        if i > 0 && i < n - 1 {
-            z_hat[col_u(i)] = 0.5 * (base.u[i - 1] + base.u[i]);
-        }
-    }
+    let time = model.segment_times(pc.grid());
+    let mut z_hat = first_point(&base);
     let mut durations: Vec<f64> = Vec::new();
     let mut converged = false;
     let mut last = None;
@@ -461,6 +448,28 @@ impl Model {
             _ => 3.0,
         }
     }
+
+    /// factor Δ_i of every segment of `grid`: the c_i of the subproblems' objective.
+    fn segment_times(&self, grid: &[f64]) -> Vec<f64> {
+        (0..self.n - 1)
+            .map(|i| self.time_factor(i) * (grid[i + 1] - grid[i]))
+            .collect()
+    }
+}
+
+/// The first linearization point as a variable vector: the reachability profile `base`,
+/// u at a grid point the average of its segments' u. It is also the first start point
+/// (the barrier method scales it into the interior).
+fn first_point(base: &Profile) -> Vec<f64> {
+    let n = base.x.len();
+    let mut z = vec![0.0; VARS * n];
+    for i in 0..n {
+        z[col_x(i)] = base.x[i];
+        if i > 0 && i < n - 1 {
+            z[col_u(i)] = 0.5 * (base.u[i - 1] + base.u[i]);
+        }
+    }
+    z
 }
 
 /// The treatment of the start and the end ([`End`]): rest ends where the path is
@@ -919,17 +928,8 @@ mod tests {
         };
         let static_rows = StaticRows::new(&pc, &model, 0.0, 0.0).unwrap();
         let samples = jerk_samples(&pc, &path, &model, JerkPoints::Segments);
-        let grid = pc.grid();
-        let time: Vec<f64> = (0..n - 1)
-            .map(|i| model.time_factor(i) * (grid[i + 1] - grid[i]))
-            .collect();
-        let mut z_hat = vec![0.0; VARS * n];
-        for i in 0..n {
-            z_hat[col_x(i)] = base.x[i];
-            if i > 0 && i < n - 1 {
-                z_hat[col_u(i)] = 0.5 * (base.u[i - 1] + base.u[i]);
-            }
-        }
+        let time = model.segment_times(pc.grid());
+        let mut z_hat = first_point(&base);
         for iteration in 0..2 {
             let inequalities = static_rows.with_jerk(&samples, &jerk, &z_hat);
             let sub = Subproblem {

@@ -424,14 +424,21 @@ pub(crate) fn controllable_sets(pc: &PathConstraints, x_end: f64) -> Result<(Vec
     Ok((k.lo, k.hi))
 }
 
-/// See [`super::reachability`].
-pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Profile> {
+/// The ends checked and the backward pass run, with `x_start` checked against K_0: what
+/// both forward passes ([`solve`], [`envelope`]) start from.
+fn backward_from(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Backward> {
     check_x("x_start", x_start)?;
     check_x("x_end", x_end)?;
+    let k = backward(pc, x_end, x_cap(x_start, x_end))?;
+    check_start(pc, x_start, k.lo[0], k.hi[0], k.active0)?;
+    Ok(k)
+}
+
+/// See [`super::reachability`].
+pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Profile> {
     let n = pc.num_points();
     let grid = pc.grid();
-    let mut k = backward(pc, x_end, x_cap(x_start, x_end))?;
-    check_start(pc, x_start, k.lo[0], k.hi[0], k.active0)?;
+    let mut k = backward_from(pc, x_start, x_end)?;
     let (k_lo, k_hi) = (k.lo, k.hi);
 
     // Forward pass: greedy largest u.
@@ -480,12 +487,9 @@ pub(crate) fn solve(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Pr
 
 /// See [`super::reachable_envelope`].
 pub(crate) fn envelope(pc: &PathConstraints, x_start: f64, x_end: f64) -> Result<Profile> {
-    check_x("x_start", x_start)?;
-    check_x("x_end", x_end)?;
     let n = pc.num_points();
     let grid = pc.grid();
-    let mut k = backward(pc, x_end, x_cap(x_start, x_end))?;
-    check_start(pc, x_start, k.lo[0], k.hi[0], k.active0)?;
+    let mut k = backward_from(pc, x_start, x_end)?;
     // F_{i+1}.hi = max x_i + 2 Δ u over the stage's rows with x_i in K_i, x_i <= F_i.hi
     // and x_{i+1} in K_{i+1}: the largest x that any profile from the start reaches there
     // (F's lower end is not needed for an upper bound, and dropping it only widens F).
