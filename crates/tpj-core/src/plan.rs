@@ -49,7 +49,8 @@ pub enum Method {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanOptions {
     pub method: Method,
-    /// Number of grid points N >= 2 along the path.
+    /// Number of grid points N >= 2 along the path (more only when a given spline has more
+    /// pieces with a jump of q''' between them than N - 1; see [`crate::constraints`]).
     pub grid_points: usize,
     /// Lower torque limits, N·m (default: -tau_max when tau_max is given, else -URDF effort).
     pub tau_min: Option<Vec<f64>>,

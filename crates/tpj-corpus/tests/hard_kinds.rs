@@ -96,3 +96,50 @@ fn zero_inertia_friction_reversals_plan() {
     let n = plan_all(|_, c| ids.contains(&c.id.as_str()), 2.0);
     assert_eq!(n, 3);
 }
+
+/// The torque method on every cubic spline of the corpus (clamped, natural and not-a-knot
+/// ends, on every robot) at every 1 kHz sample: within every torque and velocity limit up
+/// to the third-order remainder of its forms between grid points, held to
+/// 1e-2 (100 / N)^3 of the limit (measured here at most 1.4e-3 at N = 100, 3.6e-5 at
+/// N = 500 and nothing at N = 2000). A cubic spline's third derivative jumps at its
+/// knots, where the torque rows' coefficients have a kink: with the knots off the grid
+/// the overshoot was second order (3e-3 at N = 500, up to 1.2% of the limit), and the
+/// grid now runs through them.
+#[test]
+fn torque_plans_of_cubic_splines_keep_their_limits_between_grid_points() {
+    let corpus = Corpus::generate().unwrap_or_else(|e| panic!("{e}"));
+    let cubic: Vec<&Case> = corpus
+        .cases
+        .iter()
+        .filter(|c| c.kind.cubic_ends().is_some())
+        .collect();
+    let mut worst = (0.0, "");
+    for case in &cubic {
+        let robot = corpus.robot(case);
+        let path = Arc::new(case.path.build(robot.dof()).expect("corpus paths build"));
+        let options = case.options(Method::Torque, robot.dof());
+        let plan =
+            plan_details(robot, &path, &options).unwrap_or_else(|e| panic!("{}: {e}", case.id));
+        let excess = case
+            .worst_fraction(&plan.trajectory, false, 1e-3)
+            .unwrap_or_else(|e| panic!("{}: {e}", case.id))
+            - 1.0;
+        let remainder = 1e-2 * (100.0 / case.grid_points as f64).powi(3);
+        assert!(
+            excess <= remainder,
+            "{} (N = {}): {excess:e} over a limit, beyond the remainder {remainder:e}",
+            case.id,
+            case.grid_points
+        );
+        if excess > worst.0 {
+            worst = (excess, case.id.as_str());
+        }
+    }
+    println!(
+        "{} cubic splines, largest excess {:e} ({})",
+        cubic.len(),
+        worst.0,
+        worst.1
+    );
+    assert_eq!(cubic.len(), 108, "9 robots x 3 end conditions x 4 paths");
+}

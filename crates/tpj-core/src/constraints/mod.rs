@@ -35,19 +35,26 @@
 //! with A = a + 2 (s - s_i) b, B = b. [`PathConstraints::segment_forms`] gives the linear
 //! forms that the planners impose on (u_i, x_i) so that f stays within [lo, hi] on the
 //! whole segment, not only at its ends: the values f_0, f_1 at both ends, and, with the
-//! midpoint value f_m (a, b, c at the midpoint by cubic interpolation of the grid values),
+//! midpoint value f_m (a, b, c at the midpoint by cubic interpolation of the grid values
+//! of one piece of the path, or by RNEA where a piece has fewer than four; see "Grid"),
 //! the two forms f_m +- (f_0 - f_1) / 2. Together they bound the quadratic through f_0,
 //! f_m, f_1, whose maximum is at most max(f_0, f_1) + max(0, f_m - (f_0 + f_1) / 2) (and
 //! symmetrically its minimum). What remains is the cubic-and-higher part of f, third order
-//! in Δ: the README reports the largest violation measured at 1 kHz.
+//! in Δ: docs/benchmarks.md reports the largest violation measured at 1 kHz.
 //!
 //! # Grid
 //!
-//! [`PathConstraints::build`] uses exactly `grid_points` points spread uniformly over
-//! `[s_start, s_end]` (both ends included). The path's breakpoints are *not* inserted:
-//! waypoint splines are C^4 and given piecewise polynomials are checked to be C^2
-//! ([`crate::Path::from_ppoly`]), so q, q', q'' and hence a, b, c are continuous across a
-//! breakpoint, and a uniform grid keeps N equal to what the caller asked for.
+//! [`PathConstraints::build`] spreads `grid_points` points over `[s_start, s_end]` (both
+//! ends included), uniformly, except that every breakpoint of the path where q''' jumps
+//! ([`crate::Path::third_derivative_jumps`]) is a grid point and the pieces between them
+//! are each uniform, their intervals shared out by length (more points than asked for
+//! only when there are more such pieces than intervals). Given piecewise polynomials
+//! are C^2 ([`crate::Path::from_ppoly`]), so a, b, c are continuous across a breakpoint,
+//! but b's slope jumps with q''' (a cubic spline's knots): on a segment across such a
+//! knot the quadratic bound above holds only to second order (up to 1.2% of a limit at
+//! 1 kHz on the corpus's cubic splines), and with the knot on the grid, and no midpoint
+//! stencil across it, it is third order again.
+//! Waypoint splines are C^4: their grid is uniform.
 
 pub(crate) mod coefficient_table;
 pub(crate) mod jerk;
@@ -136,6 +143,18 @@ struct RowCoefficients {
     mid: [f64; 3],
 }
 
+/// [a, b, c] of `row` at one path point from the torque coefficients there (`torque`:
+/// a, b, c per joint) and q', q'': the torque rows come first, one per joint, then the
+/// acceleration rows (a = q'_j, b = q''_j) and the velocity rows (b = q'_j^2).
+fn row_coefficients(row: &ConstraintRow, torque: [&[f64]; 3], dq: &[f64], ddq: &[f64]) -> [f64; 3] {
+    let j = row.joint;
+    match row.kind {
+        LimitKind::Torque => [torque[0][j], torque[1][j], torque[2][j]],
+        LimitKind::Velocity => [0.0, dq[j] * dq[j], 0.0],
+        _ => [dq[j], ddq[j], 0.0],
+    }
+}
+
 /// Smallest torque limit [`PathConstraints::build`] accepts, as a fraction of the largest
 /// static torque |g + F sign(q')| on the grid. RNEA's rounding on the 6-axis arm is
 /// about 3e-16 of that torque (1.4e-14 N·m on the vertical base joint, whose gravity
@@ -170,13 +189,29 @@ impl Form {
     }
 }
 
+/// The first of the four grid points whose cubic interpolates the midpoint of segment `i`
+/// (0 on grids of fewer than four points): of the stencils that contain the segment, the
+/// centred one, else one shifted by a point, that has no kink strictly inside (a grid
+/// point where the coefficients' slope may jump, `kink[p]`); `None` when each has one
+/// (kinks less than three steps apart), and the midpoint must be evaluated.
+fn midpoint_stencil(i: usize, kink: &[bool]) -> Option<usize> {
+    let n = kink.len();
+    if n < 4 {
+        return Some(0);
+    }
+    let last_first = n - 4;
+    [i.saturating_sub(1), i, i.saturating_sub(2)]
+        .into_iter()
+        .map(|first| first.min(last_first))
+        .filter(|&first| first <= i && i < first + 3)
+        .find(|&first| !kink[first + 1..first + 3].iter().any(|&k| k))
+}
+
 /// The weights w of the cubic interpolation at the midpoint of segment `i` through the
-/// four grid points `first..first + 4` nearest to it (fewer on grids of fewer than four
-/// points; unused weights are 0): the midpoint value of v is sum_l w_l v(first + l).
-fn midpoint_weights(grid: &[f64], i: usize) -> (usize, [f64; 4]) {
-    let n = grid.len();
-    let width = n.min(4);
-    let first = i.saturating_sub(1).min(n - width);
+/// grid points `first..first + 4` (fewer on grids of fewer than four points; unused
+/// weights are 0): the midpoint value of v is sum_l w_l v(first + l).
+fn midpoint_weights(grid: &[f64], i: usize, first: usize) -> [f64; 4] {
+    let width = grid.len().min(4);
     let s = 0.5 * (grid[i] + grid[i + 1]);
     let mut w = [0.0; 4];
     for (l, wl) in w.iter_mut().enumerate().take(width) {
@@ -187,7 +222,56 @@ fn midpoint_weights(grid: &[f64], i: usize) -> (usize, [f64; 4]) {
         }
         *wl = num / den;
     }
-    (first, w)
+    w
+}
+
+/// A grid over [s0, s1] through the sorted interior `knots`, uniform on each piece between
+/// them: `grid_points - 1` intervals (or one per piece where there are more pieces than
+/// that) shared out in proportion to the pieces' lengths by largest remainder, at least
+/// one each. Without knots it is the uniform grid; with a few, every step is within
+/// 1 / (2 n_k) of the uniform one on a piece of n_k intervals. Strictly increasing, both
+/// ends included. O(K log K) in the number of pieces.
+fn grid_through(s0: f64, s1: f64, grid_points: usize, knots: &[f64]) -> Vec<f64> {
+    let bounds: Vec<f64> = std::iter::once(s0)
+        .chain(knots.iter().copied())
+        .chain(std::iter::once(s1))
+        .collect();
+    let pieces = bounds.len() - 1;
+    let total = (grid_points - 1).max(pieces);
+    let quota: Vec<f64> = bounds
+        .windows(2)
+        .map(|w| total as f64 * (w[1] - w[0]) / (s1 - s0))
+        .collect();
+    let mut intervals: Vec<usize> = quota.iter().map(|q| (q.floor() as usize).max(1)).collect();
+    let assigned: usize = intervals.iter().sum();
+    // Order the pieces by how far their share is above what they got; the first ones get
+    // an interval more when some are left, the last ones (with more than one) give one
+    // back when the minimum of one took too many.
+    let mut order: Vec<usize> = (0..pieces).collect();
+    let remainder = |k: usize| quota[k] - intervals[k] as f64;
+    order.sort_by(|&a, &b| remainder(b).total_cmp(&remainder(a)));
+    if assigned < total {
+        for &k in &order[..total - assigned] {
+            intervals[k] += 1;
+        }
+    } else {
+        let mut excess = assigned - total;
+        for &k in order.iter().rev() {
+            if excess == 0 {
+                break;
+            }
+            if intervals[k] > 1 {
+                intervals[k] -= 1;
+                excess -= 1;
+            }
+        }
+    }
+    let mut grid = Vec::with_capacity(total + 1);
+    for (w, &n) in bounds.windows(2).zip(&intervals) {
+        grid.extend((0..n).map(|i| w[0] + (w[1] - w[0]) * (i as f64 / n as f64)));
+    }
+    grid.push(s1);
+    grid
 }
 
 /// Largest ratio of the largest to the smallest q'_j^2 on a segment for which a velocity
@@ -304,16 +388,8 @@ impl PathConstraints {
                 "domain [{s0}, {s1}] is not a finite, non-empty interval"
             )));
         }
-        let last = (grid_points - 1) as f64;
-        let grid: Vec<f64> = (0..grid_points)
-            .map(|i| {
-                if i + 1 == grid_points {
-                    s1
-                } else {
-                    s0 + (s1 - s0) * (i as f64 / last)
-                }
-            })
-            .collect();
+        let knots = path.third_derivative_jumps();
+        let grid = grid_through(s0, s1, grid_points, &knots);
         let mut pc = Self::allocate(grid, n, limits)?;
         let urdf = robot.limits();
         for (f, row) in pc.friction.iter_mut().zip(&pc.rows) {
@@ -325,7 +401,7 @@ impl PathConstraints {
         let mut dq = vec![0.0; n];
         let mut ddq = vec![0.0; n];
         let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for i in 0..grid_points {
+        for i in 0..pc.grid.len() {
             path.eval(
                 pc.grid[i],
                 Some(&mut q),
@@ -339,7 +415,24 @@ impl PathConstraints {
         pc.check_finite()?;
         pc.check_torque_resolution()?;
         pc.release_end_friction();
-        pc.fill_midpoints();
+        let kink: Vec<bool> = pc
+            .grid
+            .iter()
+            .map(|s| knots.binary_search_by(|k| k.total_cmp(s)).is_ok())
+            .collect();
+        pc.fill_midpoint_coefficients(&kink);
+        for i in (0..pc.grid.len() - 1).filter(|&i| midpoint_stencil(i, &kink).is_none()) {
+            let s = 0.5 * (pc.grid[i] + pc.grid[i + 1]);
+            path.eval(s, Some(&mut q), Some(&mut dq), Some(&mut ddq), None);
+            robot.path_dynamics(&q, &dq, &ddq, &mut a, &mut b, &mut c);
+            let m = pc.rows.len();
+            for (k, row) in pc.rows.iter().enumerate() {
+                let mut mid = row_coefficients(row, [&a, &b, &c], &dq, &ddq);
+                mid[2] -= pc.friction[k] * crate::robot::sign(dq[row.joint]);
+                pc.coefficients[i * m + k].mid = mid;
+            }
+        }
+        pc.fill_segment_velocity_bounds();
         Ok(pc)
     }
 
@@ -387,7 +480,8 @@ impl PathConstraints {
             let torque = [&a[src.clone()], &b[src.clone()], &c[src.clone()]];
             pc.push_point(torque, &dq[src.clone()], &ddq[src], limits);
         }
-        pc.fill_midpoints();
+        pc.fill_midpoint_coefficients(&vec![false; grid.len()]);
+        pc.fill_segment_velocity_bounds();
         Ok(pc)
     }
 
@@ -462,10 +556,8 @@ impl PathConstraints {
         })
     }
 
-    /// Fills a, b, c at the segment midpoints by cubic interpolation of the grid values
-    /// (c without its friction term), then the segments' interior velocity bounds.
-    fn fill_midpoints(&mut self) {
-        self.fill_midpoint_coefficients();
+    /// The segments' interior velocity bounds, from the midpoint coefficients.
+    fn fill_segment_velocity_bounds(&mut self) {
         let (n, m) = (self.grid.len(), self.rows.len());
         let velocity_rows: Vec<usize> = (0..m)
             .filter(|&k| self.rows[k].kind == LimitKind::Velocity)
@@ -494,11 +586,17 @@ impl PathConstraints {
             .collect();
     }
 
-    /// The midpoint part of [`Self::fill_midpoints`].
-    fn fill_midpoint_coefficients(&mut self) {
+    /// Fills a, b, c at the segment midpoints by cubic interpolation of the grid values (c
+    /// without its friction term), on stencils that straddle no `kink`
+    /// ([`midpoint_stencil`]); the segments without one are left for the caller to
+    /// evaluate.
+    fn fill_midpoint_coefficients(&mut self, kink: &[bool]) {
         let (m, n, dof) = (self.rows.len(), self.grid.len(), self.dof);
         for i in 0..n - 1 {
-            let (first, w) = midpoint_weights(&self.grid, i);
+            let Some(first) = midpoint_stencil(i, kink) else {
+                continue;
+            };
+            let w = midpoint_weights(&self.grid, i, first);
             // Unused weights (grids of fewer than 4 points) are 0.
             let points = std::array::from_fn::<_, 4, _>(|l| (first + l).min(n - 1));
             for k in 0..m {
@@ -596,18 +694,10 @@ impl PathConstraints {
         {
             *sign = crate::robot::sign(d);
         }
-        let [a, b, c] = torque;
-        let row = |at| RowCoefficients { at, mid: [0.0; 3] };
-        for j in 0..self.dof {
-            self.coefficients.push(row([a[j], b[j], c[j]]));
-        }
-        for k in self.dof..m {
-            let j = self.rows[k].joint;
-            let at = match self.rows[k].kind {
-                LimitKind::Velocity => [0.0, dq[j] * dq[j], 0.0],
-                _ => [dq[j], ddq[j], 0.0],
-            };
-            self.coefficients.push(row(at));
+        for k in 0..m {
+            let at = row_coefficients(&self.rows[k], torque, dq, ddq);
+            self.coefficients
+                .push(RowCoefficients { at, mid: [0.0; 3] });
         }
         let mut x_max = f64::INFINITY;
         let mut joint = None;
@@ -727,5 +817,50 @@ impl PathConstraints {
     /// start from a box that already holds it.
     pub fn x_segment_max(&self, i: usize) -> (f64, Option<usize>) {
         self.x_segment_max[i]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{grid_through, midpoint_stencil};
+
+    #[test]
+    fn the_grid_runs_through_the_knots_uniform_on_each_piece() {
+        let knots = [0.237, 0.5, 0.731];
+        let grid = grid_through(0.0, 1.0, 101, &knots);
+        assert_eq!(grid.len(), 101, "N stays what was asked for");
+        assert!(knots.iter().all(|k| grid.contains(k)));
+        assert_eq!((grid[0], grid[100]), (0.0, 1.0));
+        for w in grid.windows(2) {
+            let step = w[1] - w[0];
+            assert!((step / 0.01 - 1.0).abs() < 0.03, "step {step} of 0.01");
+        }
+        assert_eq!(grid_through(0.0, 2.0, 5, &[]), [0.0, 0.5, 1.0, 1.5, 2.0]);
+    }
+
+    #[test]
+    fn more_pieces_than_intervals_get_one_interval_each() {
+        let knots = [0.41, 0.42, 0.43, 0.99];
+        let grid = grid_through(0.0, 1.0, 4, &knots);
+        assert_eq!(grid, [0.0, 0.41, 0.42, 0.43, 0.99, 1.0]);
+        let grid = grid_through(0.0, 1.0, 11, &knots);
+        assert_eq!(grid.len(), 11);
+        assert!(knots.iter().all(|k| grid.contains(k)));
+        assert!(grid.windows(2).all(|w| w[1] > w[0]));
+    }
+
+    #[test]
+    fn midpoint_stencils_straddle_no_kink() {
+        let mut kink = vec![false; 12];
+        kink[5] = true;
+        for i in 0..11 {
+            let first = midpoint_stencil(i, &kink).expect("kinks 5 apart leave a stencil");
+            assert!(first <= i && i < first + 3, "the stencil holds segment {i}");
+            assert!(!kink[first + 1..first + 3].contains(&true), "segment {i}");
+        }
+        kink[7] = true;
+        assert_eq!(midpoint_stencil(5, &kink), None, "kinks 2 apart: evaluated");
+        assert_eq!(midpoint_stencil(6, &kink), None);
+        assert_eq!(midpoint_stencil(2, &kink), Some(1));
     }
 }

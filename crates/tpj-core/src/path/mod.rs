@@ -170,6 +170,31 @@ impl Path {
         self.pieces.breaks()
     }
 
+    /// The interior breakpoints where q''' jumps (by more than 1e-8 of its size, as
+    /// [`Path::from_ppoly`] tests q, q', q''): there the torque rows' coefficient b has a
+    /// kink, so a planning grid that straddles one bounds the rows between grid points
+    /// only to second order in the step. Empty for [`Path::from_waypoints`] (C^4). O(K).
+    pub fn third_derivative_jumps(&self) -> Vec<f64> {
+        let (dof, breaks) = (self.pieces.dof(), self.pieces.breaks());
+        let (mut left, mut right) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+        (1..breaks.len() - 1)
+            .filter(|&k| {
+                self.pieces.eval_piece(
+                    k - 1,
+                    breaks[k] - breaks[k - 1],
+                    [None, None, None, Some(&mut left[..dof])],
+                );
+                self.pieces
+                    .eval_piece(k, 0.0, [None, None, None, Some(&mut right[..dof])]);
+                left[..dof]
+                    .iter()
+                    .zip(&right[..dof])
+                    .any(|(l, r)| (l - r).abs() > 1e-8 * (1.0 + l.abs().max(r.abs())))
+            })
+            .map(|k| breaks[k])
+            .collect()
+    }
+
     /// Polynomial degree of every piece (5 for [`Path::from_waypoints`]).
     pub fn degree(&self) -> usize {
         self.pieces.degree()
