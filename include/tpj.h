@@ -64,8 +64,8 @@
 // Torque- and jerk-limited near-time-optimal planning (the paper's method).
 #define TPJ_METHOD_JERK 1
 
-// Torque- and jerk-limited planning by sequential convex programming (clarabel): the
-// slow reference that `TPJ_METHOD_JERK` is measured against.
+// Torque- and jerk-limited planning by sequential convex programming (a banded
+// interior-point method): the slow reference that `TPJ_METHOD_JERK` is measured against.
 #define TPJ_METHOD_JERK_CONVEX 2
 
 // No jerk-limited refinement ran (the torque method, or a trajectory not made by
@@ -375,7 +375,9 @@ typedef struct TpjPlanOptions {
   // `TPJ_METHOD_TORQUE`, `TPJ_METHOD_JERK` or `TPJ_METHOD_JERK_CONVEX`; any other value
   // is `TPJ_ERR_UNSUPPORTED`.
   int32_t method;
-  // Number of grid points along the path, >= 2 (default 500).
+  // Number of grid points along the path, >= 2 (default 500). A given spline's knots
+  // (where q''' jumps) are grid points; more than this only when it has more pieces
+  // than `grid_points - 1`.
   uint32_t grid_points;
   // Lower torque limits, N*m, each < 0.
   const double *tau_min;
@@ -929,6 +931,16 @@ enum TpjStatus tpj_robot_inverse_dynamics(const struct TpjRobot *robot,
                                           const double *qd,
                                           const double *qdd,
                                           double *tau);
+
+// Joint-space inertia matrix M(q) by the composite-rigid-body algorithm, row-major
+// into `mass` (`dof * dof` doubles, `mass[i * dof + j]` = M_ij), kg*m^2 (kg for
+// prismatic rows and columns): the matrix of `tpj_robot_inverse_dynamics`'s
+// M(q) qdd term, symmetric. Does not allocate.
+//
+// # Safety
+// `robot` is NULL or a live handle; `q` is NULL or `dof` readable doubles; `mass` is
+// NULL or `dof * dof` writable doubles.
+enum TpjStatus tpj_robot_mass_matrix(const struct TpjRobot *robot, const double *q, double *mass);
 
 // Frees a robot handle; NULL is a no-op. Trajectories planned with it stay valid.
 //

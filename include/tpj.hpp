@@ -275,6 +275,15 @@ public:
         return tau;
     }
 
+    // M(q), kg*m^2, by CRBA: dof x dof, row-major (M_ij at i * dof + j).
+    std::vector<double> mass_matrix(const std::vector<double> &q) const {
+        const std::size_t n = dof();
+        detail::require_size(q.size(), n, "Robot::mass_matrix: q");
+        std::vector<double> mass(n * n);
+        check(tpj_robot_mass_matrix(get(), q.data(), mass.data()), "tpj_robot_mass_matrix");
+        return mass;
+    }
+
 private:
     detail::Owned<TpjRobot> handle_;
 };

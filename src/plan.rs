@@ -15,8 +15,8 @@ use tpj_core::plan::{
 pub const TPJ_METHOD_TORQUE: i32 = 0;
 /// Torque- and jerk-limited near-time-optimal planning (the paper's method).
 pub const TPJ_METHOD_JERK: i32 = 1;
-/// Torque- and jerk-limited planning by sequential convex programming (clarabel): the
-/// slow reference that `TPJ_METHOD_JERK` is measured against.
+/// Torque- and jerk-limited planning by sequential convex programming (a banded
+/// interior-point method): the slow reference that `TPJ_METHOD_JERK` is measured against.
 pub const TPJ_METHOD_JERK_CONVEX: i32 = 2;
 
 /// Options of `tpj_plan`. Fill with `tpj_plan_options_default`, then change fields.
@@ -33,7 +33,9 @@ pub struct TpjPlanOptions {
     /// `TPJ_METHOD_TORQUE`, `TPJ_METHOD_JERK` or `TPJ_METHOD_JERK_CONVEX`; any other value
     /// is `TPJ_ERR_UNSUPPORTED`.
     pub method: i32,
-    /// Number of grid points along the path, >= 2 (default 500).
+    /// Number of grid points along the path, >= 2 (default 500). A given spline's knots
+    /// (where q''' jumps) are grid points; more than this only when it has more pieces
+    /// than `grid_points - 1`.
     pub grid_points: u32,
     /// Lower torque limits, N*m, each < 0.
     pub tau_min: *const f64,

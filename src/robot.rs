@@ -457,20 +457,51 @@ pub unsafe extern "C" fn tpj_robot_inverse_dynamics(
             tpj_core::validate::finite(name, v)?;
         }
         robot.robot.inverse_dynamics(q, qd, qdd, tau);
-        // Finite inputs can still overflow (a URDF with lengths or masses near 1e300, or a
-        // state far out): an error rather than inf or NaN torques with TPJ_OK.
-        if let Some(j) = tau.iter().position(|t| !t.is_finite()) {
-            return Err(Error::invalid(
-                "q, qd, qdd",
-                format!(
-                    "give a torque that overflows double precision (tau[{j}] = {}): the state \
-                     or the robot's masses, inertias and lengths are too large",
-                    tau[j]
-                ),
-            )
-            .into());
-        }
-        Ok(TpjStatus::TPJ_OK)
+        no_overflow("q, qd, qdd", "tau", tau)
+    })
+}
+
+/// Finite inputs can still overflow (a URDF with lengths or masses near 1e300, or a state
+/// far out): an error naming the inputs and the first non-finite output rather than inf
+/// or NaN with `TPJ_OK`.
+fn no_overflow(inputs: &str, output: &str, values: &[f64]) -> Result<TpjStatus, Failure> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(TpjStatus::TPJ_OK),
+        Some(j) => Err(Error::invalid(
+            inputs,
+            format!(
+                "give a {output} that overflows double precision ({output}[{j}] = {}): the \
+                 state or the robot's masses, inertias and lengths are too large",
+                values[j]
+            ),
+        )
+        .into()),
+    }
+}
+
+/// Joint-space inertia matrix M(q) by the composite-rigid-body algorithm, row-major
+/// into `mass` (`dof * dof` doubles, `mass[i * dof + j]` = M_ij), kg*m^2 (kg for
+/// prismatic rows and columns): the matrix of `tpj_robot_inverse_dynamics`'s
+/// M(q) qdd term, symmetric. Does not allocate.
+///
+/// # Safety
+/// `robot` is NULL or a live handle; `q` is NULL or `dof` readable doubles; `mass` is
+/// NULL or `dof * dof` writable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tpj_robot_mass_matrix(
+    robot: *const TpjRobot,
+    q: *const f64,
+    mass: *mut f64,
+) -> TpjStatus {
+    call("tpj_robot_mass_matrix", || {
+        // SAFETY: checked for NULL; sizes by the caller's contract.
+        let robot = unsafe { reference(robot, "robot") }?;
+        let n = robot.robot.dof();
+        // SAFETY: as above.
+        let (q, mass) = unsafe { (input(q, n, "q")?, output(mass, n * n, "mass")?) };
+        tpj_core::validate::finite("q", q)?;
+        robot.robot.mass_matrix(q, mass);
+        no_overflow("q", "mass", mass)
     })
 }
 

@@ -83,6 +83,9 @@ void robot_calls(const std::string &urdf) {
     std::vector<double> raw(n);
     tpj_robot_inverse_dynamics(robot.get(), q.data(), qd.data(), qdd.data(), raw.data());
     expect(tau == raw, "inverse_dynamics equals the C call");
+    std::vector<double> raw_mass(n * n);
+    tpj_robot_mass_matrix(robot.get(), q.data(), raw_mass.data());
+    expect(robot.mass_matrix(q) == raw_mass, "mass_matrix equals the C call");
     expect_error([&] { robot.inverse_dynamics(q, qd, std::vector<double>(5)); }, TPJ_ERR_INVALID_ARGUMENT,
                  "qdd has 5 values, expected 6", "a short qdd");
 
