@@ -141,6 +141,7 @@ impl TpjPlanOptions {
                     .into());
                 }
             },
+            jerk_tuning: tpj_core::jerk::Tuning::DEFAULT,
         })
     }
 }

@@ -79,6 +79,9 @@ pub struct PlanOptions {
     /// Whether the path is checked against the position limits before planning (default
     /// true; see [`crate::position_limits`]).
     pub check_position_limits: bool,
+    /// The jerk methods' constants (default [`crate::jerk::Tuning::DEFAULT`], what tpj
+    /// ships; studies of the planner change them, the C ABI does not).
+    pub jerk_tuning: crate::jerk::Tuning,
 }
 
 impl Default for PlanOptions {
@@ -98,6 +101,7 @@ impl Default for PlanOptions {
             q_min: None,
             q_max: None,
             check_position_limits: true,
+            jerk_tuning: crate::jerk::Tuning::DEFAULT,
         }
     }
 }
@@ -341,6 +345,7 @@ pub fn plan_details(
                 sdot_start: options.sdot_start,
                 sdot_end: options.sdot_end,
                 baseline_jerk_limited: options.method == Method::JerkConvex,
+                tuning: options.jerk_tuning.clone(),
             };
             let (trajectory, stats) = jerk::refine(robot, path, &limits, profile, &jerk_options)?;
             (trajectory, Some(stats))

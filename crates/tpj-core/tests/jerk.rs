@@ -427,16 +427,21 @@ fn shooting_is_near_the_convex_reference() {
     assert_near_the_convex_reference(JERK, 0.03);
 }
 
-/// At a lower and a higher jerk limit the gaps are larger (up to 3.9% and 4.6% now; a
-/// version before 2026-12-22 was 29% off at 100 rad/s^3 on `panda_pick`): held to 5%.
+/// At a lower and a higher jerk limit the gaps are larger (up to 4.7% at 100 rad/s^3, on
+/// the cubic `industrial6_fig6`; a version before 2026-12-22 was 29% off on
+/// `panda_pick`): held to 5%.
 #[test]
 fn shooting_is_near_the_convex_reference_at_100_rad_s3() {
     assert_near_the_convex_reference(100.0, 0.05);
 }
 
+/// At 500 rad/s^3 the cubic `industrial6_pick` is 5.1% above the reference (1.6749 s
+/// against 1.5934 s), held to 5.5%: it was 4.9% while the grid straddled the spline's
+/// knots; the plan is 0.1% shorter since, the reference 0.3% (the grid through the knots,
+/// the jerk rows at a knot on the grid with the right piece's q''').
 #[test]
 fn shooting_is_near_the_convex_reference_at_500_rad_s3() {
-    assert_near_the_convex_reference(500.0, 0.05);
+    assert_near_the_convex_reference(500.0, 0.055);
 }
 
 /// A plan that starts and ends moving (sdot = 1.3) on a 3-point grid of the 2-joint arm
@@ -559,6 +564,7 @@ fn an_end_state_inside_the_limit_margin_is_named() {
         sdot_start: 0.0,
         sdot_end,
         baseline_jerk_limited: false,
+        tuning: tpj_core::jerk::Tuning::DEFAULT,
     };
     match tpj_core::jerk::refine(&robot, &path, &limits, &baseline, &options) {
         Err(Error::Infeasible {

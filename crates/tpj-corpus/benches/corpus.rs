@@ -10,6 +10,13 @@
 //!     cargo bench -p tpj-corpus --bench corpus -- --reference         # and the reference
 //!     cargo bench -p tpj-corpus --bench corpus -- --half tuning --kind cubic-clamped
 //!     cargo bench -p tpj-corpus --bench corpus -- --grid 500 --csv out.csv
+//!     cargo bench -p tpj-corpus --bench corpus -- --half tuning --tune kappa=0.6 \
+//!         --reference-csv full.csv    # one constant changed, against a saved reference
+//!
+//! `--tune NAME=VALUE` (repeatable) changes one field of the jerk method's
+//! `tpj_core::jerk::Tuning`; `--reference-csv` takes the reference's results from the CSV
+//! of an earlier `--reference` run instead of solving it again (the yardstick of a
+//! study of the constants: the reference of the shipped ones).
 //!
 //! Timing: the torque-only plan is the median of 5 calls, the jerk-limited plan the
 //! lower of 2 (1 above 2 s), the reference one call, single-threaded, one case after
@@ -23,6 +30,7 @@ use std::time::Instant;
 
 use clap::Parser;
 use tpj_core::Method;
+use tpj_core::jerk::Tuning;
 use tpj_core::plan::plan_details;
 use tpj_corpus::{Case, Corpus, Half, PathKind};
 
@@ -55,6 +63,13 @@ struct Args {
     /// scratch directory under the workspace's target directory).
     #[arg(long, default_value = concat!(env!("CARGO_TARGET_TMPDIR"), "/corpus/results.csv"))]
     csv: std::path::PathBuf,
+    /// Change one constant of the jerk method (`tpj_core::jerk::Tuning`), NAME=VALUE;
+    /// repeatable.
+    #[arg(long, value_name = "NAME=VALUE")]
+    tune: Vec<String>,
+    /// Take the reference's results from this CSV of an earlier `--reference` run.
+    #[arg(long, conflicts_with = "reference")]
+    reference_csv: Option<std::path::PathBuf>,
     /// `cargo bench` passes this; ignored.
     #[arg(long, hide = true)]
     bench: bool,
@@ -111,14 +126,67 @@ fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     (times[(times.len() - 1) / 2], out)
 }
 
-fn run_case<'a>(corpus: &Corpus, case: &'a Case, reference: bool) -> Row<'a> {
+/// Where a case's reference result comes from.
+enum ReferenceSource {
+    None,
+    Solve,
+    Saved(std::collections::HashMap<String, Run>),
+}
+
+/// The reference results of an earlier run's CSV, by case id.
+fn saved_references(
+    file: &std::path::Path,
+) -> Result<std::collections::HashMap<String, Run>, String> {
+    let mut reader =
+        csv::Reader::from_path(file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let headers = reader.headers().map_err(|e| e.to_string())?.clone();
+    let column = |name: &str| {
+        headers
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| format!("{}: no column {name}", file.display()))
+    };
+    let (id, ok, seconds, duration, worst) = (
+        column("id")?,
+        column("reference_ok")?,
+        column("reference_s")?,
+        column("reference_T")?,
+        column("reference_worst")?,
+    );
+    let mut saved = std::collections::HashMap::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| e.to_string())?;
+        let number = |i: usize| record[i].parse::<f64>().unwrap_or(f64::NAN);
+        saved.insert(
+            record[id].to_string(),
+            Run {
+                ok: &record[ok] == "true",
+                error: String::new(),
+                seconds: number(seconds),
+                duration: number(duration),
+                worst_fraction: number(worst),
+            },
+        );
+    }
+    Ok(saved)
+}
+
+fn run_case<'a>(
+    corpus: &Corpus,
+    case: &'a Case,
+    reference: &ReferenceSource,
+    tuning: &Tuning,
+) -> Row<'a> {
     let robot = corpus.robot(case);
     let path = match case.path.build(robot.dof()) {
         Ok(p) => Arc::new(p),
         Err(e) => panic!("{}: the corpus path does not build: {e}", case.id),
     };
     let plan = |method: Method, runs: usize| {
-        let options = case.options(method, robot.dof());
+        let options = tpj_core::PlanOptions {
+            jerk_tuning: tuning.clone(),
+            ..case.options(method, robot.dof())
+        };
         timed(runs, || plan_details(robot, &path, &options))
     };
     let finish =
@@ -157,10 +225,14 @@ fn run_case<'a>(corpus: &Corpus, case: &'a Case, reference: bool) -> Row<'a> {
         jerk.convex_iterations = stats.convex_iterations;
         jerk.convex_seconds = stats.convex_seconds;
     }
-    let reference = reference.then(|| {
-        let (t, r) = plan(Method::JerkConvex, 1);
-        finish(t, &r, true)
-    });
+    let reference = match reference {
+        ReferenceSource::None => None,
+        ReferenceSource::Solve => {
+            let (t, r) = plan(Method::JerkConvex, 1);
+            Some(finish(t, &r, true))
+        }
+        ReferenceSource::Saved(saved) => saved.get(&case.id).cloned(),
+    };
     Row {
         case,
         torque,
@@ -353,10 +425,29 @@ fn main() {
         .filter(|c| args.grid.is_none_or(|g| g == c.grid_points))
         .take(args.limit.unwrap_or(usize::MAX))
         .collect();
+    let mut tuning = Tuning::DEFAULT;
+    for setting in &args.tune {
+        let applied = setting
+            .split_once('=')
+            .ok_or_else(|| format!("--tune {setting}: expected NAME=VALUE"))
+            .and_then(|(name, value)| tuning.set(name, value));
+        if let Err(e) = applied {
+            eprintln!("{e}");
+            std::process::exit(2)
+        }
+    }
+    let reference = match (&args.reference_csv, args.reference) {
+        (Some(file), _) => ReferenceSource::Saved(saved_references(file).unwrap_or_else(|e| {
+            eprintln!("{e}");
+            std::process::exit(2)
+        })),
+        (None, true) => ReferenceSource::Solve,
+        (None, false) => ReferenceSource::None,
+    };
     let started = Instant::now();
     let mut rows = Vec::new();
     for (i, case) in chosen.iter().enumerate() {
-        let row = run_case(&corpus, case, args.reference);
+        let row = run_case(&corpus, case, &reference, &tuning);
         progress(i, chosen.len(), &row);
         rows.push(row);
     }
@@ -364,14 +455,19 @@ fn main() {
         eprintln!("{}: {e}", args.csv.display());
     }
 
-    report(&rows, started.elapsed().as_secs_f64());
+    report(&rows, started.elapsed().as_secs_f64(), &args.tune);
 }
 
 /// The tables on stdout: per half, per path kind, per grid size, and the worst cases.
-fn report(rows: &[Row], seconds: f64) {
+fn report(rows: &[Row], seconds: f64, tune: &[String]) {
     let (today, machine) = tpj_corpus::run_stamp();
+    let tuned = if tune.is_empty() {
+        String::new()
+    } else {
+        format!("; tuning changed: {}", tune.join(" "))
+    };
     println!(
-        "corpus: {} cases in {:.0} s on {today}, {machine}",
+        "corpus: {} cases in {:.0} s on {today}, {machine}{tuned}",
         rows.len(),
         seconds,
     );

@@ -562,8 +562,18 @@ fn jerk_samples(
         path.eval(s, None, Some(&mut d1), Some(&mut d2), Some(&mut d3));
         (d1, d2, d3)
     };
-    let at_point = |p: usize, slope: Terms| {
-        let (dq, ddq, dddq) = derivatives(grid[p]);
+    // A grid point on a breakpoint (the grid runs through a spline's knots, where q'''
+    // jumps) ends the segment before it with the left piece's derivatives.
+    let nudge = BREAK_NUDGE * (grid[n - 1] - grid[0]);
+    let breaks = path.breaks();
+    let on_break = |s: f64| breaks.binary_search_by(|b| b.total_cmp(&s)).is_ok();
+    let at_point = |p: usize, slope: Terms, ending: bool| {
+        let s = if ending && on_break(grid[p]) {
+            grid[p] - nudge
+        } else {
+            grid[p]
+        };
+        let (dq, ddq, dddq) = derivatives(s);
         Sample {
             x: vec![(col_x(p), 1.0)],
             u: vec![(col_u(p), 1.0)],
@@ -584,7 +594,7 @@ fn jerk_samples(
                 }
             } else if scheme != JerkPoints::Midpoints || !linear {
                 // Midpoints: only a cubic segment's own slope at its moving end.
-                out.push(at_point(p, end_slope(model, grid, i, side)));
+                out.push(at_point(p, end_slope(model, grid, i, side), side == 1));
             }
         }
         if scheme == JerkPoints::SegmentEnds || !linear {
@@ -612,9 +622,7 @@ fn jerk_samples(
         };
         out.push(inside(0.5, 0.5 * (grid[i] + grid[i + 1])));
         if scheme == JerkPoints::Segments {
-            let nudge = BREAK_NUDGE * (grid[n - 1] - grid[0]);
             let d = grid[i + 1] - grid[i];
-            let breaks = path.breaks();
             for &b in breaks.iter().filter(|&&b| b > grid[i] && b < grid[i + 1]) {
                 for s in [b - nudge, b] {
                     out.push(inside((s - grid[i]) / d, s));
@@ -637,7 +645,7 @@ fn jerk_samples(
             for side in &sides {
                 add_terms(&mut slope, 1.0 / sides.len() as f64, side);
             }
-            out.push(at_point(p, slope));
+            out.push(at_point(p, slope, false));
         }
     }
     out

@@ -6,7 +6,7 @@
 //! 1. **Target.** The torque-limited baseline x*(s), the envelope of every
 //!    torque-feasible profile ([`crate::topp::reachable_envelope`]), bounds each of them
 //!    from above; it is the `target::Target` that the integration tracks. Where the
-//!    jerk limit costs much (`GUIDE_PENALTY`) other [`Guide`]s are planned too: the
+//!    jerk limit costs much ([`Tuning::guide_penalty`]) other [`Guide`]s are planned too: the
 //!    convex reference on a coarse grid, and the baseline with its narrow humps cut off;
 //!    each gives up when it falls behind the best one so far, the shortest result is
 //!    kept.
@@ -28,7 +28,7 @@
 //!    every servo sample, at every knot and at every path breakpoint, with RNEA for the
 //!    torque; every violation gets a dent of its own and the plan is integrated again,
 //!    until nothing is violated. Should some stretch admit no dent at all, the whole
-//!    target is lowered uniformly (`GLOBAL_SCALES`) and the refinement starts over; only
+//!    target is lowered uniformly ([`Tuning::global_scales`]) and the refinement starts over; only
 //!    when that fails too is the plan infeasible.
 //!
 //! The paper's sigmoid fusion (Eq. 21-22) blends two profiles that meet at different
@@ -40,6 +40,7 @@ pub mod convex;
 mod interior;
 mod sweep;
 mod target;
+mod tuning;
 
 pub use target::Dent;
 mod verify;
@@ -54,16 +55,9 @@ use crate::topp::Profile;
 use crate::trajectory::Knot;
 use crate::{LimitKind, Path, Robot, Trajectory};
 use sweep::{Cause, Direction, Failure, Landing, Outcome, Problem, Sample, Sweep};
-use target::{BRAKING_CORNERED, BRAKING_JERK_LIMITED, GuideSddot, Target};
+use target::{GuideSddot, Target};
+pub use tuning::Tuning;
 
-/// Relative margin of the limits the tracking law aims at (torque, velocity,
-/// acceleration), and of the jerk limits; a step fails at half of each.
-const LIMIT_MARGIN: f64 = 1e-4;
-const JERK_MARGIN: f64 = 1e-3;
-
-/// A dent of width w passes when the sweep gets this far beyond the failure it repairs,
-/// in units of w (a failure further on is repaired by a dent of its own).
-const PASS_MARGIN: f64 = 0.25;
 /// A profile the integration tracks (below the baseline; dents lower it further).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Guide {
@@ -74,84 +68,10 @@ pub enum Guide {
     /// velocity (a morphological opening, `target::Target::new`).
     Opened { time: f64 },
     /// The convex reference ([`convex`]) solved loosely on a coarse grid
-    /// (`CONVEX_GUIDE_POINTS`), below the baseline, tracked with the lookahead planning
+    /// ([`Tuning::convex_guide_points`]), below the baseline, tracked with the lookahead planning
     /// with `braking` of the braking rate (`Target::lookahead_braking`).
     CoarseConvex { braking: f64 },
 }
-
-/// The guides in the order they are tried. Which one is fastest depends on the path:
-/// tracking every hump pays on smooth paths, cutting narrow ones pays where joints stop
-/// and reverse (pick and place), and the outcome of the dents is sensitive enough to the
-/// guide that each often saves several percent there. Where joints reverse, the
-/// jerk-limited optimum crosses long stretches nearly flat, below every valley of the
-/// baseline, a shape that dents of the baseline do not find and the coarse convex
-/// profile has (11-12% shorter plans on the 6-axis arms' pick-and-place cubic splines).
-/// That profile is tracked twice, with the lookahead braking as on any jerk-limited
-/// profile and as on the baseline: the first wins on most shipped paths and jerk limits,
-/// the second where the tracking needs many dents (at 100 and 500 rad/s^3 on
-/// `industrial6_pick`, 3.0% and 4.6% above the converged reference against 6.1% and
-/// 5.8%). The convex subproblems are solved once for both.
-const GUIDES: [Guide; 5] = [
-    Guide::Baseline,
-    Guide::CoarseConvex {
-        braking: BRAKING_JERK_LIMITED,
-    },
-    Guide::CoarseConvex {
-        braking: BRAKING_CORNERED,
-    },
-    Guide::Opened { time: 0.2 },
-    Guide::Opened { time: 0.3 },
-];
-/// The guides after the first are planned only when the first one comes out more than
-/// this factor slower than the baseline: where the jerk limit costs that much, the
-/// baseline has humps that the jerk-limited profile cannot follow, which is where the
-/// others have won (the shipped pick-and-place paths, 1.17-1.6x, 0.5-12% shorter plans).
-/// On smooth paths (56 random ones, 1.01-1.13x) they never won and doubled the planning
-/// time.
-const GUIDE_PENALTY: f64 = 1.15;
-/// Grid points of [`Guide::CoarseConvex`], where its jerk rows sit, the relative change
-/// of duration at which its sequential subproblems stop (a guide needs the shape, not the
-/// last 1e-4) and the duality gap to which each is solved (1e-7: the same guide duration to
-/// 1e-6 as 1e-10). It is tried only where the
-/// best plan so far needed dents (a short path that the first guide follows without any
-/// is not helped by it, and the subproblems would cost it 50x its time). On the shipped
-/// pick-and-place paths, 200 points put every plan within 2.1% of the converged
-/// reference, 150 and 250 within 2.9% and 2.6%, 100 points (with these rows) 3.4%; the
-/// 100 points with the segment midpoint rows that the guide had before needed a second
-/// guide beside it to stay within 3%.
-const CONVEX_GUIDE_POINTS: usize = 200;
-const CONVEX_GUIDE_ROWS: convex::JerkPoints = convex::JerkPoints::Segments;
-const CONVEX_GUIDE_TOLERANCE: f64 = 1e-2;
-const CONVEX_GUIDE_GAP: f64 = 1e-7;
-/// See [`jerk_cap`].
-const JERK_CAP_FACTOR: f64 = 1e3;
-/// Deepest dent tried (relative lowering of x).
-const MAX_DEPTH: f64 = 0.6;
-/// Bisection steps on a dent's depth.
-const DEPTH_BISECTIONS: usize = 5;
-/// Times a dent is widened (x2) before the stretch is declared infeasible.
-const MAX_WIDENINGS: usize = 8;
-/// Verification rounds before giving up.
-const MAX_ROUNDS: usize = 8;
-/// Last resort: when no dent makes the integration pass, the whole target is lowered to
-/// these fractions of the baseline's x in turn (a uniform slow-down of the guide, not of
-/// the limits) and the refinement starts again.
-const GLOBAL_SCALES: [f64; 6] = [1.0, 0.9, 0.75, 0.5, 0.25, 0.1];
-/// Integration steps one guide may spend, trials included, in sweeps over the baseline
-/// (a plan that succeeds takes 3-35).
-const STEP_BUDGET: usize = 60;
-/// Longest sweep, in multiples of the baseline's duration.
-const MAX_SWEEP_LENGTH: usize = 20;
-/// Most integration steps a sweep over the baseline may take (1000 s of trajectory at the
-/// default step of 0.25 ms): time and memory grow with the baseline's duration over the
-/// step, and a longer plan is refused up front rather than left to run for hours and
-/// exhaust memory.
-const MAX_SWEEP_STEPS: f64 = 4e6;
-/// Total dents before giving up.
-const MAX_DENTS: usize = 2000;
-/// A baseline whose x at an interior grid point is at most this fraction of its largest
-/// x has come to rest there (see `check_no_interior_stop`).
-const STOP_FRACTION: f64 = 1e-9;
 
 /// Options of the jerk-limited refinement.
 #[derive(Debug, Clone, PartialEq)]
@@ -167,8 +87,11 @@ pub struct JerkOptions {
     pub sdot_end: f64,
     /// Whether the profile handed to [`refine`] is jerk-limited already (the converged
     /// convex reference of [`crate::Method::JerkConvex`]) rather than the torque-limited
-    /// baseline: it sets how the lookahead brakes on it (`target::BRAKING_JERK_LIMITED`).
+    /// baseline: it sets how the lookahead brakes on it ([`Tuning::braking_jerk_limited`]).
     pub baseline_jerk_limited: bool,
+    /// The refinement's constants ([`Tuning::DEFAULT`] unless a study of the planner
+    /// changes them).
+    pub tuning: Tuning,
 }
 
 /// What the refinement did, for reports.
@@ -182,12 +105,12 @@ pub struct RefineStats {
     /// Integration steps taken in all, trials included.
     pub steps: usize,
     /// The factor on the baseline's x of the target that produced the result (1 unless
-    /// the last resort of `GLOBAL_SCALES` was needed).
+    /// the last resort of [`Tuning::global_scales`] was needed).
     pub scale: f64,
     /// The guide that produced the result.
     pub guide: Guide,
     /// The value of `steps` at which the guide being planned gives up: each gets
-    /// `STEP_BUDGET` times the steps of one sweep over the baseline, so that a plan that
+    /// [`Tuning::step_budget`] times the steps of one sweep over the baseline, so that a plan that
     /// cannot be repaired fails in bounded time.
     pub step_limit: usize,
     /// Every guide planned, in order, with its wall time in s (integration, dents and
@@ -223,13 +146,15 @@ pub fn refine(
     baseline: &Profile,
     options: &JerkOptions,
 ) -> Result<(Trajectory, RefineStats)> {
+    let tuning = &options.tuning;
+    let max_sweep_steps = tuning.max_sweep_steps;
     let sweep_steps = baseline.duration() / options.dt;
-    if sweep_steps.is_nan() || sweep_steps > MAX_SWEEP_STEPS {
+    if sweep_steps.is_nan() || sweep_steps > max_sweep_steps {
         return Err(Error::Unsupported {
             option: "integration_step",
             detail: format!(
                 "`integration_step`: the torque-limited baseline lasts {:.6e} s, {sweep_steps:.3e} \
-             steps of integration_step = {} s, more than the {MAX_SWEEP_STEPS:e} a \
+             steps of integration_step = {} s, more than the {max_sweep_steps:e} a \
              jerk-limited plan may take (its time and memory grow with the duration over the \
              step); plan a shorter path or use a larger integration_step",
                 baseline.duration(),
@@ -237,7 +162,7 @@ pub fn refine(
             ),
         });
     }
-    check_no_interior_stop(baseline)?;
+    check_no_interior_stop(baseline, tuning.stop_fraction)?;
     // The budgets of the sweeps (their length, the steps of repair) are multiples of one
     // sweep over the path: at least the baseline's duration, and at least the time of the
     // rest-to-rest move under the jerk limit alone, which on short moves is the longer one
@@ -245,11 +170,14 @@ pub fn refine(
     let horizon = baseline
         .duration()
         .max(jerk_time_floor(path, baseline, &options.jerk_max));
-    let horizon_steps = ((horizon / options.dt).min(MAX_SWEEP_STEPS) as usize).max(1);
-    let plan = shrink(limits, LIMIT_MARGIN);
-    let check = shrink(limits, 0.5 * LIMIT_MARGIN);
+    let horizon_steps = ((horizon / options.dt).min(max_sweep_steps) as usize).max(1);
+    let plan = shrink(limits, tuning.limit_margin);
+    let check = shrink(limits, 0.5 * tuning.limit_margin);
     let jerk_of = |m: f64| -> Vec<f64> { options.jerk_max.iter().map(|j| j * (1.0 - m)).collect() };
-    let (plan_jerk, check_jerk) = (jerk_of(JERK_MARGIN), jerk_of(0.5 * JERK_MARGIN));
+    let (plan_jerk, check_jerk) = (
+        jerk_of(tuning.jerk_margin),
+        jerk_of(0.5 * tuning.jerk_margin),
+    );
     let table = CoefficientTable::new(robot, path);
     let problem = Problem {
         table: &table,
@@ -259,9 +187,10 @@ pub fn refine(
         check: &check,
         check_jerk: &check_jerk,
         dt: options.dt,
-        jerk_cap: jerk_cap(path, baseline, &options.jerk_max),
-        max_samples: MAX_SWEEP_LENGTH * horizon_steps,
+        jerk_cap: tuning.jerk_cap_factor * uniform_path_jerk(path, baseline, &options.jerk_max),
+        max_samples: tuning.max_sweep_length * horizon_steps,
         horizon_steps,
+        tuning,
     };
     let mut stats = RefineStats::default();
     let mut failure = None;
@@ -269,11 +198,11 @@ pub fn refine(
     // cannot be had).
     let mut coarse_convex: Option<Option<Profile>> = None;
     let baseline_braking = if options.baseline_jerk_limited {
-        BRAKING_JERK_LIMITED
+        tuning.braking_jerk_limited
     } else {
-        BRAKING_CORNERED
+        tuning.braking_cornered
     };
-    for &scale in &GLOBAL_SCALES {
+    for &scale in &tuning.global_scales {
         stats.scale = scale;
         let scaled = Profile {
             s: baseline.s.clone(),
@@ -283,18 +212,20 @@ pub fn refine(
         // Every guide is planned and verified; the shortest result is kept, and a guide
         // gives up as soon as it falls behind the best one so far (`Bound::behind`).
         let mut best: Option<(Trajectory, RefineStats)> = None;
-        for guide in GUIDES {
+        for guide in tuning.guides {
             if let Some((b, r)) = &best
-                && (b.duration() <= GUIDE_PENALTY * scaled.duration()
+                && (b.duration() <= tuning.guide_penalty * scaled.duration()
                     || (matches!(guide, Guide::CoarseConvex { .. }) && r.dents.is_empty()))
             {
                 continue;
             }
             let target = match guide {
                 Guide::Baseline => Target::new(&scaled, 0.0, baseline_braking),
-                Guide::Opened { time } => {
-                    Target::new(&scaled, time * mean_velocity(&scaled), BRAKING_CORNERED)
-                }
+                Guide::Opened { time } => Target::new(
+                    &scaled,
+                    time * mean_velocity(&scaled),
+                    tuning.braking_cornered,
+                ),
                 // A convex guide that cannot be had (the coarse problem fails) is skipped.
                 Guide::CoarseConvex { braking } => {
                     let profile = coarse_convex.get_or_insert_with(|| {
@@ -322,6 +253,7 @@ pub fn refine(
             let bound = Bound {
                 baseline: &scaled,
                 best_law,
+                behind: tuning.behind,
             };
             let result = refine_target(
                 robot, path, limits, &problem, &bound, target, options, &mut run,
@@ -360,17 +292,17 @@ pub fn refine(
 }
 
 /// Refuses a baseline that comes to rest at an interior grid point (x at most
-/// [`STOP_FRACTION`] of its largest x), naming the point: every target lies below the
+/// `stop_fraction` of its largest x), naming the point: every target lies below the
 /// baseline, and the sweeps, which fail where the path velocity reaches zero before the
 /// end, cannot stop and restart there. The baseline of [`crate::Method::Jerk`] is the
 /// envelope of every torque-feasible profile (`topp::reachable_envelope`), which rests
 /// only where every profile must; the greedy profile alone also drops to rest at
 /// zero-inertia points (a 24-point grid of a 17 rad path, whose greedy profile reached
 /// x = 8e-12 mid-path, plans on the envelope).
-fn check_no_interior_stop(baseline: &Profile) -> Result<()> {
+fn check_no_interior_stop(baseline: &Profile, stop_fraction: f64) -> Result<()> {
     let n = baseline.x.len();
     let fastest = baseline.x.iter().copied().fold(0.0f64, f64::max);
-    let Some(i) = (1..n.saturating_sub(1)).find(|&i| baseline.x[i] <= STOP_FRACTION * fastest)
+    let Some(i) = (1..n.saturating_sub(1)).find(|&i| baseline.x[i] <= stop_fraction * fastest)
     else {
         return Ok(());
     };
@@ -390,7 +322,7 @@ fn check_no_interior_stop(baseline: &Profile) -> Result<()> {
 }
 
 /// The baseline a guide is planned on, and the best trajectory planned so far, which the
-/// guide gives up on as soon as it falls behind it by more than [`BEHIND`] of its
+/// guide gives up on as soon as it falls behind it by more than `behind` of its
 /// duration at the same path position (dents only ever lower the target, so a sweep
 /// that is behind rarely catches up; giving up early is what keeps a third guide cheap).
 struct Bound<'a> {
@@ -398,10 +330,9 @@ struct Bound<'a> {
     /// (s, t) at the knots of the best trajectory so far, s increasing; empty before the
     /// first guide has been planned.
     best_law: Vec<(f64, f64)>,
+    /// [`Tuning::behind`].
+    behind: f64,
 }
-
-/// How far behind the best guide (relative to its duration) a guide may fall.
-const BEHIND: f64 = 0.02;
 
 impl Bound<'_> {
     /// The best trajectory's time at path position s (linear between its knots).
@@ -425,7 +356,7 @@ impl Bound<'_> {
     }
 
     /// Whether the sweep in `direction` that has reached sample `z` (at path position
-    /// `s`) is behind the best trajectory by more than [`BEHIND`]: forward, in the time
+    /// `s`) is behind the best trajectory by more than [`Tuning::behind`]: forward, in the time
     /// from the start to s; backward, in the time from s to the end.
     fn behind(&self, direction: Direction, z: &Sample, s: f64) -> bool {
         if self.best_law.is_empty() {
@@ -436,7 +367,7 @@ impl Bound<'_> {
             Direction::Forward => at,
             Direction::Backward => total - at,
         };
-        z.tau - best > BEHIND * total
+        z.tau - best > self.behind * total
     }
 }
 
@@ -454,9 +385,10 @@ fn refine_target(
     stats: &mut RefineStats,
 ) -> Result<Trajectory> {
     let baseline = bound.baseline;
-    stats.step_limit = stats.steps + STEP_BUDGET * problem.horizon_steps;
+    let tuning = problem.tuning;
+    stats.step_limit = stats.steps + tuning.step_budget * problem.horizon_steps;
     let mut last = None;
-    for round in 0..MAX_ROUNDS {
+    for round in 0..tuning.max_rounds {
         stats.rounds = round + 1;
         let knots = integrate(problem, &mut target, options, bound, stats)?;
         let trajectory = Trajectory::from_segments(robot.clone(), path.clone(), knots)?;
@@ -488,25 +420,26 @@ fn refine_target(
         Some(v.joint),
         Some(v.kind),
         format!(
-            "after {MAX_ROUNDS} rounds of repair the trajectory still reaches {:.6} of the \
+            "after {} rounds of repair the trajectory still reaches {:.6} of the \
              limit at t = {:.6} s",
-            v.ratio, v.t
+            tuning.max_rounds, v.ratio, v.t
         ),
     ))
 }
 
-/// The convex reference on [`CONVEX_GUIDE_POINTS`] points, solved loosely.
+/// The convex reference on [`Tuning::convex_guide_points`] points, solved loosely.
 fn coarse_convex_profile(
     robot: &Robot,
     path: &Path,
     limits: &Limits,
     options: &JerkOptions,
 ) -> Result<convex::ConvexJerk> {
-    let coarse = PathConstraints::build(robot, path, limits, CONVEX_GUIDE_POINTS)?;
+    let tuning = &options.tuning;
+    let coarse = PathConstraints::build(robot, path, limits, tuning.convex_guide_points)?;
     let solve_options = convex::ConvexJerkOptions {
-        tolerance: CONVEX_GUIDE_TOLERANCE,
-        jerk_points: CONVEX_GUIDE_ROWS,
-        gap: CONVEX_GUIDE_GAP,
+        tolerance: tuning.convex_guide_tolerance,
+        jerk_points: tuning.convex_guide_rows,
+        gap: tuning.convex_guide_gap,
         ..Default::default()
     };
     let (x0, x1) = (options.sdot_start.powi(2), options.sdot_end.powi(2));
@@ -532,11 +465,6 @@ fn convex_guide(profile: &Profile, baseline: &Profile, braking: f64) -> Target {
     // Its sddot stays per segment: interpolated, one of the shipped plans (ur5e_pick,
     // cubic spline) failed at a dent and came out 13% longer.
     Target::with_guide(baseline, guide, GuideSddot::PerSegment, braking)
-}
-
-/// [`Problem::jerk_cap`]: [`JERK_CAP_FACTOR`] times [`uniform_path_jerk`].
-fn jerk_cap(path: &Path, baseline: &Profile, jerk_max: &[f64]) -> f64 {
-    JERK_CAP_FACTOR * uniform_path_jerk(path, baseline, jerk_max)
 }
 
 /// The path jerk that the tightest jerk limit allows where the path moves fastest in s
@@ -716,8 +644,8 @@ fn sweep_with_repair(
                 None,
                 format!(
                     "jerk-limited integration gave up after {} steps of repair (the budget \
-                     is {STEP_BUDGET} sweeps over the path)",
-                    stats.steps
+                     is {} sweeps over the path)",
+                    stats.steps, problem.tuning.step_budget
                 ),
             ));
         }
@@ -729,7 +657,7 @@ fn sweep_with_repair(
             Ok(outcome) => return Ok((samples, outcome)),
             Err(f) => f,
         };
-        if target.dents().len() >= MAX_DENTS {
+        if target.dents().len() >= problem.tuning.max_dents {
             return Err(failure_error(baseline, &failure, "too many repairs"));
         }
         // On the baseline's first rise from the start, the forward sweep takes over: it
@@ -767,7 +695,7 @@ fn sweep_with_repair(
             }
             return Ok((samples, Outcome::Reached));
         }
-        let widenings = MAX_WIDENINGS;
+        let widenings = problem.tuning.max_widenings;
         dent(
             problem,
             direction,
@@ -830,7 +758,7 @@ fn dent(
             };
             // A forward trial that runs to the end of the path without landing has not
             // passed: that is the failure `sweep_with_repair` repairs there.
-            let ok = match sweep.run(&mut trial, sigma_f + PASS_MARGIN * width) {
+            let ok = match sweep.run(&mut trial, sigma_f + problem.tuning.pass_margin * width) {
                 Ok(Outcome::Reached) => {
                     direction == Direction::Backward
                         || trial.last().is_some_and(|z| z.sigma < sweep.length())
@@ -842,17 +770,17 @@ fn dent(
             target.pop();
             ok.then_some(trial)
         };
-        let Some(mut best) = attempt(target, MAX_DEPTH) else {
+        let Some(mut best) = attempt(target, problem.tuning.max_depth) else {
             // A dent twice as wide as the path lowers all of it nearly uniformly: wider
-            // ones are the global scales' business ([`GLOBAL_SCALES`]).
+            // ones are the global scales' business ([`Tuning::global_scales`]).
             if width >= 2.0 * (problem.path.s_end() - problem.path.s_start()) {
                 break;
             }
             width *= 2.0;
             continue;
         };
-        let (mut lo, mut hi) = (0.0, MAX_DEPTH);
-        for _ in 0..DEPTH_BISECTIONS {
+        let (mut lo, mut hi) = (0.0, problem.tuning.max_depth);
+        for _ in 0..problem.tuning.depth_bisections {
             let mid = 0.5 * (lo + hi);
             match attempt(target, mid) {
                 Some(trial) => {

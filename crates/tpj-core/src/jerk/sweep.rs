@@ -19,11 +19,12 @@
 //! With e = x_T - x the gap below the target (x = v^2, per unit sigma de/dsigma =
 //! 2 (u_T - a)) and r the rate at which a can still fall (|eta| / v per unit sigma), the
 //! gap can be closed without overshoot while a - u_T <= sqrt(r e): the step aims at
-//! a = u_T + sqrt(KAPPA r e) (a linear law k e near e = 0, so the closed loop does not
+//! a = u_T + sqrt(kappa r e) (a linear law k e near e = 0, so the closed loop does not
 //! chatter), clamped to the torque interval, and reaches it with the jerk the interval
 //! [eta, gamma] allows. The target's corners are not anticipated by the law itself; where
 //! that makes a later step fail, the caller dents the target and integrates again.
 
+use super::Tuning;
 use super::target::Target;
 use crate::constraints::Limits;
 use crate::constraints::coefficient_table::CoefficientTable;
@@ -32,53 +33,6 @@ use crate::constraints::point::PointData;
 use crate::path::BREAK_NUDGE;
 use crate::trajectory::Knot;
 use crate::{LimitKind, Path};
-
-/// Fraction of the braking rate the tracking law plans with (the lookahead's is the
-/// target's, [`Target::lookahead_braking`]).
-const KAPPA: f64 = 0.5;
-
-/// Gain of the linear part of the law, per step: the gap closes by about this fraction
-/// of itself per step.
-const LINEAR_GAIN: f64 = 0.1;
-
-/// Path velocity below which rates use this value instead (1/s), to avoid dividing by 0
-/// at rest.
-const V_FLOOR: f64 = 1e-9;
-
-/// Relative overshoot of the baseline (or landing profile) that counts as a failure:
-/// beyond it the profile is above every torque-feasible profile (up to the baseline's
-/// discretization) and would fail further on anyway.
-const CEILING_TOLERANCE: f64 = 2e-3;
-
-/// Fraction of the width of the jerk-feasible path accelerations that the aim keeps
-/// away from either edge.
-const GUIDE_BACKOFF: f64 = 0.1;
-
-/// A forward sweep tries to land once its x is this close to the landing profile's.
-const LANDING_GAP: f64 = 0.05;
-/// Longest bridge step onto the landing profile, in integration steps.
-const LANDING_STEPS: f64 = 32.0;
-
-/// Number of lookahead distances (doubling from one step) of the tracking law.
-const LOOKAHEAD: usize = 10;
-
-/// Share of the other joints' path-jerk authority that a joint's state terms may rely on
-/// in the tracking guides ([`PointData::jerk_room_accel_bounds`]).
-const JERK_ROOM_SHARE: f64 = 0.8;
-
-/// A step whose path acceleration is at both ends inside the admissible interval by
-/// this fraction of its width, and whose x is that far below the joint velocity limits,
-/// skips the check of its middle: over one step the torque does not bend that far from
-/// its chord.
-const MID_CHECK_CLEARANCE: f64 = 0.05;
-
-/// Halvings of a failing step before its failure counts.
-const MAX_HALVINGS: u32 = 6;
-
-/// A backward sweep stops once it has tracked the undented baseline this closely ...
-const SETTLE_GAP: f64 = 1e-6;
-/// ... for this many consecutive steps.
-const SETTLE_STEPS: usize = 16;
 
 /// The limits one sweep works with. The tracking law uses `plan` limits; a step fails
 /// when it leaves the (slightly wider) `check` limits, so that the law's aim at a bound
@@ -102,6 +56,8 @@ pub struct Problem<'a> {
     /// Steps of one sweep over the path (at the longer of the baseline's duration and the
     /// jerk-limited move's floor): the unit of the sweeps' budgets.
     pub horizon_steps: usize,
+    /// The refinement's constants.
+    pub tuning: &'a Tuning,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -132,7 +88,7 @@ pub struct Failure {
 pub enum Cause {
     /// A limit of a joint that no admissible jerk could keep.
     Limit(StateViolation),
-    /// The profile went above the target by more than `CEILING_TOLERANCE`.
+    /// The profile went above the target by more than [`Tuning::ceiling_tolerance`].
     Ceiling,
     /// The path velocity reached zero before the end of the path.
     Stall,
@@ -143,7 +99,7 @@ pub enum Cause {
 pub enum Outcome {
     /// sigma reached the stop distance given to [`Sweep::run`].
     Reached,
-    /// A backward sweep has settled on the target (see `SETTLE_STEPS`).
+    /// A backward sweep has settled on the target (see [`Tuning::settle_steps`]).
     Settled,
     /// A forward sweep joins the landing profile from its last sample by two steps of
     /// length `h` and jerks `jerks`, ending exactly on landing knot `knot`.
@@ -260,11 +216,11 @@ fn bridge_length(c: f64, b: f64, d: f64, range: (f64, f64)) -> Option<f64> {
 }
 
 /// The aim a - u_T for a gap e >= 0 that a can close at rate `rate` per unit sigma,
-/// with linear gain `gain` near 0.
-fn approach(e: f64, rate: f64, gain: f64) -> f64 {
-    let e_lin = KAPPA * rate / (gain * gain);
+/// with linear gain `gain` near 0, planning with `kappa` of the rate.
+fn approach(e: f64, rate: f64, gain: f64, kappa: f64) -> f64 {
+    let e_lin = kappa * rate / (gain * gain);
     if rate > 0.0 && e > e_lin {
-        (KAPPA * rate * e).sqrt()
+        (kappa * rate * e).sqrt()
     } else {
         gain * e
     }
@@ -319,7 +275,7 @@ impl Sweep<'_> {
     fn jerk_guide(&self, p: &PointData, v: f64) -> (f64, f64) {
         let jerk = self.problem.plan_jerk;
         let (lo, hi) = p.jerk_accel_bounds(jerk, v);
-        let (r_lo, r_hi) = p.jerk_room_accel_bounds(jerk, v, JERK_ROOM_SHARE);
+        let (r_lo, r_hi) = p.jerk_room_accel_bounds(jerk, v, self.problem.tuning.jerk_room_share);
         let (lo, hi) = if lo.max(r_lo) <= hi.min(r_hi) {
             (lo.max(r_lo), hi.min(r_hi))
         } else {
@@ -375,7 +331,11 @@ impl Sweep<'_> {
         if x_vel < x {
             (x, u) = (x_vel, 0.5 * dx_vel);
         }
-        let x_jerk = p.x_jerk_cap(self.problem.plan_jerk, JERK_ROOM_SHARE, x);
+        let x_jerk = p.x_jerk_cap(
+            self.problem.plan_jerk,
+            self.problem.tuning.jerk_room_share,
+            x,
+        );
         if x_jerk < x {
             (x, u) = (x_jerk, 0.0);
         }
@@ -398,7 +358,7 @@ impl Sweep<'_> {
     /// `cap`, lowered to the largest frame acceleration from which, lowering it at
     /// `kappa rate` per unit sigma (kappa = [`Target::lookahead_braking`]), the profile
     /// stays below the (dented) baseline and landing profile at the lookahead distances
-    /// v dt 2^k, k < [`LOOKAHEAD`]: x + 2 a d - kappa rate d^2 <= x_T(sigma + d). This is
+    /// v dt 2^k, k < [`Tuning::lookahead`]: x + 2 a d - kappa rate d^2 <= x_T(sigma + d). This is
     /// what anticipates the target's corners (an alpha -> beta switch of the baseline, the
     /// start of a velocity limit) that the local law cannot.
     ///
@@ -409,12 +369,12 @@ impl Sweep<'_> {
     /// evaluations on `industrial6_fig6` and 61% on `industrial6_pick`.
     fn lookahead_bound(&self, z: &Sample, rate: f64, cap: f64, floor: f64) -> f64 {
         let x = z.v * z.v;
-        let step = z.v.max(V_FLOOR) * self.problem.dt;
+        let step = z.v.max(self.problem.tuning.v_floor) * self.problem.dt;
         let braking = self.target.lookahead_braking() * rate;
         // As `cap.min(bound)` would: a NaN cap is ignored.
         let mut bound = cap.min(f64::INFINITY);
         let mut d = step;
-        for _ in 0..LOOKAHEAD {
+        for _ in 0..self.problem.tuning.lookahead {
             let sigma = z.sigma + d;
             if sigma > self.length() || bound < floor {
                 break;
@@ -455,7 +415,7 @@ impl Sweep<'_> {
     /// sample per step, until sigma reaches `sigma_stop`, a backward sweep settles, or a
     /// forward sweep lands. On failure the samples up to the last good one are kept.
     ///
-    /// A step that fails is retried at half its length, down to `dt / 2^MAX_HALVINGS`,
+    /// A step that fails is retried at half its length, down to `dt / 2^max_halvings` ([`Tuning::max_halvings`]),
     /// before the failure is reported: where the path degenerates (q' -> 0 at the ends of
     /// a waypoint path) the jerk interval moves too fast for a full step.
     pub fn run(&self, samples: &mut Vec<Sample>, sigma_stop: f64) -> Result<Outcome, Failure> {
@@ -480,7 +440,12 @@ impl Sweep<'_> {
             let (z1, j, next) = loop {
                 match self.step(&z, p, start, h, p1, middle) {
                     Ok(done) => break done,
-                    Err(_) if h > self.problem.dt / f64::from(1 << MAX_HALVINGS) => h *= 0.5,
+                    Err(_)
+                        if h > self.problem.dt
+                            / f64::from(1u32 << self.problem.tuning.max_halvings) =>
+                    {
+                        h *= 0.5
+                    }
                     Err(f) => return Err(f),
                 }
             };
@@ -493,10 +458,11 @@ impl Sweep<'_> {
                 let (xt1, ut1, on_baseline) = self.target_and_source(z1.sigma, p1);
                 let x1 = z1.v * z1.v;
                 let close = on_baseline
-                    && (xt1 - x1).abs() <= SETTLE_GAP * xt1
-                    && (z1.a - ut1).abs() <= SETTLE_GAP.sqrt() * (ut1.abs() + 1.0);
+                    && (xt1 - x1).abs() <= self.problem.tuning.settle_gap * xt1
+                    && (z1.a - ut1).abs()
+                        <= self.problem.tuning.settle_gap.sqrt() * (ut1.abs() + 1.0);
                 settled = if close { settled + 1 } else { 0 };
-                if settled >= SETTLE_STEPS {
+                if settled >= self.problem.tuning.settle_steps {
                     return Ok(Outcome::Settled);
                 }
             }
@@ -548,12 +514,12 @@ impl Sweep<'_> {
         let sigma_next = z.sigma + h * (z.v + 0.5 * h * z.a);
         let (xt, ut) = self.target(sigma_next, p);
         let e = xt - v_next * v_next;
-        let vv = z.v.max(V_FLOOR);
-        let gain = LINEAR_GAIN / (vv * self.problem.dt);
+        let vv = z.v.max(self.problem.tuning.v_floor);
+        let gain = self.problem.tuning.linear_gain / (vv * self.problem.dt);
         let aim = if e >= 0.0 {
-            approach(e, (-eta).max(0.0) / vv, gain)
+            approach(e, (-eta).max(0.0) / vv, gain, self.problem.tuning.kappa)
         } else {
-            -approach(-e, gamma.max(0.0) / vv, gain)
+            -approach(-e, gamma.max(0.0) / vv, gain, self.problem.tuning.kappa)
         };
         let (g_lo, g_hi) = self.jerk_guide(p, z.v);
         // Keep off the edges of the jerk-feasible accelerations: at an edge the jerk
@@ -561,7 +527,7 @@ impl Sweep<'_> {
         // drives sddot past the edge as it moves).
         let width = g_hi - g_lo;
         let (g_lo, g_hi) = if width.is_finite() {
-            let back = GUIDE_BACKOFF * width.max(0.0);
+            let back = self.problem.tuning.guide_backoff * width.max(0.0);
             (g_lo + back, (g_hi - back).max(g_lo + back))
         } else {
             (g_lo, g_hi)
@@ -619,9 +585,11 @@ impl Sweep<'_> {
         // limits: the path acceleration of the torque and acceleration limits, sdot of
         // the joint velocity limits.
         let clear = |p: &PointData, z: &Sample, lo: f64, hi: f64| {
-            let m = MID_CHECK_CLEARANCE * (hi - lo);
+            let m = self.problem.tuning.mid_check_clearance * (hi - lo);
             let x_max = p.x_velocity_max_slope(pr.check, 0.0).0;
-            z.a >= lo + m && z.a <= hi - m && z.v * z.v <= (1.0 - MID_CHECK_CLEARANCE) * x_max
+            z.a >= lo + m
+                && z.a <= hi - m
+                && z.v * z.v <= (1.0 - self.problem.tuning.mid_check_clearance) * x_max
         };
         if !(clear(p, z, lo, hi) && clear(p1, &z1, lo1, hi1)) {
             let mid = advance(z, j, 0.5 * taken);
@@ -630,7 +598,10 @@ impl Sweep<'_> {
         }
         let x1 = z1.v * z1.v;
         let ceiling = self.ceiling(z1.sigma, p1);
-        if x1 > ceiling * (1.0 + CEILING_TOLERANCE) + f64::EPSILON * ceiling.max(1.0) {
+        if x1
+            > ceiling * (1.0 + self.problem.tuning.ceiling_tolerance)
+                + f64::EPSILON * ceiling.max(1.0)
+        {
             return Err(Failure {
                 s: p1.s,
                 cause: Cause::Ceiling,
@@ -712,7 +683,7 @@ impl Sweep<'_> {
     }
 
     /// Forward sweeps near the landing profile: a bridge of two constant-jerk steps of
-    /// equal length h (at most [`LANDING_STEPS`] integration steps) from `z` that ends
+    /// equal length h (at most [`Tuning::landing_steps`] integration steps) from `z` that ends
     /// exactly (s, sdot, sddot) on a landing knot, if one with admissible jerks (checked at
     /// both ends of both steps) exists; `None` to go on.
     ///
@@ -729,16 +700,16 @@ impl Sweep<'_> {
             return None;
         }
         let (xb, _) = landing.at(s0);
-        if (z.v * z.v - xb).abs() > LANDING_GAP * xb {
+        if (z.v * z.v - xb).abs() > self.problem.tuning.landing_gap * xb {
             return None;
         }
         let dt = self.problem.dt;
         let (eta0, gamma0) = self.jerk_bounds(p, self.problem.plan_jerk, z).ok()?;
-        // Candidate knots from two steps ahead to about 2 LANDING_STEPS steps ahead.
+        // Candidate knots from two steps ahead to about 2 `landing_steps` steps ahead.
         let first = landing.knots.partition_point(|kn| kn.s <= s0 + z.v * dt);
         let last = landing
             .knots
-            .partition_point(|kn| kn.s <= s0 + 2.0 * LANDING_STEPS * z.v * dt)
+            .partition_point(|kn| kn.s <= s0 + 2.0 * self.problem.tuning.landing_steps * z.v * dt)
             .min(landing.knots.len());
         let stride = ((last - first) / 16).max(1);
         for k in (first..last).step_by(stride) {
@@ -756,7 +727,7 @@ impl Sweep<'_> {
                 (kn.sdd - z.a) / 3.0,
                 z.v + kn.sd,
                 kn.s - s0,
-                (0.25 * dt, LANDING_STEPS * dt),
+                (0.25 * dt, self.problem.tuning.landing_steps * dt),
             ) else {
                 continue;
             };

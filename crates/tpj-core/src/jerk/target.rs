@@ -34,18 +34,6 @@ impl Dent {
     }
 }
 
-/// Share of the braking rate that the sweep's lookahead plans with
-/// ([`Target::lookahead_braking`]) on the torque-limited baseline and its openings: their
-/// torque switches are corners that no jerk-limited profile follows, which the dents
-/// find.
-pub const BRAKING_CORNERED: f64 = 0.5;
-/// The same on a jerk-limited profile (the convex reference, coarse or converged), which
-/// the sweep can follow closely. Tracking the converged reference, with 0.5 the sweep
-/// braked early at every peak and came out 0.6-3.7% slower than it on the shipped paths
-/// (mean 1.9%); with 0.7, 0.3-2.0% (mean 0.95%); with 0.9 the dents came back (up to
-/// 3.1%).
-pub const BRAKING_JERK_LIMITED: f64 = 0.7;
-
 /// How the guide's path acceleration u_T, the tracking law's feed-forward, varies along
 /// a grid segment.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -119,8 +107,8 @@ fn sliding_extremum(x: &[f64], radius: usize, keeps: impl Fn(f64, f64) -> bool) 
 impl Target {
     /// The undented target of `baseline`, with the humps narrower than about `width` (in
     /// s) cut off its guide (`opening`), its sddot [`GuideSddot::Interpolated`],
-    /// tracked with `lookahead_braking` ([`BRAKING_CORNERED`] or
-    /// [`BRAKING_JERK_LIMITED`]).
+    /// tracked with `lookahead_braking` ([`super::Tuning::braking_cornered`] or
+    /// [`super::Tuning::braking_jerk_limited`]).
     pub fn new(baseline: &Profile, width: f64, lookahead_braking: f64) -> Target {
         let s = &baseline.s;
         let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;

@@ -1,0 +1,291 @@
+//! Every constant of the jerk-limited refinement, in one place: [`Tuning`], whose
+//! [`Tuning::DEFAULT`] is what tpj plans with. Each field says what it does and what chose
+//! its value; `docs/jerk-tuning.md` holds the corpus measurements (tuning half only) and
+//! the command that makes them (`cargo bench -p tpj-corpus --bench corpus -- --tune
+//! name=value`). The numerical settings of the convex reference's interior-point solver
+//! (`interior.rs`) and the verification's rounding tolerance (`verify.rs`) are not
+//! planner heuristics and stay with their code.
+
+use super::Guide;
+use super::convex::JerkPoints;
+
+/// The constants of the jerk-limited refinement ([`super::refine`]). Units are relative
+/// (fractions) unless a field says otherwise.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tuning {
+    // ---- margins
+    /// Relative margin of the torque, velocity and acceleration limits the tracking law
+    /// aims at; a step fails at half of it. Far above the dynamics table's interpolation
+    /// error (1.2e-7 of the coefficients) and far below anything a user sees.
+    pub limit_margin: f64,
+    /// The same for the jerk limits (the servo-rate jerk is verified to this).
+    pub jerk_margin: f64,
+
+    // ---- the guides (the portfolio)
+    /// The guides in the order they are tried (see [`Guide`]). Which one is fastest
+    /// depends on the path: tracking every hump pays on smooth paths, cutting narrow ones
+    /// where joints stop and reverse, and the coarse convex profile has the long flat
+    /// stretches below every valley of the baseline that dents do not find. It is tracked
+    /// twice, braking as on a jerk-limited profile and as on the baseline.
+    pub guides: [Guide; 5],
+    /// The guides after the first are planned only when the first comes out more than
+    /// this factor slower than the baseline: below it the other guides seldom win. On the
+    /// corpus's tuning half 1.05 is 0.26% shorter at p95 for 38% more planning time.
+    pub guide_penalty: f64,
+    /// A guide is given up as soon as it falls behind the best one so far by more than
+    /// this fraction of that one's duration.
+    pub behind: f64,
+    /// Grid points of [`Guide::CoarseConvex`]'s convex problem (100 and 400 each make the
+    /// tuning half take the last resort, on 1 and 5 cases).
+    pub convex_guide_points: usize,
+    /// Where its jerk rows sit.
+    pub convex_guide_rows: JerkPoints,
+    /// The relative change of duration at which its sequential subproblems stop (a guide
+    /// needs the shape, not the last 1e-4).
+    pub convex_guide_tolerance: f64,
+    /// The duality gap each subproblem is solved to (the same guide duration to 1e-6 as
+    /// with 1e-10).
+    pub convex_guide_gap: f64,
+    /// Share of the braking rate the lookahead plans with on the torque-limited baseline
+    /// and its openings, whose torque switches are corners no jerk-limited profile
+    /// follows (the dents find them). 0.65 plans shorter on both halves of the corpus but
+    /// takes 28-46% more planning time and chatters more on the Fig. 6 path: not taken.
+    pub braking_cornered: f64,
+    /// The same on a jerk-limited profile (the convex reference, coarse or converged),
+    /// which the sweep can follow closely.
+    pub braking_jerk_limited: f64,
+
+    // ---- the dents
+    /// Deepest dent tried (relative lowering of x).
+    pub max_depth: f64,
+    /// Bisection steps on a dent's depth.
+    pub depth_bisections: usize,
+    /// Times a dent is widened (x2) before the stretch is declared infeasible.
+    pub max_widenings: usize,
+    /// A dent of width w passes when the sweep gets this far beyond the failure it
+    /// repairs, in units of w (a failure further on is repaired by a dent of its own).
+    pub pass_margin: f64,
+    /// Verification rounds before giving up.
+    pub max_rounds: usize,
+    /// Total dents before giving up.
+    pub max_dents: usize,
+    /// The last resort: when no dent makes the integration pass, the whole target is
+    /// lowered to these fractions of the guide's x in turn and the refinement starts
+    /// again (the corpus reaches the second on one case of 324).
+    pub global_scales: [f64; 6],
+
+    // ---- budgets (they bound the work, not the result of a plan that succeeds)
+    /// Integration steps one guide may spend, trials included, in sweeps over the path
+    /// (a plan that succeeds takes 3-35).
+    pub step_budget: usize,
+    /// Longest sweep, in sweeps over the path.
+    pub max_sweep_length: usize,
+    /// Most integration steps a sweep over the path may take (1000 s of trajectory at
+    /// the default step of 0.25 ms): a longer plan is refused up front.
+    pub max_sweep_steps: f64,
+    /// Largest |path jerk| a step uses, in units of the path jerk of a uniform motion at
+    /// the jerk limits (`Problem::jerk_cap` of the sweeps): where q' vanishes the jerk
+    /// limits allow any path jerk, which one step cannot follow.
+    pub jerk_cap_factor: f64,
+    /// A baseline whose x at an interior grid point is at most this fraction of its
+    /// largest x has come to rest there.
+    pub stop_fraction: f64,
+
+    // ---- the tracking law of a sweep
+    /// Fraction of the braking rate the tracking law plans with.
+    pub kappa: f64,
+    /// Gain of the law's linear part, per step: the gap closes by about this fraction of
+    /// itself per step.
+    pub linear_gain: f64,
+    /// Number of lookahead distances (doubling from one step).
+    pub lookahead: usize,
+    /// Fraction of the width of the jerk-feasible path accelerations the aim keeps away
+    /// from either edge.
+    pub guide_backoff: f64,
+    /// Share of the other joints' path-jerk authority a joint's state terms may rely on.
+    pub jerk_room_share: f64,
+    /// Path velocity below which rates use this value, 1/s (no division by 0 at rest).
+    pub v_floor: f64,
+    /// Relative overshoot of the baseline (or landing profile) that counts as a failure:
+    /// beyond it the profile is above every torque-feasible one (up to the baseline's
+    /// discretization).
+    pub ceiling_tolerance: f64,
+    /// A step whose path acceleration is at both ends inside the admissible interval by
+    /// this fraction of its width, and whose x is that far below the velocity limits,
+    /// skips the check of its middle.
+    pub mid_check_clearance: f64,
+    /// Halvings of a failing step before its failure counts.
+    pub max_halvings: u32,
+    /// A forward sweep tries to land once its x is this close to the landing profile's.
+    pub landing_gap: f64,
+    /// Longest bridge step onto the landing profile, in integration steps.
+    pub landing_steps: f64,
+    /// A backward sweep stops once it has tracked the undented baseline this closely ...
+    pub settle_gap: f64,
+    /// ... for this many consecutive steps.
+    pub settle_steps: usize,
+}
+
+impl Tuning {
+    /// What tpj plans with.
+    pub const DEFAULT: Tuning = Tuning {
+        limit_margin: 1e-4,
+        jerk_margin: 1e-3,
+        guides: [
+            Guide::Baseline,
+            Guide::CoarseConvex { braking: 0.7 },
+            Guide::CoarseConvex { braking: 0.5 },
+            Guide::Opened { time: 0.2 },
+            Guide::Opened { time: 0.3 },
+        ],
+        guide_penalty: 1.15,
+        behind: 0.02,
+        convex_guide_points: 200,
+        convex_guide_rows: JerkPoints::Segments,
+        convex_guide_tolerance: 1e-2,
+        convex_guide_gap: 1e-7,
+        braking_cornered: 0.5,
+        braking_jerk_limited: 0.7,
+        max_depth: 0.6,
+        depth_bisections: 5,
+        max_widenings: 8,
+        pass_margin: 0.25,
+        max_rounds: 8,
+        max_dents: 2000,
+        global_scales: [1.0, 0.9, 0.75, 0.5, 0.25, 0.1],
+        step_budget: 60,
+        max_sweep_length: 20,
+        max_sweep_steps: 4e6,
+        jerk_cap_factor: 1e3,
+        stop_fraction: 1e-9,
+        kappa: 0.5,
+        linear_gain: 0.1,
+        lookahead: 10,
+        guide_backoff: 0.1,
+        jerk_room_share: 0.8,
+        v_floor: 1e-9,
+        ceiling_tolerance: 2e-3,
+        mid_check_clearance: 0.05,
+        max_halvings: 6,
+        landing_gap: 0.05,
+        landing_steps: 32.0,
+        settle_gap: 1e-6,
+        settle_steps: 16,
+    };
+
+    /// Sets the field `name` (as spelled in this struct) to `value`, parsed as its type:
+    /// how a study of the planner overrides one constant (the corpus bench's `--tune`).
+    /// The guides are set as a whole by `guides=baseline,coarse-convex:0.7,opened:0.2,...`
+    /// (exactly five). Errors name the field or the value.
+    pub fn set(&mut self, name: &str, value: &str) -> Result<(), String> {
+        fn parse<T: std::str::FromStr>(name: &str, value: &str) -> Result<T, String> {
+            value
+                .parse()
+                .map_err(|_| format!("--tune {name}={value}: not a valid value for {name}"))
+        }
+        match name {
+            "limit_margin" => self.limit_margin = parse(name, value)?,
+            "jerk_margin" => self.jerk_margin = parse(name, value)?,
+            "guide_penalty" => self.guide_penalty = parse(name, value)?,
+            "behind" => self.behind = parse(name, value)?,
+            "convex_guide_points" => self.convex_guide_points = parse(name, value)?,
+            "convex_guide_tolerance" => self.convex_guide_tolerance = parse(name, value)?,
+            "convex_guide_gap" => self.convex_guide_gap = parse(name, value)?,
+            "braking_cornered" => self.braking_cornered = parse(name, value)?,
+            "braking_jerk_limited" => self.braking_jerk_limited = parse(name, value)?,
+            "max_depth" => self.max_depth = parse(name, value)?,
+            "depth_bisections" => self.depth_bisections = parse(name, value)?,
+            "max_widenings" => self.max_widenings = parse(name, value)?,
+            "pass_margin" => self.pass_margin = parse(name, value)?,
+            "max_rounds" => self.max_rounds = parse(name, value)?,
+            "max_dents" => self.max_dents = parse(name, value)?,
+            "step_budget" => self.step_budget = parse(name, value)?,
+            "max_sweep_length" => self.max_sweep_length = parse(name, value)?,
+            "max_sweep_steps" => self.max_sweep_steps = parse(name, value)?,
+            "jerk_cap_factor" => self.jerk_cap_factor = parse(name, value)?,
+            "stop_fraction" => self.stop_fraction = parse(name, value)?,
+            "kappa" => self.kappa = parse(name, value)?,
+            "linear_gain" => self.linear_gain = parse(name, value)?,
+            "lookahead" => self.lookahead = parse(name, value)?,
+            "guide_backoff" => self.guide_backoff = parse(name, value)?,
+            "jerk_room_share" => self.jerk_room_share = parse(name, value)?,
+            "v_floor" => self.v_floor = parse(name, value)?,
+            "ceiling_tolerance" => self.ceiling_tolerance = parse(name, value)?,
+            "mid_check_clearance" => self.mid_check_clearance = parse(name, value)?,
+            "max_halvings" => self.max_halvings = parse(name, value)?,
+            "landing_gap" => self.landing_gap = parse(name, value)?,
+            "landing_steps" => self.landing_steps = parse(name, value)?,
+            "settle_gap" => self.settle_gap = parse(name, value)?,
+            "settle_steps" => self.settle_steps = parse(name, value)?,
+            "guides" => self.guides = parse_guides(value)?,
+            _ => return Err(format!("--tune {name}: no such constant in jerk::Tuning")),
+        }
+        Ok(())
+    }
+}
+
+impl Default for Tuning {
+    fn default() -> Tuning {
+        Tuning::DEFAULT
+    }
+}
+
+/// Five guides from `baseline`, `coarse-convex:BRAKING`, `opened:TIME`, comma-separated.
+fn parse_guides(value: &str) -> Result<[Guide; 5], String> {
+    let guide = |item: &str| -> Result<Guide, String> {
+        let number = |text: &str| {
+            text.parse::<f64>()
+                .map_err(|_| format!("--tune guides: {item} has no valid number"))
+        };
+        match item.split_once(':') {
+            None if item == "baseline" => Ok(Guide::Baseline),
+            Some(("coarse-convex", braking)) => Ok(Guide::CoarseConvex {
+                braking: number(braking)?,
+            }),
+            Some(("opened", time)) => Ok(Guide::Opened {
+                time: number(time)?,
+            }),
+            _ => Err(format!(
+                "--tune guides: {item} is not baseline, coarse-convex:B or opened:T"
+            )),
+        }
+    };
+    let guides = value.split(',').map(guide).collect::<Result<Vec<_>, _>>()?;
+    let count = guides.len();
+    guides
+        .try_into()
+        .map_err(|_| format!("--tune guides: {count} guides given, exactly 5 needed"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Guide, Tuning};
+
+    #[test]
+    fn set_changes_one_field_and_names_what_is_wrong() {
+        let mut t = Tuning::DEFAULT;
+        t.set("kappa", "0.6").unwrap();
+        t.set("lookahead", "12").unwrap();
+        assert_eq!((t.kappa, t.lookahead), (0.6, 12));
+        assert_eq!(
+            Tuning {
+                kappa: 0.5,
+                lookahead: 10,
+                ..t.clone()
+            },
+            Tuning::DEFAULT
+        );
+        t.set(
+            "guides",
+            "baseline,opened:0.1,coarse-convex:0.6,opened:0.2,opened:0.4",
+        )
+        .unwrap();
+        assert_eq!(t.guides[1], Guide::Opened { time: 0.1 });
+        assert_eq!(t.guides[2], Guide::CoarseConvex { braking: 0.6 });
+        let error = |name: &str, value: &str| Tuning::DEFAULT.clone().set(name, value).unwrap_err();
+        assert!(error("kapa", "1").contains("no such constant"));
+        assert!(error("lookahead", "1.5").contains("lookahead"));
+        assert!(error("guides", "baseline").contains("exactly 5"));
+        assert!(error("guides", "baseline,fast,opened:1,opened:2,opened:3").contains("fast"));
+    }
+}
