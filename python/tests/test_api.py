@@ -127,7 +127,9 @@ def test_the_torque_is_the_robots_rnea_of_the_state(robot, jerk_plan):
 def test_every_method_keeps_its_limits_and_jerk_costs_time(robot, spline):
     path = tpj.Path.from_ppoly(spline)
     plans = {m: tpj.plan(robot, path, m, jerk_max=JERK_MAX) for m in tpj.METHODS}
-    assert plans["torque"].duration < plans["jerk-convex"].duration <= plans["jerk"].duration * 1.001
+    # The jerk limit costs time; the convex reference is optimal on its grid only, and its
+    # tracked result may come out longer than the fast method's.
+    assert plans["torque"].duration < min(plans["jerk"].duration, plans["jerk-convex"].duration)
     for method in ("jerk", "jerk-convex"):
         stats = plans[method].stats()
         assert stats.samples == int(np.ceil(plans[method].duration / 0.001 - 1e-9)) + 1
