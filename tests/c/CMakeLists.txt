@@ -168,4 +168,11 @@ if(TPJ_VALGRIND)
     --payload 3.5,0.01,-0.02,0.08,0.02,0.001,-0.002,0.03,0.0005,0.015)
   set_tests_properties(${_tpj_heavy} PROPERTIES DISABLED TRUE)
 endif()
+if(TPJ_SANITIZE OR TPJ_VALGRIND)
+  # The examples that run a 1 ms servo loop on emulated drives, each alone: beside the
+  # other instrumented tests on two cores the loop missed 7 of its first 21 cycles under
+  # valgrind once, and the drives left Operation enabled, as they would on a real bus.
+  set_tests_properties(example_execute example_own_master example_own_master_stop
+    PROPERTIES RUN_SERIAL TRUE)
+endif()
 # ==== end of the sanitizer and valgrind runs ==========================================
