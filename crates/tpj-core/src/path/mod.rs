@@ -176,20 +176,10 @@ impl Path {
     /// only to second order in the step. Empty for [`Path::from_waypoints`] (C^4). O(K).
     pub fn third_derivative_jumps(&self) -> Vec<f64> {
         let (dof, breaks) = (self.pieces.dof(), self.pieces.breaks());
-        let (mut left, mut right) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
         (1..breaks.len() - 1)
             .filter(|&k| {
-                self.pieces.eval_piece(
-                    k - 1,
-                    breaks[k] - breaks[k - 1],
-                    [None, None, None, Some(&mut left[..dof])],
-                );
-                self.pieces
-                    .eval_piece(k, 0.0, [None, None, None, Some(&mut right[..dof])]);
-                left[..dof]
-                    .iter()
-                    .zip(&right[..dof])
-                    .any(|(l, r)| (l - r).abs() > 1e-8 * (1.0 + l.abs().max(r.abs())))
+                let [left, right] = self.pieces.sides_at(k);
+                (0..dof).any(|j| jumps(left[3][j], right[3][j]))
             })
             .map(|k| breaks[k])
             .collect()
@@ -236,43 +226,29 @@ fn check_dof(dof: usize) -> Result<()> {
 /// and a jump in q'' a torque step that the planner's smooth model of the path would miss.
 /// The third derivative may jump (as in a cubic spline).
 fn check_continuity(pieces: &ppoly::Pieces) -> Result<()> {
-    let dof = pieces.dof();
-    let breaks = pieces.breaks();
-    let (mut left, mut right) = ([[0.0; MAX_DOF]; 3], [[0.0; MAX_DOF]; 3]);
-    for k in 1..breaks.len() - 1 {
-        let [l0, l1, l2] = &mut left;
-        let outs = [
-            Some(&mut l0[..dof]),
-            Some(&mut l1[..dof]),
-            Some(&mut l2[..dof]),
-            None,
-        ];
-        pieces.eval_piece(k - 1, breaks[k] - breaks[k - 1], outs);
-        let [r0, r1, r2] = &mut right;
-        let outs = [
-            Some(&mut r0[..dof]),
-            Some(&mut r1[..dof]),
-            Some(&mut r2[..dof]),
-            None,
-        ];
-        pieces.eval_piece(k, 0.0, outs);
-        for (order, (l, r)) in left.iter().zip(&right).enumerate() {
-            for j in 0..dof {
-                let scale = 1.0 + l[j].abs().max(r[j].abs());
-                if (l[j] - r[j]).abs() > 1e-8 * scale {
-                    let what = ["q", "q'", "q''"][order];
-                    return Err(Error::Path {
-                        index: Some(k),
-                        joint: Some(j),
-                        detail: format!(
-                            "{what} of joint {j} jumps at breaks[{k}] = {} (from {} to {}): the \
-                             path must be C^2 (q, q', q'' continuous) to be time-parameterized",
-                            breaks[k], l[j], r[j]
-                        ),
-                    });
-                }
+    let (dof, breaks) = (pieces.dof(), pieces.breaks());
+    for (k, &at) in breaks.iter().enumerate().take(breaks.len() - 1).skip(1) {
+        let [left, right] = pieces.sides_at(k);
+        for (order, what) in ["q", "q'", "q''"].into_iter().enumerate() {
+            let (l, r) = (&left[order], &right[order]);
+            if let Some(j) = (0..dof).find(|&j| jumps(l[j], r[j])) {
+                return Err(Error::Path {
+                    index: Some(k),
+                    joint: Some(j),
+                    detail: format!(
+                        "{what} of joint {j} jumps at breaks[{k}] = {} (from {} to {}): the \
+                         path must be C^2 (q, q', q'' continuous) to be time-parameterized",
+                        at, l[j], r[j]
+                    ),
+                });
             }
         }
     }
     Ok(())
+}
+
+/// Whether the one-sided values `l` and `r` of a derivative at a breakpoint differ by more
+/// than rounding: 1e-8 of 1 + the larger magnitude.
+fn jumps(l: f64, r: f64) -> bool {
+    (l - r).abs() > 1e-8 * (1.0 + l.abs().max(r.abs()))
 }

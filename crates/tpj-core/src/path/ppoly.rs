@@ -132,6 +132,18 @@ impl Pieces {
         self.eval_piece(k, s - self.breaks[k], outs);
     }
 
+    /// q, q', q'', q''' (`[side][order][joint]`, the first `dof` entries) at interior
+    /// breakpoint `k` (1 <= k < K), from the piece on its left (side 0) and on its right
+    /// (side 1).
+    pub(crate) fn sides_at(&self, k: usize) -> [[[f64; MAX_DOF]; ORDERS]; 2] {
+        let mut sides = [[[0.0; MAX_DOF]; ORDERS]; 2];
+        let ends = [(k - 1, self.breaks[k] - self.breaks[k - 1]), (k, 0.0)];
+        for (side, (piece, t)) in sides.iter_mut().zip(ends) {
+            self.eval_piece(piece, t, side.each_mut().map(|o| Some(&mut o[..self.dof])));
+        }
+        sides
+    }
+
     /// Writes the derivatives of piece `k` at `t = s - s_k` (not clamped: t = s_{k+1} - s_k
     /// gives the limit from the left at s_{k+1}).
     pub(crate) fn eval_piece(&self, k: usize, t: f64, outs: [Option<&mut [f64]>; ORDERS]) {
