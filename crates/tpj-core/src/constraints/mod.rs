@@ -230,8 +230,9 @@ fn midpoint_weights(grid: &[f64], i: usize, first: usize) -> [f64; 4] {
 /// that) shared out in proportion to the pieces' lengths by largest remainder, at least
 /// one each. Without knots it is the uniform grid; with a few, every step is within
 /// 1 / (2 n_k) of the uniform one on a piece of n_k intervals. Strictly increasing, both
-/// ends included. O(K log K) in the number of pieces.
-fn grid_through(s0: f64, s1: f64, grid_points: usize, knots: &[f64]) -> Vec<f64> {
+/// ends included; with it, which grid points are knots. O(K log K) in the number of
+/// pieces.
+fn grid_through(s0: f64, s1: f64, grid_points: usize, knots: &[f64]) -> (Vec<f64>, Vec<bool>) {
     let bounds: Vec<f64> = std::iter::once(s0)
         .chain(knots.iter().copied())
         .chain(std::iter::once(s1))
@@ -267,11 +268,14 @@ fn grid_through(s0: f64, s1: f64, grid_points: usize, knots: &[f64]) -> Vec<f64>
         }
     }
     let mut grid = Vec::with_capacity(total + 1);
-    for (w, &n) in bounds.windows(2).zip(&intervals) {
+    let mut kink = Vec::with_capacity(total + 1);
+    for (piece, (w, &n)) in bounds.windows(2).zip(&intervals).enumerate() {
         grid.extend((0..n).map(|i| w[0] + (w[1] - w[0]) * (i as f64 / n as f64)));
+        kink.extend((0..n).map(|i| i == 0 && piece > 0));
     }
     grid.push(s1);
-    grid
+    kink.push(false);
+    (grid, kink)
 }
 
 /// Largest ratio of the largest to the smallest q'_j^2 on a segment for which a velocity
@@ -388,8 +392,7 @@ impl PathConstraints {
                 "domain [{s0}, {s1}] is not a finite, non-empty interval"
             )));
         }
-        let knots = path.third_derivative_jumps();
-        let grid = grid_through(s0, s1, grid_points, &knots);
+        let (grid, kink) = grid_through(s0, s1, grid_points, &path.third_derivative_jumps());
         let mut pc = Self::allocate(grid, n, limits)?;
         let urdf = robot.limits();
         for (f, row) in pc.friction.iter_mut().zip(&pc.rows) {
@@ -415,13 +418,7 @@ impl PathConstraints {
         pc.check_finite()?;
         pc.check_torque_resolution()?;
         pc.release_end_friction();
-        let kink: Vec<bool> = pc
-            .grid
-            .iter()
-            .map(|s| knots.binary_search_by(|k| k.total_cmp(s)).is_ok())
-            .collect();
-        pc.fill_midpoint_coefficients(&kink);
-        for i in (0..pc.grid.len() - 1).filter(|&i| midpoint_stencil(i, &kink).is_none()) {
+        for i in pc.fill_midpoint_coefficients(&kink) {
             let s = 0.5 * (pc.grid[i] + pc.grid[i + 1]);
             path.eval(s, Some(&mut q), Some(&mut dq), Some(&mut ddq), None);
             robot.path_dynamics(&q, &dq, &ddq, &mut a, &mut b, &mut c);
@@ -480,7 +477,11 @@ impl PathConstraints {
             let torque = [&a[src.clone()], &b[src.clone()], &c[src.clone()]];
             pc.push_point(torque, &dq[src.clone()], &ddq[src], limits);
         }
-        pc.fill_midpoint_coefficients(&vec![false; grid.len()]);
+        let unfilled = pc.fill_midpoint_coefficients(&vec![false; grid.len()]);
+        debug_assert!(
+            unfilled.is_empty(),
+            "without kinks every midpoint has a stencil"
+        );
         pc.fill_segment_velocity_bounds();
         Ok(pc)
     }
@@ -588,12 +589,14 @@ impl PathConstraints {
 
     /// Fills a, b, c at the segment midpoints by cubic interpolation of the grid values (c
     /// without its friction term), on stencils that straddle no `kink`
-    /// ([`midpoint_stencil`]); the segments without one are left for the caller to
+    /// ([`midpoint_stencil`]); returns the segments without one, left for the caller to
     /// evaluate.
-    fn fill_midpoint_coefficients(&mut self, kink: &[bool]) {
+    fn fill_midpoint_coefficients(&mut self, kink: &[bool]) -> Vec<usize> {
         let (m, n, dof) = (self.rows.len(), self.grid.len(), self.dof);
+        let mut unfilled = Vec::new();
         for i in 0..n - 1 {
             let Some(first) = midpoint_stencil(i, kink) else {
+                unfilled.push(i);
                 continue;
             };
             let w = midpoint_weights(&self.grid, i, first);
@@ -616,6 +619,7 @@ impl PathConstraints {
                 self.coefficients[i * m + k].mid = mid;
             }
         }
+        unfilled
     }
 
     /// At the first and the last grid point a plan may be at rest, where Coulomb friction
@@ -827,23 +831,31 @@ mod tests {
     #[test]
     fn the_grid_runs_through_the_knots_uniform_on_each_piece() {
         let knots = [0.237, 0.5, 0.731];
-        let grid = grid_through(0.0, 1.0, 101, &knots);
+        let (grid, kink) = grid_through(0.0, 1.0, 101, &knots);
         assert_eq!(grid.len(), 101, "N stays what was asked for");
         assert!(knots.iter().all(|k| grid.contains(k)));
+        let flagged: Vec<f64> = grid
+            .iter()
+            .zip(&kink)
+            .filter(|p| *p.1)
+            .map(|p| *p.0)
+            .collect();
+        assert_eq!(flagged, knots, "exactly the knots are flagged");
         assert_eq!((grid[0], grid[100]), (0.0, 1.0));
         for w in grid.windows(2) {
             let step = w[1] - w[0];
             assert!((step / 0.01 - 1.0).abs() < 0.03, "step {step} of 0.01");
         }
-        assert_eq!(grid_through(0.0, 2.0, 5, &[]), [0.0, 0.5, 1.0, 1.5, 2.0]);
+        assert_eq!(grid_through(0.0, 2.0, 5, &[]).0, [0.0, 0.5, 1.0, 1.5, 2.0]);
     }
 
     #[test]
     fn more_pieces_than_intervals_get_one_interval_each() {
         let knots = [0.41, 0.42, 0.43, 0.99];
-        let grid = grid_through(0.0, 1.0, 4, &knots);
+        let (grid, kink) = grid_through(0.0, 1.0, 4, &knots);
         assert_eq!(grid, [0.0, 0.41, 0.42, 0.43, 0.99, 1.0]);
-        let grid = grid_through(0.0, 1.0, 11, &knots);
+        assert_eq!(kink, [false, true, true, true, true, false]);
+        let (grid, _) = grid_through(0.0, 1.0, 11, &knots);
         assert_eq!(grid.len(), 11);
         assert!(knots.iter().all(|k| grid.contains(k)));
         assert!(grid.windows(2).all(|w| w[1] > w[0]));
