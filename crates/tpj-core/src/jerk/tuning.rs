@@ -18,25 +18,38 @@ pub struct Tuning {
     /// aims at; a step fails at half of it. Far above the dynamics table's interpolation
     /// error (1.2e-7 of the coefficients) and far below anything a user sees.
     pub limit_margin: f64,
-    /// The same for the jerk limits (the servo-rate jerk is verified to this).
+    /// The same for the jerk limits.
     pub jerk_margin: f64,
 
     // ---- the guides (the portfolio)
     /// The guides in the order they are tried (see [`Guide`]). Which one is fastest
     /// depends on the path: tracking every hump pays on smooth paths, cutting narrow ones
     /// where joints stop and reverse, and the coarse convex profile has the long flat
-    /// stretches below every valley of the baseline that dents do not find. It is tracked
-    /// twice, braking as on a jerk-limited profile and as on the baseline.
+    /// stretches below every valley of the baseline that dents do not find (11-12%
+    /// shorter plans on the 6-axis arms' pick-and-place cubic splines). It is tracked
+    /// twice, braking as on a jerk-limited profile and as on the baseline: the first wins
+    /// on most shipped paths and jerk limits, the second where the tracking needs many
+    /// dents (at 100 and 500 rad/s^3 on `industrial6_pick`, 3.0% and 4.6% above the
+    /// converged reference against 6.1% and 5.8%); the subproblems are solved once for
+    /// both.
     pub guides: [Guide; 5],
     /// The guides after the first are planned only when the first comes out more than
-    /// this factor slower than the baseline: below it the other guides seldom win. On the
-    /// corpus's tuning half 1.05 is 0.26% shorter at p95 for 38% more planning time.
+    /// this factor slower than the baseline: where the jerk limit costs that much, the
+    /// baseline has humps the jerk-limited profile cannot follow, which is where the
+    /// others won (the shipped pick-and-place paths, 1.17-1.6x, 0.5-12% shorter plans); on
+    /// 56 random smooth paths (1.01-1.13x) they never won and doubled the planning time.
+    /// On the corpus's tuning half 1.05 is 0.26% shorter at p95 for 38% more planning
+    /// time.
     pub guide_penalty: f64,
     /// A guide is given up as soon as it falls behind the best one so far by more than
     /// this fraction of that one's duration.
     pub behind: f64,
-    /// Grid points of [`Guide::CoarseConvex`]'s convex problem (100 and 400 each make the
-    /// tuning half take the last resort, on 1 and 5 cases).
+    /// Grid points of [`Guide::CoarseConvex`]'s convex problem, which is solved only where
+    /// the best plan so far needed dents (a short path that the first guide follows without
+    /// any would pay 50x its time for it). On the shipped pick-and-place paths 200 points
+    /// put every plan within 2.1% of the converged reference, 150 and 250 within 2.9% and
+    /// 2.6%, 100 within 3.4%; on the corpus's tuning half 100 and 400 each take the last
+    /// resort (on 1 and 5 cases).
     pub convex_guide_points: usize,
     /// Where its jerk rows sit.
     pub convex_guide_rows: JerkPoints,
@@ -52,7 +65,9 @@ pub struct Tuning {
     /// takes 28-46% more planning time and chatters more on the Fig. 6 path: not taken.
     pub braking_cornered: f64,
     /// The same on a jerk-limited profile (the convex reference, coarse or converged),
-    /// which the sweep can follow closely.
+    /// which the sweep can follow closely. Tracking the converged reference, 0.5 braked
+    /// early at every peak and came out 0.6-3.7% slower than it on the shipped paths (mean
+    /// 1.9%), 0.7 0.3-2.0% (mean 0.95%), and with 0.9 the dents came back (up to 3.1%).
     pub braking_jerk_limited: f64,
 
     // ---- the dents
@@ -81,7 +96,9 @@ pub struct Tuning {
     /// Longest sweep, in sweeps over the path.
     pub max_sweep_length: usize,
     /// Most integration steps a sweep over the path may take (1000 s of trajectory at
-    /// the default step of 0.25 ms): a longer plan is refused up front.
+    /// the default step of 0.25 ms): time and memory grow with the duration over the
+    /// step, and a longer plan is refused up front rather than left to run for hours and
+    /// exhaust memory.
     pub max_sweep_steps: f64,
     /// Largest |path jerk| a step uses, in units of the path jerk of a uniform motion at
     /// the jerk limits (`Problem::jerk_cap` of the sweeps): where q' vanishes the jerk
@@ -92,7 +109,8 @@ pub struct Tuning {
     pub stop_fraction: f64,
 
     // ---- the tracking law of a sweep
-    /// Fraction of the braking rate the tracking law plans with.
+    /// Fraction of the braking rate the tracking law plans with (the lookahead's is the
+    /// target's: `braking_cornered` or `braking_jerk_limited`).
     pub kappa: f64,
     /// Gain of the law's linear part, per step: the gap closes by about this fraction of
     /// itself per step.
