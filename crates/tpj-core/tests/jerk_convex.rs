@@ -610,12 +610,13 @@ fn report() {
                     r.durations.iter().map(|d| format!("{d:.6}")).collect();
                 println!(
                     "{path} N={n} {name}: T = {:.6} s (torque-only reachability {:.6}, convex \
-                     {cv:.6?}), {} iterations, converged {}, last change {:.1e}, solve {dt:.2} \
-                     s, jerk ratio {:.6} (segment-end samples {:.4}), rest jerk ratio {:?}, \
+                     {cv:.6?}), {} iterations ({:?} Newton), converged {}, last change {:.1e}, \
+                     solve {dt:.3} s, jerk ratio {:.6} (segment-end samples {:.4}), rest jerk ratio {:?}, \
                      row violation {:.1e}, durations [{}]",
                     r.duration(),
                     r.torque_duration,
                     r.iterations,
+                    r.newton_iterations,
                     r.converged,
                     last_change(&r),
                     worst_jerk_ratio(&pc, &p, &r, &jerk, scheme),

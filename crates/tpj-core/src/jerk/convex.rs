@@ -180,6 +180,9 @@ pub struct ConvexJerk {
     pub iterations: usize,
     /// The duration ([`ConvexJerk::duration`]) after each iteration, s.
     pub durations: Vec<f64>,
+    /// Iterations (Newton matrices factored) of the interior-point method in each
+    /// subproblem.
+    pub newton_iterations: Vec<usize>,
     /// Whether the last relative change of the duration was within the tolerance.
     pub converged: bool,
     /// Duration of the torque-limited reachability profile (the first linearization
@@ -292,6 +295,7 @@ pub fn solve_with(
     let time = model.segment_times(pc.grid());
     let mut z_hat = first_point(&base);
     let mut durations: Vec<f64> = Vec::new();
+    let mut newton_iterations = Vec::new();
     let mut converged = false;
     let mut last = None;
     for _ in 0..options.max_iterations {
@@ -305,8 +309,10 @@ pub fn solve_with(
         // From the second iteration on the start is the last iterate, feasible for this
         // subproblem (module docs).
         let settings = interior::Settings { gap: options.gap };
-        let z = interior::solve(&subproblem, &z_hat, settings)
+        let solution = interior::solve(&subproblem, &z_hat, settings)
             .map_err(|f| subproblem_failed(pc, &static_rows, &f))?;
+        newton_iterations.push(solution.iterations);
+        let z = solution.v;
         let (profile, u_grid, duration) = extract(pc, &model, &z, x_start, x_end);
         if let Some(&prev) = durations.last() {
             converged = (duration - prev).abs() <= options.tolerance * duration;
@@ -325,6 +331,7 @@ pub fn solve_with(
         u_grid,
         iterations: durations.len(),
         durations,
+        newton_iterations,
         converged,
         torque_duration,
         rest_jerk_ratio,
@@ -341,7 +348,7 @@ fn col_u(i: usize) -> usize {
     VARS * i + 1
 }
 
-/// The error of a subproblem the barrier method could not solve: infeasible at the
+/// The error of a subproblem the interior-point method could not solve: infeasible at the
 /// grid point of the first row without an interior, a solver failure otherwise.
 fn subproblem_failed(
     pc: &PathConstraints,
@@ -459,7 +466,7 @@ impl Model {
 
 /// The first linearization point as a variable vector: the reachability profile `base`,
 /// u at a grid point the average of its segments' u. It is also the first start point
-/// (the barrier method scales it into the interior).
+/// (the interior-point method scales it into the interior).
 fn first_point(base: &Profile) -> Vec<f64> {
     let n = base.x.len();
     let mut z = vec![0.0; VARS * n];
@@ -946,7 +953,9 @@ mod tests {
                 equalities: &static_rows.zero,
                 inequalities: &inequalities,
             };
-            let z = interior::solve(&sub, &z_hat, interior::Settings { gap: 1e-10 }).unwrap();
+            let z = interior::solve(&sub, &z_hat, interior::Settings { gap: 1e-10 })
+                .unwrap()
+                .v;
             let ours = interior::duration(&time, &z);
             let theirs = clarabel_duration(&sub);
             assert!(

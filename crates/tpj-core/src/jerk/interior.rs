@@ -1,4 +1,4 @@
-//! A log-barrier interior-point method for one subproblem of the convex reference
+//! A primal-dual interior-point method for one subproblem of the convex reference
 //! ([`super::convex`]), linear in the number of grid points per Newton step.
 //!
 //! # Problem
@@ -16,15 +16,25 @@
 //!
 //! # Method
 //!
-//! The barrier method (Boyd & Vandenberghe, ch. 11): for growing t, minimize
-//! t F(v) - sum_k log(h_k - g_k v) subject to E v = e by Newton's method with an
-//! infeasible start (ch. 10.3), until the duality gap m / t (m inequality rows) is below
-//! [`Settings::gap`] times F. Every row of the jerk-limited problem touches the variables
-//! of one segment (two neighbouring grid points), and F couples neighbours only, so with
-//! the variables and the equality multipliers ordered along the path the Newton (KKT)
-//! matrix is banded with a half-bandwidth of a few entries: it is factored by a banded
-//! LDL^T in O(N) (`crate::banded`). The KKT matrix is quasi-definite after a small
-//! regularization of both diagonal blocks, so the factorization needs no pivoting;
+//! A primal-dual interior-point method with Mehrotra's predictor-corrector (Nocedal &
+//! Wright, ch. 14.2 and 19; Boyd & Vandenberghe, ch. 11.7) on the optimality conditions
+//!
+//! ```text
+//! grad F(v) + E^T w + G^T lambda = 0,   E v = e,   lambda_k s_k = 0,   s = h - G v > 0, lambda > 0,
+//! ```
+//!
+//! with the primal steps kept strictly inside G v < h and the multipliers lambda > 0 (a
+//! fraction [`BOUNDARY_FRACTION`] of the step to either boundary). Each iteration factors
+//! one Newton matrix, hess F + G^T diag(lambda / s) G bordered by E, and solves with it
+//! twice: the affine direction (complementarity target 0) and the corrector aimed at
+//! sigma mu with sigma = (mu_affine / mu)^3. It stops once E v = e holds, the
+//! complementarity gap lambda^T s is below [`Settings::gap`] times F, and so is what the
+//! dual residual could change F by. Every row of the jerk-limited problem touches the
+//! variables of one segment (two neighbouring grid points), and F couples neighbours
+//! only, so with the variables and the equality multipliers ordered along the path the
+//! Newton (KKT) matrix is banded with a half-bandwidth of a few entries: it is factored
+//! by a banded LDL^T in O(N) (`crate::banded`). The KKT matrix is quasi-definite after a
+//! small regularization of both diagonal blocks, so the factorization needs no pivoting;
 //! iterative refinement against the unregularized matrix removes the regularization from
 //! the step.
 //!
@@ -32,38 +42,52 @@
 //! and leave the Newton system; rows that then involve no free variable are checked and
 //! dropped.
 
-use crate::banded::SymBand;
+use crate::banded::{BandLdlt, SymBand};
 use crate::topp::convex::Rows;
 
-/// How far the barrier method runs.
+/// How far the method runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
-    /// Stop when the duality gap m / t is below this fraction of the duration.
+    /// Stop when the complementarity gap lambda^T s, and what the dual residual could
+    /// still change F by, are below this fraction of the duration.
     pub gap: f64,
 }
 
-/// Factor on t between two centerings: within the 10-20 the barrier method's literature
-/// recommends (Boyd & Vandenberghe, 11.3.3), not tuned; it takes 60-110 Newton steps per
-/// subproblem on the shipped paths and the corpus.
-const T_GROWTH: f64 = 16.0;
-/// Most Newton steps of one centering.
-const MAX_NEWTON: usize = 60;
-/// A centering ends when half the squared Newton decrement is below this.
-const DECREMENT: f64 = 1e-8;
-/// Fraction of the largest step to the boundary of the inequalities that is taken.
+/// A solved subproblem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// The minimizer, x and u interleaved as the start.
+    pub v: Vec<f64>,
+    /// Newton matrices factored (one per iteration).
+    pub iterations: usize,
+}
+
+/// Most iterations (Newton matrices factored) of one solve.
+const MAX_ITERATIONS: usize = 200;
+/// Fraction of the largest step to the boundary of the slacks, and of the multipliers,
+/// that is taken: the textbook value (Nocedal & Wright, 14.2), not tuned.
 const BOUNDARY_FRACTION: f64 = 0.99;
+/// The wide neighbourhood of the central path that every step stays in: no product
+/// lambda_k s_k below this fraction of their mean (Nocedal & Wright, 14.1: their gamma,
+/// 1e-3), not tuned.
+const NEIGHBOURHOOD: f64 = 1e-3;
+/// The start is first scaled toward rest by this factor (then halved until strictly
+/// inside): a feasible start, such as the last iterate of the sequential programme,
+/// loses only 5% of its speed. On the shipped short and Fig. 6 paths at N = 500 it saves
+/// 8-14% of the iterations over a factor of 0.5 (90-120 per plan against 98-132).
+const START_SCALE: f64 = 0.9;
 /// Relative regularization of the two diagonal blocks of the KKT matrix.
 const REGULARIZATION: f64 = 1e-13;
 /// Iterative-refinement sweeps per Newton step.
 const REFINEMENTS: usize = 2;
 
-/// Why the barrier method stopped without a solution.
+/// Why the method stopped without a solution.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Failure {
     /// No scaling of the start point toward v = 0 is strictly inside row `row` of the
     /// inequalities (0-based in their order), or a row without free variables fails.
     NoInteriorPoint { row: usize },
-    /// A Newton system could not be factored or a centering did not converge.
+    /// A Newton system could not be factored, or no solution within [`MAX_ITERATIONS`].
     Numerical { detail: String },
 }
 
@@ -111,6 +135,63 @@ impl Compressed {
     fn dot(&self, r: usize, v: &[f64]) -> f64 {
         self.row(r).map(|(c, a)| a * v[c]).sum()
     }
+
+    /// The rows' columns and values by runs (`runs[g]..runs[g + 1]`) of rows over the
+    /// same columns: the columns once, then each row's values in their order.
+    fn by_runs<'s>(&'s self, runs: &'s [usize]) -> impl Iterator<Item = Run<'s>> + 's {
+        runs.windows(2).map(|g| {
+            let (first, last) = (g[0], g[1]);
+            Run {
+                rows: first..last,
+                cols: &self.col[self.ptr[first]..self.ptr[first + 1]],
+                vals: &self.val[self.ptr[first]..self.ptr[last]],
+            }
+        })
+    }
+
+    /// out_k = g_k v for every row k.
+    fn products(&self, runs: &[usize], v: &[f64], out: &mut [f64], buf: &mut Vec<f64>) {
+        for run in self.by_runs(runs) {
+            buf.clear();
+            buf.extend(run.cols.iter().map(|&c| v[c]));
+            let rows = run.vals.chunks_exact(run.cols.len());
+            for (o, row) in out[run.rows].iter_mut().zip(rows) {
+                *o = row.iter().zip(buf.iter()).map(|(a, x)| a * x).sum();
+            }
+        }
+    }
+
+    /// out[pos[c]] += sum_k y_k g_kc: the transposed product, into the positions `pos`
+    /// of the columns.
+    fn add_transposed(
+        &self,
+        runs: &[usize],
+        pos: &[usize],
+        y: &[f64],
+        out: &mut [f64],
+        buf: &mut Vec<f64>,
+    ) {
+        for run in self.by_runs(runs) {
+            buf.clear();
+            buf.resize(run.cols.len(), 0.0);
+            let rows = run.vals.chunks_exact(run.cols.len());
+            for (yk, row) in y[run.rows].iter().zip(rows) {
+                for (b, a) in buf.iter_mut().zip(row) {
+                    *b += a * yk;
+                }
+            }
+            for (&c, b) in run.cols.iter().zip(buf.iter()) {
+                out[pos[c]] += b;
+            }
+        }
+    }
+}
+
+/// Consecutive rows over the same columns (see [`Compressed::by_runs`]).
+struct Run<'s> {
+    rows: std::ops::Range<usize>,
+    cols: &'s [usize],
+    vals: &'s [f64],
 }
 
 /// The subproblem on `n` grid points: `time[i]` = c_i of segment i, `equalities` (E v = e)
@@ -196,9 +277,9 @@ impl Layout {
 /// solution is returned in the same layout.
 #[expect(
     clippy::too_many_lines,
-    reason = "the barrier method's set-up and its two loops, read in one place"
+    reason = "the method's set-up and its iteration, read in one place"
 )]
-pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Vec<f64>, Failure> {
+pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solution, Failure> {
     let nv = 2 * sub.n;
     let eq = Compressed::of(sub.equalities);
     let ineq_all = Compressed::of(sub.inequalities);
@@ -237,65 +318,17 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Vec<
         size,
         width,
     } = layout;
-    let mut kkt = SymBand::zeros(size, width);
+    let mut newton = Newton {
+        eq: &eq,
+        linked: &linked,
+        fixed: &fixed,
+        layout: &layout,
+        kkt: SymBand::zeros(size, width),
+        factor: None,
+        refine: vec![0.0; size],
+    };
     let mut rhs = vec![0.0; size];
     let mut step = vec![0.0; size];
-    let mut scratch = vec![0.0; size];
-
-    // Adds E (linked rows, free columns) and the identity of the fixed variables to `kkt`;
-    // factors it with both diagonal blocks regularized; solves K d = rhs into `step`,
-    // refined against the unregularized K.
-    let mut refine = vec![0.0; size];
-    let mut solve_kkt = |kkt: &mut SymBand, rhs: &[f64], step: &mut [f64]| -> Result<(), Failure> {
-        for &r in &linked {
-            for (c, a) in eq.row(r) {
-                if free(c) {
-                    kkt.add(pos_eq[r], pos_var[c], a);
-                }
-            }
-        }
-        // Each diagonal entry regularized relative to its own scale: a variable's by its
-        // diagonal, a multiplier's by its row's Schur complement sum_c a_c^2 / H_cc.
-        let diag: Vec<f64> = (0..nv)
-            .map(|c| kkt.get(pos_var[c], pos_var[c]).abs().max(f64::MIN_POSITIVE))
-            .collect();
-        for (c, &p) in pos_var.iter().enumerate() {
-            if !free(c) {
-                kkt.add(p, p, 1.0);
-            }
-        }
-        let mut regularized = kkt.clone();
-        for (c, &p) in pos_var.iter().enumerate() {
-            if free(c) {
-                regularized.add(p, p, REGULARIZATION * diag[c]);
-            }
-        }
-        for &r in &linked {
-            let schur: f64 = eq
-                .row(r)
-                .filter(|&(c, _)| free(c))
-                .map(|(c, a)| a * a / diag[c])
-                .sum();
-            regularized.add(pos_eq[r], pos_eq[r], -REGULARIZATION * schur);
-        }
-        let factor = regularized.ldlt().map_err(|row| Failure::Numerical {
-            detail: format!("the Newton system has a zero pivot at row {row}"),
-        })?;
-        step.copy_from_slice(rhs);
-        factor.solve(step);
-        for _ in 0..REFINEMENTS {
-            kkt.multiply(step, &mut refine);
-            for (s, r) in refine.iter_mut().zip(rhs) {
-                *s = r - *s;
-            }
-            factor.solve(&mut refine);
-            for (s, d) in step.iter_mut().zip(&refine) {
-                *s += d;
-            }
-        }
-        Ok(())
-    };
-
     // The start: the point of E v = e nearest to it in relative terms (least squares,
     // each x_i weighted by 1 / x_i^2 so that small ones stay positive, each u by the
     // largest |u|; the fixed variables kept), then the free variables scaled toward 0
@@ -313,12 +346,12 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Vec<
                 u_top.max(1.0)
             }
         };
-        kkt.clear();
+        newton.kkt.clear();
         rhs.fill(0.0);
         for (c, &p) in pos_var.iter().enumerate() {
             if free(c) {
                 let weight = sigma(c).powi(-2);
-                kkt.add(p, p, weight);
+                newton.kkt.add(p, p, weight);
                 rhs[p] = weight * v[c];
             }
         }
@@ -330,7 +363,8 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Vec<
                 .sum();
             rhs[pos_eq[r]] = eq.rhs[r] - fixed_part;
         }
-        solve_kkt(&mut kkt, &rhs, &mut step)?;
+        newton.factor()?;
+        newton.solve(&rhs, &mut step);
         for (c, &p) in pos_var.iter().enumerate() {
             if free(c) {
                 v[c] = step[p];
@@ -341,7 +375,7 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Vec<
     // v = 0 (and x half its value), whatever the start's own slacks, so even a start on
     // the boundary (the last iterate) begins well inside.
     let base = v.clone();
-    let mut scale = 1.0;
+    let mut scale = START_SCALE / 0.5;
     loop {
         scale *= 0.5;
         for c in (0..nv).filter(|&c| free(c)) {
@@ -376,7 +410,7 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Vec<
     }
     // Runs of consecutive rows over the same columns in the same order (the jerk rows of
     // one sample point: both signs, every joint): their Hessian terms are summed pair by
-    // pair in registers before they reach the band.
+    // pair before they reach the band, and products with them load each column once.
     let mut groups = vec![0];
     for k in 1..=rows.len() {
         let same = k < rows.len() && {
@@ -390,186 +424,267 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Vec<
             groups.push(k);
         }
     }
-    let slacks = |v: &[f64], out: &mut [f64]| {
-        for (k, s) in out.iter_mut().enumerate() {
-            *s = active.rhs[k] - active.dot(k, v);
-        }
-    };
     let m = active.len();
-    let mut s_now = vec![0.0; m];
-    let mut s_trial = vec![0.0; m];
-    let mut inv_s2 = vec![0.0; m];
-    slacks(&v, &mut s_now);
-
-    // The first centering at a duality gap of the start's own duration.
-    let mut t = m as f64 / duration(sub.time, &v).max(f64::MIN_POSITIVE);
+    let mut buf = Vec::new();
+    let mut s = vec![0.0; m];
+    active.products(&groups, &v, &mut s, &mut buf);
+    for (sk, h) in s.iter_mut().zip(&active.rhs) {
+        *sk = h - *sk;
+    }
+    if let Some(k) = s.iter().position(|&sk| sk <= 0.0) {
+        return Err(Failure::NoInteriorPoint { row: rows[k] });
+    }
+    // The start on the central path of its own duration: lambda_k s_k = F / m (where a
+    // barrier method with t = m / F would centre first).
+    let mu_start = duration(sub.time, &v).max(f64::MIN_POSITIVE) / m.max(1) as f64;
+    let mut lambda: Vec<f64> = s.iter().map(|&sk| mu_start / sk).collect();
     let mut w = vec![0.0; eq.len()];
     let mut grad = vec![0.0; nv];
-    let mut line = vec![0.0; size];
+    let mut newton_rhs = vec![0.0; size];
+    let mut dual = vec![0.0; size];
+    let mut dv = vec![0.0; nv];
+    let (mut ds_affine, mut dl_affine) = (vec![0.0; m], vec![0.0; m]);
+    let (mut ds, mut dl, mut target) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+    let mut weight = vec![0.0; m];
+    let mut scaled = vec![0.0; m];
+    for iteration in 0..MAX_ITERATIONS {
+        // The Newton right-hand side without the inequalities' part: -(grad F + E^T w)
+        // at the free variables, -(E v - e) at the linked rows.
+        gradient(sub.time, &v, &mut grad);
+        newton_rhs.fill(0.0);
+        for c in (0..nv).filter(|&c| free(c)) {
+            newton_rhs[pos_var[c]] = -grad[c];
+        }
+        let mut primal_ok = true;
+        for &r in &linked {
+            let mut ev = -eq.rhs[r];
+            for (c, a) in eq.row(r) {
+                ev += a * v[c];
+                if free(c) {
+                    newton_rhs[pos_var[c]] -= a * w[r];
+                }
+            }
+            newton_rhs[pos_eq[r]] = -ev;
+            primal_ok &= ev.abs() <= 1e-9 * (1.0 + eq.rhs[r].abs());
+        }
+        // The dual residual grad F + E^T w + G^T lambda at the free variables.
+        dual.fill(0.0);
+        active.add_transposed(&groups, pos_var, &lambda, &mut dual, &mut buf);
+        for c in (0..nv).filter(|&c| free(c)) {
+            dual[pos_var[c]] -= newton_rhs[pos_var[c]];
+        }
+        let gap: f64 = lambda.iter().zip(&s).map(|(l, sk)| l * sk).sum();
+        let goal = settings.gap * duration(sub.time, &v);
+        let mu = gap / m.max(1) as f64;
 
-    // The residual of the centering problem at (v, w) with slacks `s`: t grad F + grad phi
-    // + E^T w (free variables) and E v - e (linked rows), in KKT order; its norm.
-    let residual =
-        |t: f64, v: &[f64], s: &[f64], w: &[f64], out: &mut [f64], grad: &mut [f64]| -> f64 {
-            gradient(sub.time, v, grad);
-            out.fill(0.0);
-            for c in (0..nv).filter(|&c| free(c)) {
-                out[pos_var[c]] = t * grad[c];
+        // The Newton matrix: hess F + G^T diag(lambda / s) G on the free variables, E.
+        newton.kkt.clear();
+        hessian(sub.time, &v, |a, b, h| {
+            if free(a) && free(b) {
+                newton.kkt.add(pos_var[a], pos_var[b], h);
             }
-            for (k, &sk) in s.iter().enumerate() {
-                for (c, a) in active.row(k) {
-                    out[pos_var[c]] += a / sk;
+        });
+        for ((wk, lk), sk) in weight.iter_mut().zip(&lambda).zip(&s) {
+            *wk = lk / sk;
+        }
+        for run in active.by_runs(&groups) {
+            let width = run.cols.len();
+            let weights = &weight[run.rows];
+            for p in 0..width {
+                let ca = pos_var[run.cols[p]];
+                for q in 0..=p {
+                    let cb = pos_var[run.cols[q]];
+                    let h: f64 = run
+                        .vals
+                        .chunks_exact(width)
+                        .zip(weights)
+                        .map(|(row, wk)| row[p] * row[q] * wk)
+                        .sum();
+                    // A column twice in one row meets itself twice off the diagonal.
+                    newton
+                        .kkt
+                        .add(ca, cb, if ca == cb && p != q { 2.0 * h } else { h });
                 }
             }
-            for &r in &linked {
-                let mut ev = -eq.rhs[r];
-                for (c, a) in eq.row(r) {
-                    ev += a * v[c];
-                    if free(c) {
-                        out[pos_var[c]] += a * w[r];
-                    }
-                }
-                out[pos_eq[r]] = ev;
+        }
+        newton.factor()?;
+
+        // The directions for a complementarity target tau (lambda_k s_k -> tau_k):
+        // (hess F + G^T D G) dv + E^T dw = -(grad F + E^T w + G^T (tau / s)),
+        // E dv = -(E v - e); ds = -G dv, dlambda = (tau - lambda s - lambda ds) / s.
+        let mut directions = |target: &[f64], ds: &mut [f64], dl: &mut [f64], dv: &mut [f64]| {
+            rhs.copy_from_slice(&newton_rhs);
+            for ((y, tk), sk) in scaled.iter_mut().zip(target).zip(&s) {
+                *y = -tk / sk;
             }
-            out.iter().map(|x| x * x).sum::<f64>().sqrt()
+            active.add_transposed(&groups, pos_var, &scaled, &mut rhs, &mut buf);
+            newton.solve(&rhs, &mut step);
+            for (c, d) in dv.iter_mut().enumerate() {
+                *d = if free(c) { step[pos_var[c]] } else { 0.0 };
+            }
+            active.products(&groups, dv, ds, &mut buf);
+            for k in 0..m {
+                ds[k] = -ds[k];
+                dl[k] = (target[k] - lambda[k] * (s[k] + ds[k])) / s[k];
+            }
         };
-    // The barrier objective t F(v) - sum log(s) (infinite outside the interior).
-    let barrier = |t: f64, v: &[f64], s: &[f64]| -> f64 {
-        if s.iter().any(|&sk| sk <= 0.0) {
-            return f64::INFINITY;
+        // Mehrotra's predictor: the affine direction (tau = 0) and how far it could go
+        // sets the centering sigma; the corrector aims at sigma mu with the predictor's
+        // second-order term.
+        target.fill(0.0);
+        directions(&target, &mut ds_affine, &mut dl_affine, &mut dv);
+        // What the dual residual changes F by along the affine step, the step to the
+        // solution: optimal when that, and the complementarity gap lambda^T s (the
+        // duality gap at a dual feasible point), are below the goal and E v = e.
+        let dual_error: f64 = (0..nv)
+            .filter(|&c| free(c))
+            .map(|c| (dual[pos_var[c]] * dv[c]).abs())
+            .sum();
+        if primal_ok && gap <= goal && dual_error <= goal {
+            return Ok(Solution {
+                v,
+                iterations: iteration + 1,
+            });
         }
-        // The logarithm of products of 8 slacks: an eighth of the logarithms, and no
-        // product leaves the range of a double (slacks lie within 1e-30 .. 1e30).
-        let log_sum: f64 = s.chunks(8).map(|c| c.iter().product::<f64>().ln()).sum();
-        t * duration(sub.time, v) - log_sum
-    };
+        let alpha_p = to_boundary(&s, &ds_affine).min(1.0);
+        let alpha_d = to_boundary(&lambda, &dl_affine).min(1.0);
+        let mu_affine = (0..m)
+            .map(|k| (s[k] + alpha_p * ds_affine[k]) * (lambda[k] + alpha_d * dl_affine[k]))
+            .sum::<f64>()
+            / m.max(1) as f64;
+        // Far from the central path (the dual residual worth more than the gap) the
+        // step re-centres at the same mu, as a barrier method's centering would: on
+        // the shipped paths Mehrotra's sigma there shrinks mu while F is still far from
+        // its optimum, and the steps stall at a few percent of the way to the boundary.
+        let sigma = if dual_error > gap {
+            1.0
+        } else {
+            (mu_affine / mu).powi(3).min(1.0)
+        };
+        for k in 0..m {
+            target[k] = sigma * mu - ds_affine[k] * dl_affine[k];
+        }
+        directions(&target, &mut ds, &mut dl, &mut dv);
+        let mut alpha_p = (BOUNDARY_FRACTION * to_boundary(&s, &ds)).min(1.0);
+        let mut alpha_d = (BOUNDARY_FRACTION * to_boundary(&lambda, &dl)).min(1.0);
+        // Kept in the wide neighbourhood of the central path: no product lambda_k s_k
+        // below NEIGHBOURHOOD times their mean after the step.
+        for _ in 0..30 {
+            let products = (0..m).map(|k| (s[k] + alpha_p * ds[k]) * (lambda[k] + alpha_d * dl[k]));
+            let (least, sum) =
+                products.fold((f64::INFINITY, 0.0), |(lo, sum), p| (lo.min(p), sum + p));
+            if least >= NEIGHBOURHOOD * sum / m.max(1) as f64 {
+                break;
+            }
+            alpha_p *= 0.5;
+            alpha_d *= 0.5;
+        }
+        for (vc, d) in v.iter_mut().zip(&dv) {
+            *vc += alpha_p * d;
+        }
+        for &r in &linked {
+            w[r] += alpha_p * step[pos_eq[r]];
+        }
+        for (lk, d) in lambda.iter_mut().zip(&dl) {
+            *lk += alpha_d * d;
+        }
+        // s = h - G v moves linearly: updated along ds, it stays positive exactly.
+        for (sk, d) in s.iter_mut().zip(&ds) {
+            *sk += alpha_p * d;
+        }
+    }
+    Err(Failure::Numerical {
+        detail: format!("the primal-dual method did not converge in {MAX_ITERATIONS} iterations"),
+    })
+}
 
-    loop {
-        // Centering at t.
-        let mut converged = false;
-        let mut psi = barrier(t, &v, &s_now);
-        for _ in 0..MAX_NEWTON {
-            let norm = residual(t, &v, &s_now, &w, &mut rhs, &mut grad);
-            // The KKT matrix: t hess F + G^T diag(1/s^2) G on the free variables, E.
-            kkt.clear();
-            hessian(sub.time, &v, t, |a, b, h| {
-                if free(a) && free(b) {
-                    kkt.add(pos_var[a], pos_var[b], h);
-                }
-            });
-            for (sk, inv) in s_now.iter().zip(inv_s2.iter_mut()) {
-                *inv = 1.0 / (sk * sk);
-            }
-            for group in groups.windows(2) {
-                let (first, last) = (group[0], group[1]);
-                let width = active.ptr[first + 1] - active.ptr[first];
-                for p in 0..width {
-                    let ca = pos_var[active.col[active.ptr[first] + p]];
-                    for q in 0..=p {
-                        let cb = pos_var[active.col[active.ptr[first] + q]];
-                        let h: f64 = (first..last)
-                            .zip(&inv_s2[first..last])
-                            .map(|(k, inv)| {
-                                let row = active.ptr[k];
-                                active.val[row + p] * active.val[row + q] * inv
-                            })
-                            .sum();
-                        // A column twice in one row meets itself twice off the diagonal.
-                        kkt.add(ca, cb, if ca == cb && p != q { 2.0 * h } else { h });
-                    }
-                }
-            }
-            for r in rhs.iter_mut() {
-                *r = -*r;
-            }
-            solve_kkt(&mut kkt, &rhs, &mut step)?;
-            let dv: Vec<f64> = (0..nv)
-                .map(|c| if free(c) { step[pos_var[c]] } else { 0.0 })
-                .collect();
-            // The Newton decrement dv^T H dv (H: the free block of the KKT matrix).
-            line.fill(0.0);
-            for c in 0..nv {
-                line[pos_var[c]] = dv[c];
-            }
-            kkt.multiply(&line, &mut scratch);
-            let decrement: f64 = (0..nv)
-                .filter(|&c| free(c))
-                .map(|c| dv[c] * scratch[pos_var[c]])
-                .sum::<f64>()
-                .abs();
-            let primal_ok = linked
-                .iter()
-                .all(|&r| rhs[pos_eq[r]].abs() <= 1e-9 * (1.0 + eq.rhs[r].abs()));
-            // Centered: by the decrement, or where the rest of the centering could gain at
-            // most a thousandth of the target gap in duration (at large t rounding limits
-            // the decrement before it reaches DECREMENT).
-            let near = 0.5 * decrement / t <= 1e-3 * settings.gap * duration(sub.time, &v);
-            if primal_ok && (0.5 * decrement <= DECREMENT || near) {
-                converged = true;
-                break;
-            }
-            // Largest step that keeps every slack positive.
-            let mut alpha_max = f64::INFINITY;
-            for (k, &sk) in s_now.iter().enumerate() {
-                let ds = active.dot(k, &dv);
-                if ds > 0.0 {
-                    alpha_max = alpha_max.min(sk / ds);
+/// The largest step alpha with x + alpha dx >= 0 (infinite when dx >= 0).
+fn to_boundary(x: &[f64], dx: &[f64]) -> f64 {
+    x.iter()
+        .zip(dx)
+        .filter(|&(_, &d)| d < 0.0)
+        .map(|(&xk, &d)| -xk / d)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The Newton (KKT) system in the order of a [`Layout`]. The caller fills the variables'
+/// block of `kkt`; [`Newton::factor`] adds E (linked rows, free columns) and the identity
+/// of the fixed variables and factors it with both diagonal blocks regularized;
+/// [`Newton::solve`] solves with that factor, refined against the unregularized matrix.
+struct Newton<'a> {
+    eq: &'a Compressed,
+    linked: &'a [usize],
+    fixed: &'a [Option<f64>],
+    layout: &'a Layout,
+    kkt: SymBand,
+    factor: Option<BandLdlt>,
+    refine: Vec<f64>,
+}
+
+impl Newton<'_> {
+    fn factor(&mut self) -> Result<(), Failure> {
+        let (eq, fixed) = (self.eq, self.fixed);
+        let Layout {
+            pos_var, pos_eq, ..
+        } = self.layout;
+        let free = |c: usize| fixed[c].is_none();
+        for &r in self.linked {
+            for (c, a) in eq.row(r) {
+                if free(c) {
+                    self.kkt.add(pos_eq[r], pos_var[c], a);
                 }
             }
-            let mut alpha = (BOUNDARY_FRACTION * alpha_max).min(1.0);
-            let mut dw = vec![0.0; eq.len()];
-            for &r in &linked {
-                dw[r] = step[pos_eq[r]];
-            }
-            let mut trial_v = v.clone();
-            let mut trial_w = w.clone();
-            // Backtracking: on the residual while E v = e is not met yet (the infeasible
-            // start), on the barrier objective (Armijo) once it is.
-            let mut trial_psi;
-            loop {
-                for c in 0..nv {
-                    trial_v[c] = v[c] + alpha * dv[c];
-                }
-                for r in 0..eq.len() {
-                    trial_w[r] = w[r] + alpha * dw[r];
-                }
-                slacks(&trial_v, &mut s_trial);
-                trial_psi = barrier(t, &trial_v, &s_trial);
-                let accepted = if primal_ok {
-                    trial_psi < psi && trial_psi <= psi - 0.01 * alpha * decrement
-                } else {
-                    trial_psi.is_finite()
-                        && residual(t, &trial_v, &s_trial, &trial_w, &mut scratch, &mut grad)
-                            <= (1.0 - 0.01 * alpha) * norm
-                };
-                if accepted || alpha < 1e-12 {
-                    break;
-                }
-                alpha *= 0.5;
-            }
-            if alpha < 1e-12 {
-                // No decrease that rounding can see: the point is within decrement / 2t
-                // of the center in duration, which is accepted when far below the gap.
-                converged =
-                    primal_ok && 0.5 * decrement / t <= 0.1 * settings.gap * duration(sub.time, &v);
-                break;
-            }
-            v.copy_from_slice(&trial_v);
-            w.copy_from_slice(&trial_w);
-            std::mem::swap(&mut s_now, &mut s_trial);
-            psi = trial_psi;
         }
-        if !converged {
-            return Err(Failure::Numerical {
-                detail: format!(
-                    "a centering did not converge in {MAX_NEWTON} Newton steps at t = {t:.3e}"
-                ),
-            });
+        // Each diagonal entry regularized relative to its own scale: a variable's by its
+        // diagonal, a multiplier's by its row's Schur complement sum_c a_c^2 / H_cc.
+        let diag: Vec<f64> = (0..fixed.len())
+            .map(|c| {
+                self.kkt
+                    .get(pos_var[c], pos_var[c])
+                    .abs()
+                    .max(f64::MIN_POSITIVE)
+            })
+            .collect();
+        for (c, &p) in pos_var.iter().enumerate() {
+            if !free(c) {
+                self.kkt.add(p, p, 1.0);
+            }
         }
-        if m as f64 / t <= settings.gap * duration(sub.time, &v) {
-            return Ok(v);
+        let mut regularized = self.kkt.clone();
+        for (c, &p) in pos_var.iter().enumerate() {
+            if free(c) {
+                regularized.add(p, p, REGULARIZATION * diag[c]);
+            }
         }
-        t *= T_GROWTH;
+        for &r in self.linked {
+            let schur: f64 = eq
+                .row(r)
+                .filter(|&(c, _)| free(c))
+                .map(|(c, a)| a * a / diag[c])
+                .sum();
+            regularized.add(pos_eq[r], pos_eq[r], -REGULARIZATION * schur);
+        }
+        self.factor = Some(regularized.ldlt().map_err(|row| Failure::Numerical {
+            detail: format!("the Newton system has a zero pivot at row {row}"),
+        })?);
+        Ok(())
+    }
+
+    /// Solves K step = rhs with the last factor (of [`Newton::factor`]).
+    fn solve(&mut self, rhs: &[f64], step: &mut [f64]) {
+        let factor = self.factor.as_ref().expect("the Newton system is factored");
+        step.copy_from_slice(rhs);
+        factor.solve(step);
+        for _ in 0..REFINEMENTS {
+            self.kkt.multiply(step, &mut self.refine);
+            for (s, r) in self.refine.iter_mut().zip(rhs) {
+                *s = r - *s;
+            }
+            factor.solve(&mut self.refine);
+            for (s, d) in step.iter_mut().zip(&self.refine) {
+                *s += d;
+            }
+        }
     }
 }
 
@@ -589,13 +704,12 @@ fn gradient(time: &[f64], v: &[f64], out: &mut [f64]) {
     }
 }
 
-/// The Hessian of F, times `t`, entry by entry into `add(a, b, value)` (a >= b counted
-/// once; a = b on the diagonal).
-fn hessian(time: &[f64], v: &[f64], t: f64, mut add: impl FnMut(usize, usize, f64)) {
+/// The Hessian of F entry by entry into `add(a, b, value)` (a >= b counted once; a = b
+/// on the diagonal).
+fn hessian(time: &[f64], v: &[f64], mut add: impl FnMut(usize, usize, f64)) {
     for (i, &c) in time.iter().enumerate() {
         let (p, q) = (v[2 * i].max(0.0).sqrt(), v[2 * i + 2].max(0.0).sqrt());
         let s = p + q;
-        let c = t * c;
         if p > 0.0 {
             add(
                 2 * i,
