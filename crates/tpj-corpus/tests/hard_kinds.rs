@@ -16,7 +16,11 @@
 //! - Dense polylines (100-300 waypoints): the analytic jerk, checked at every sample, can
 //!   peak between two of them, and the servo-rate jerk a drive sees (the mean over the
 //!   period) exceeded the limit by up to 0.05% on four of them until the verification
-//!   checked it too.
+//!   checked it too. Their servo samples fall inside the integration steps (which are cut
+//!   at every waypoint), where the joint jerk curves away from its value at the step ends:
+//!   the verification found it up to 0.09% over the limit there, no dent repaired it, and
+//!   two of them took the uniform slow-down until the integration checked the jerk in the
+//!   middle of its steps as well.
 
 use std::sync::Arc;
 
@@ -24,13 +28,8 @@ use tpj_core::Method;
 use tpj_core::plan::plan_details;
 use tpj_corpus::{Case, Corpus, PathKind, Source};
 
-/// The one corpus case that takes the last resort (a uniform slow-down to 0.9 of the
-/// guide, 8% longer than the convex reference): an open defect of the dents on a dense
-/// polyline, counted by the corpus bench. Any other slow-down fails these tests.
-const SLOWED_DOWN: [&str; 1] = ["ur5e/dense-polyline/1"];
-
-/// Plans every case that `keep` selects and checks it (no uniform slow-down but for
-/// [`SLOWED_DOWN`]); returns how many.
+/// Plans every case that `keep` selects and checks it (no uniform slow-down, T within
+/// `max_ratio` of the torque-only plan); returns how many.
 fn plan_all(keep: impl Fn(&Corpus, &Case) -> bool, max_ratio: f64) -> usize {
     let corpus = Corpus::generate().unwrap_or_else(|e| panic!("{e}"));
     let cases: Vec<&Case> = corpus.cases.iter().filter(|c| keep(&corpus, c)).collect();
@@ -45,9 +44,7 @@ fn plan_all(keep: impl Fn(&Corpus, &Case) -> bool, max_ratio: f64) -> usize {
             .unwrap_or_else(|e| panic!("{}: {e}", case.id));
         assert!(worst <= 1.0 + 1e-6, "{}: {worst} of a limit", case.id);
         let refinement = jerk.refinement.expect("a jerk plan reports its refinement");
-        if !SLOWED_DOWN.contains(&case.id.as_str()) {
-            assert_eq!(refinement.scale, 1.0, "{}: slowed down uniformly", case.id);
-        }
+        assert_eq!(refinement.scale, 1.0, "{}: slowed down uniformly", case.id);
         let ratio = jerk.trajectory.duration() / torque.trajectory.duration();
         assert!(
             (1.0..max_ratio).contains(&ratio),
@@ -84,6 +81,39 @@ fn dense_polylines_keep_the_servo_rate_jerk() {
     // 1.4-1.8 times the torque-limited duration: the corners of a polyline.
     let n = plan_all(dense, 2.0);
     assert_eq!(n, 12, "3 shipped robots x 4 paths");
+}
+
+/// The first tuning-half case on the UR5e (N = 500) of a clamped cubic spline, a dense
+/// polyline and a pick and place: each within 3% of the converged convex reference
+/// (`--method jerk-convex`, tracked and verified the same way), without the slow-down.
+/// Measured 2026-12-24: 1.0027, 1.0288 and 1.0026 of it.
+#[test]
+fn hard_kinds_plan_near_the_convex_reference() {
+    let corpus = Corpus::generate().unwrap_or_else(|e| panic!("{e}"));
+    for id in [
+        "ur5e/cubic-clamped/0",
+        "ur5e/dense-polyline/0",
+        "ur5e/pick-place/0",
+    ] {
+        let case = corpus
+            .cases
+            .iter()
+            .find(|c| c.id == id)
+            .expect("in the corpus");
+        assert_eq!(case.grid_points, 500, "{id}");
+        let robot = corpus.robot(case);
+        let path = Arc::new(case.path.build(robot.dof()).expect("corpus paths build"));
+        let plan = |method| {
+            plan_details(robot, &path, &case.options(method, robot.dof()))
+                .unwrap_or_else(|e| panic!("{id}: {e}"))
+        };
+        let jerk = plan(Method::Jerk);
+        let reference = plan(Method::JerkConvex);
+        let refinement = jerk.refinement.expect("a jerk plan reports its refinement");
+        assert_eq!(refinement.scale, 1.0, "{id}: slowed down uniformly");
+        let ratio = jerk.trajectory.duration() / reference.trajectory.duration();
+        assert!(ratio <= 1.03, "{id}: T / reference T = {ratio}");
+    }
 }
 
 #[test]

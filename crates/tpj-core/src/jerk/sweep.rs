@@ -567,6 +567,32 @@ impl Sweep<'_> {
             (z1, leaving) = self.end_of(z, j, h, p1);
             moved = true;
         }
+        // And in its middle, unless the jerk is well inside the intervals at both ends:
+        // the joint jerk under a constant path jerk curves along the step with the state
+        // and the path's derivatives, and the verification samples it anywhere in a step
+        // (the servo samples fall inside the steps after a cut at a path breakpoint). The
+        // step is re-aimed into the check interval there, as far as the end allows.
+        let clearance = self.problem.tuning.mid_check_clearance;
+        let inside = |j: f64, lo: f64, hi: f64| {
+            let m = clearance * (hi - lo);
+            j >= lo + m && j <= hi - m
+        };
+        if !(inside(j, eta, gamma) && inside(j, eta1, gamma1)) {
+            let mut mid = advance(z, j, 0.5 * (z1.tau - z.tau));
+            self.fill(mid.sigma, scratch);
+            let (mut m_eta, mut m_gamma) = self.jerk_bounds(scratch, pr.check_jerk, &mid)?;
+            if (j < m_eta || j > m_gamma) && lo_j.max(m_eta) <= hi_j.min(m_gamma) {
+                j = j.clamp(lo_j.max(m_eta), hi_j.min(m_gamma));
+                (z1, leaving) = self.end_of(z, j, h, p1);
+                moved = true;
+                mid = advance(z, j, 0.5 * (z1.tau - z.tau));
+                self.fill(mid.sigma, scratch);
+                (m_eta, m_gamma) = self.jerk_bounds(scratch, pr.check_jerk, &mid)?;
+            }
+            if j < m_eta || j > m_gamma {
+                return Err(self.jerk_failure(scratch, &mid, j));
+            }
+        }
         let (c_eta, c_gamma) = self.jerk_bounds(p1, pr.check_jerk, &z1)?;
         if j < c_eta || j > c_gamma {
             return Err(self.jerk_failure(p1, &z1, j));

@@ -128,9 +128,10 @@ pub struct Tuning {
     /// beyond it the profile is above every torque-feasible one (up to the baseline's
     /// discretization).
     pub ceiling_tolerance: f64,
-    /// A step whose path acceleration is at both ends inside the admissible interval by
-    /// this fraction of its width, and whose x is that far below the velocity limits,
-    /// skips the check of its middle.
+    /// A step skips the checks of its middle where both of its ends are this clear of the
+    /// limits: for torque and velocity, the path acceleration inside the admissible
+    /// interval by this fraction of its width and x that far below the velocity limits;
+    /// for the jerk, the path jerk inside the jerk interval by this fraction of its width.
     pub mid_check_clearance: f64,
     /// Halvings of a failing step before its failure counts.
     pub max_halvings: u32,
