@@ -427,7 +427,8 @@ fn refine_target(
     ))
 }
 
-/// The convex reference on [`Tuning::convex_guide_points`] points, solved loosely.
+/// The convex reference on [`Tuning::convex_guide_points`] points (at least
+/// [`Tuning::convex_guide_points_per_piece`] per piece of the path), solved loosely.
 fn coarse_convex_profile(
     robot: &Robot,
     path: &Path,
@@ -435,7 +436,11 @@ fn coarse_convex_profile(
     options: &JerkOptions,
 ) -> Result<convex::ConvexJerk> {
     let tuning = &options.tuning;
-    let coarse = PathConstraints::build(robot, path, limits, tuning.convex_guide_points)?;
+    let pieces = path.breaks().len() - 1;
+    let points = tuning
+        .convex_guide_points
+        .max(tuning.convex_guide_points_per_piece * pieces);
+    let coarse = PathConstraints::build(robot, path, limits, points)?;
     let solve_options = convex::ConvexJerkOptions {
         tolerance: tuning.convex_guide_tolerance,
         jerk_points: tuning.convex_guide_rows,

@@ -51,6 +51,17 @@ pub struct Tuning {
     /// 2.6%, 100 within 3.4%; on the corpus's tuning half 100 and 400 each take the last
     /// resort (on 1 and 5 cases).
     pub convex_guide_points: usize,
+    /// At least this many of those grid points per piece of the path (between two of its
+    /// breakpoints: the waypoints of a waypoint spline, a cubic spline's knots), so that
+    /// the guide resolves what the path does on each piece: a dense polyline of 100-300
+    /// waypoints has more pieces than 200 points resolve. On the dense polylines of the
+    /// corpus's tuning half (18 cases, the only kind with more than 66 pieces), T over the
+    /// reference's median / p95 / max and the planning time over the torque-only plan's
+    /// median read, with 0 (off), 1, 2, 3, 4 and 6: 1.0290 / 1.1308 / 1.1317 and 170x;
+    /// 1.0290 / 1.1104 / 1.1308, 182x; 1.0147 / 1.0356 / 1.0421, 213x; 1.0053 / 1.0269 /
+    /// 1.0421, 244x; 1.0034 / 1.0320 / 1.0421, 283x; 1.0008 / 1.0292 / 1.0421, 375x.
+    /// 3 is where the gain per cost falls off.
+    pub convex_guide_points_per_piece: usize,
     /// Where its jerk rows sit.
     pub convex_guide_rows: JerkPoints,
     /// The relative change of duration at which its sequential subproblems stop (a guide
@@ -160,6 +171,7 @@ impl Tuning {
         guide_penalty: 1.15,
         behind: 0.02,
         convex_guide_points: 200,
+        convex_guide_points_per_piece: 3,
         convex_guide_rows: JerkPoints::Segments,
         convex_guide_tolerance: 1e-2,
         convex_guide_gap: 1e-7,
@@ -208,6 +220,9 @@ impl Tuning {
             "guide_penalty" => self.guide_penalty = parse(name, value)?,
             "behind" => self.behind = parse(name, value)?,
             "convex_guide_points" => self.convex_guide_points = parse(name, value)?,
+            "convex_guide_points_per_piece" => {
+                self.convex_guide_points_per_piece = parse(name, value)?;
+            }
             "convex_guide_tolerance" => self.convex_guide_tolerance = parse(name, value)?,
             "convex_guide_gap" => self.convex_guide_gap = parse(name, value)?,
             "braking_cornered" => self.braking_cornered = parse(name, value)?,
