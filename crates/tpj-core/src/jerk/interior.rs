@@ -67,10 +67,15 @@ const MAX_ITERATIONS: usize = 200;
 /// Fraction of the largest step to the boundary of the slacks, and of the multipliers,
 /// that is taken: the textbook value (Nocedal & Wright, 14.2), not tuned.
 const BOUNDARY_FRACTION: f64 = 0.99;
-/// The wide neighbourhood of the central path that every step stays in: no product
-/// lambda_k s_k below this fraction of their mean (Nocedal & Wright, 14.1: their gamma,
-/// 1e-3), not tuned.
+/// The wide neighbourhood of the central path that a step is kept in (halved until it
+/// is, at most [`NEIGHBOURHOOD_HALVINGS`] times): no product lambda_k s_k below this
+/// fraction of their mean (Nocedal & Wright, 14.1: their gamma, 1e-3), not tuned. On
+/// the shipped short and Fig. 6 paths it rarely binds (0 or 1e-3: the same iterations
+/// within 4%).
 const NEIGHBOURHOOD: f64 = 1e-3;
+/// At most this many halvings of a step for [`NEIGHBOURHOOD`] (a step of 1e-9 of the
+/// Newton direction).
+const NEIGHBOURHOOD_HALVINGS: usize = 30;
 /// The start is first scaled toward rest by this factor (then halved until strictly
 /// inside): a feasible start, such as the last iterate of the sequential programme,
 /// loses only 5% of its speed. On the shipped short and Fig. 6 paths at N = 500 it saves
@@ -569,7 +574,7 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
         let mut alpha_d = (BOUNDARY_FRACTION * to_boundary(&lambda, &dl)).min(1.0);
         // Kept in the wide neighbourhood of the central path: no product lambda_k s_k
         // below NEIGHBOURHOOD times their mean after the step.
-        for _ in 0..30 {
+        for _ in 0..NEIGHBOURHOOD_HALVINGS {
             let products = (0..m).map(|k| (s[k] + alpha_p * ds[k]) * (lambda[k] + alpha_d * dl[k]));
             let (least, sum) =
                 products.fold((f64::INFINITY, 0.0), |(lo, sum), p| (lo.min(p), sum + p));
