@@ -27,7 +27,10 @@
 //! fraction [`BOUNDARY_FRACTION`] of the step to either boundary). Each iteration factors
 //! one Newton matrix, hess F + G^T diag(lambda / s) G bordered by E, and solves with it
 //! twice: the affine direction (complementarity target 0) and the corrector aimed at
-//! sigma mu with sigma = (mu_affine / mu)^3. It stops once E v = e holds, the
+//! sigma mu with sigma = (mu_affine / mu)^3, or sigma = 1 while the dual residual is
+//! worth more than the gap (far from the central path), both with the affine direction's
+//! second-order term. A step is kept in a wide neighbourhood of the central path
+//! ([`NEIGHBOURHOOD`]). It stops once E v = e holds, the
 //! complementarity gap lambda^T s is below [`Settings::gap`] times F, and so is what the
 //! dual residual could change F by. Every row of the jerk-limited problem touches the
 //! variables of one segment (two neighbouring grid points), and F couples neighbours
@@ -69,9 +72,9 @@ const MAX_ITERATIONS: usize = 200;
 const BOUNDARY_FRACTION: f64 = 0.99;
 /// The wide neighbourhood of the central path that a step is kept in (halved until it
 /// is, at most [`NEIGHBOURHOOD_HALVINGS`] times): no product lambda_k s_k below this
-/// fraction of their mean (Nocedal & Wright, 14.1: their gamma, 1e-3), not tuned. On
-/// the shipped short and Fig. 6 paths it rarely binds (0 or 1e-3: the same iterations
-/// within 4%).
+/// fraction of their mean (Nocedal & Wright, 14.1: their gamma, 1e-3), not tuned. It
+/// rarely binds: on the shipped short and Fig. 6 paths the iterations differ by at most
+/// 4% between this and no neighbourhood at all.
 const NEIGHBOURHOOD: f64 = 1e-3;
 /// At most this many halvings of a step for [`NEIGHBOURHOOD`] (a step of 1e-9 of the
 /// Newton direction).
@@ -146,6 +149,11 @@ impl Compressed {
     fn by_runs<'s>(&'s self, runs: &'s [usize]) -> impl Iterator<Item = Run<'s>> + 's {
         runs.windows(2).map(|g| {
             let (first, last) = (g[0], g[1]);
+            debug_assert!(
+                (first..last).all(|k| self.ptr[k + 1] - self.ptr[k]
+                    == self.ptr[first + 1] - self.ptr[first]),
+                "a run's rows have one width"
+            );
             Run {
                 rows: first..last,
                 cols: &self.col[self.ptr[first]..self.ptr[first + 1]],
@@ -376,20 +384,19 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
             }
         }
     }
-    // Scaled at least halfway to rest: every slack is then at least half its value at
-    // v = 0 (and x half its value), whatever the start's own slacks, so even a start on
-    // the boundary (the last iterate) begins well inside.
+    // Scaled toward rest by START_SCALE, then halved until strictly inside: a slack is
+    // then at least 1 - scale of its value at v = 0 whatever the start's own, so even a
+    // start on the boundary (the last iterate) begins inside.
     let base = v.clone();
-    let mut scale = START_SCALE / 0.5;
+    let mut scale = START_SCALE;
     loop {
-        scale *= 0.5;
         for c in (0..nv).filter(|&c| free(c)) {
             v[c] = scale * base[c];
         }
         match rows.iter().find(|&&r| slack(r, &v) <= 0.0) {
             None => break,
             Some(&r) if scale < 1e-15 => return Err(Failure::NoInteriorPoint { row: r }),
-            Some(_) => {}
+            Some(_) => scale *= 0.5,
         }
     }
     // The active inequalities as h_k - g_k v >= 0 over the free variables only (the
@@ -593,7 +600,8 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
         for (lk, d) in lambda.iter_mut().zip(&dl) {
             *lk += alpha_d * d;
         }
-        // s = h - G v moves linearly: updated along ds, it stays positive exactly.
+        // s = h - G v moves linearly: updated along ds it stays positive (and drifts from
+        // h - G v by rounding only).
         for (sk, d) in s.iter_mut().zip(&ds) {
             *sk += alpha_p * d;
         }

@@ -428,7 +428,7 @@ fn refine_target(
 }
 
 /// The convex reference on [`Tuning::convex_guide_points`] points (at least
-/// [`Tuning::convex_guide_points_per_piece`] per piece of the path), solved loosely.
+/// [`Tuning::convex_guide_points_per_piece`] times the path's pieces), solved loosely.
 fn coarse_convex_profile(
     robot: &Robot,
     path: &Path,

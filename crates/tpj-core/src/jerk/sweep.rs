@@ -567,7 +567,9 @@ impl Sweep<'_> {
             (z1, leaving) = self.end_of(z, j, h, p1);
             moved = true;
         }
-        // And in its middle, unless the jerk is well inside the intervals at both ends:
+        // And in its middle, unless the jerk is well inside the intervals at both ends (the
+        // end's interval is that of the first aim: after a re-aim it is not known, and the
+        // middle is checked):
         // the joint jerk under a constant path jerk curves along the step with the state
         // and the path's derivatives, and the verification samples it anywhere in a step
         // (the servo samples fall inside the steps after a cut at a path breakpoint). The
@@ -577,7 +579,7 @@ impl Sweep<'_> {
             let m = clearance * (hi - lo);
             j >= lo + m && j <= hi - m
         };
-        if !(inside(j, eta, gamma) && inside(j, eta1, gamma1)) {
+        if moved || !(inside(j, eta, gamma) && inside(j, eta1, gamma1)) {
             let mut mid = advance(z, j, 0.5 * (z1.tau - z.tau));
             self.fill(mid.sigma, scratch);
             let (mut m_eta, mut m_gamma) = self.jerk_bounds(scratch, pr.check_jerk, &mid)?;

@@ -51,10 +51,11 @@ pub struct Tuning {
     /// 2.6%, 100 within 3.4%; on the corpus's tuning half 100 and 400 each take the last
     /// resort (on 1 and 5 cases).
     pub convex_guide_points: usize,
-    /// At least this many of those grid points per piece of the path (between two of its
-    /// breakpoints: the waypoints of a waypoint spline, a cubic spline's knots), so that
-    /// the guide resolves what the path does on each piece: a dense polyline of 100-300
-    /// waypoints has more pieces than 200 points resolve. On the dense polylines of the
+    /// At least this many of those grid points per piece of the path on average (between
+    /// two of its breakpoints: the waypoints of a waypoint spline, a cubic spline's knots;
+    /// the grid is uniform in s, or on each piece of a cubic spline), so that the guide
+    /// resolves what the path does on its pieces: a dense polyline of 100-300 waypoints
+    /// has more pieces than 200 points resolve. On the dense polylines of the
     /// corpus's tuning half (18 cases, the only kind with more than 66 pieces), T over the
     /// reference's median / p95 / max and the planning time over the torque-only plan's
     /// median read, with 0 (off), 1, 2, 3, 4 and 6: 1.0290 / 1.1308 / 1.1317 and 170x;
