@@ -579,6 +579,8 @@ impl Sweep<'_> {
             let m = clearance * (hi - lo);
             j >= lo + m && j <= hi - m
         };
+        // The middle of the final step once its path data are in `scratch`.
+        let mut middle = None;
         if moved || !(inside(j, eta, gamma) && inside(j, eta1, gamma1)) {
             let mut mid = advance(z, j, 0.5 * (z1.tau - z.tau));
             self.fill(mid.sigma, scratch);
@@ -594,6 +596,7 @@ impl Sweep<'_> {
             if j < m_eta || j > m_gamma {
                 return Err(self.jerk_failure(scratch, &mid, j));
             }
+            middle = Some(mid);
         }
         let (c_eta, c_gamma) = self.jerk_bounds(p1, pr.check_jerk, &z1)?;
         if j < c_eta || j > c_gamma {
@@ -613,15 +616,16 @@ impl Sweep<'_> {
         // limits: the path acceleration of the torque and acceleration limits, sdot of
         // the joint velocity limits.
         let clear = |p: &PointData, z: &Sample, lo: f64, hi: f64| {
-            let m = self.problem.tuning.mid_check_clearance * (hi - lo);
+            let m = clearance * (hi - lo);
             let x_max = p.x_velocity_max_slope(pr.check, 0.0).0;
-            z.a >= lo + m
-                && z.a <= hi - m
-                && z.v * z.v <= (1.0 - self.problem.tuning.mid_check_clearance) * x_max
+            z.a >= lo + m && z.a <= hi - m && z.v * z.v <= (1.0 - clearance) * x_max
         };
         if !(clear(p, z, lo, hi) && clear(p1, &z1, lo1, hi1)) {
-            let mid = advance(z, j, 0.5 * taken);
-            self.fill(mid.sigma, scratch);
+            let mid = middle.unwrap_or_else(|| {
+                let mid = advance(z, j, 0.5 * taken);
+                self.fill(mid.sigma, scratch);
+                mid
+            });
             self.check_torque(scratch, &mid)?;
         }
         let x1 = z1.v * z1.v;
