@@ -81,8 +81,12 @@ const NEIGHBOURHOOD: f64 = 1e-3;
 const NEIGHBOURHOOD_HALVINGS: usize = 30;
 /// The start is first scaled toward rest by this factor (then halved until strictly
 /// inside): a feasible start, such as the last iterate of the sequential programme,
-/// loses only 5% of its speed. On the shipped short and Fig. 6 paths at N = 500 it saves
-/// 8-14% of the iterations over a factor of 0.5 (90-120 per plan against 98-132).
+/// loses only 5% of its speed. Against a factor of 0.5, on the corpus's tuning half
+/// (`cargo bench -p tpj-corpus --bench corpus -- --half tuning --reference`, one run
+/// each, 2026-12-24) the reference's median time is 0.202 s against 0.232 s, its total
+/// 66.3 s against 71.7 s and the coarse convex guides' 5.9 s against 6.3 s, with all 162
+/// converged either way; on the shipped short and Fig. 6 paths at N = 500 it saves 8-14%
+/// of the iterations (90-120 per plan against 98-132).
 const START_SCALE: f64 = 0.9;
 /// Relative regularization of the two diagonal blocks of the KKT matrix.
 const REGULARIZATION: f64 = 1e-13;
