@@ -92,8 +92,14 @@
 //!   threefold per iteration at a jerk sample. No further damping is needed.
 //!
 //! The first linearization point is the torque-limited reachability profile
-//! ([`crate::topp::reachability`]), an upper bound of every feasible x; x̂ is floored at
-//! [`X_HAT_FLOOR`] times its maximum. The iteration stops when the duration changes by
+//! ([`crate::topp::reachability`]), an upper bound of every feasible x, and from rest to
+//! rest at most the motion under the uniform path jerk alone (the path jerk that the
+//! tightest jerk limit allows where the path moves fastest in s, +j, -j, -j, +j for a
+//! quarter of the time each): where the jerk limit dominates, the reachability profile
+//! is up to hundreds of times too fast in x, the first subproblem's tangent at it is far
+//! below J x^{-1/2} at the solution, and the iterates then climb to it at most threefold
+//! in x per iteration (eight subproblems on a 0.13 s move whose torque-only duration is
+//! 5.5 ms, two with the cap). x̂ is floored at [`X_HAT_FLOOR`] times its maximum. The iteration stops when the duration changes by
 //! less than [`ConvexJerkOptions::tolerance`] (relative) between two iterates.
 //!
 //! # Objective
@@ -112,6 +118,7 @@ use crate::topp::convex::Rows;
 use crate::topp::{self, DEG_TOL, Profile};
 
 use super::interior::{self, Subproblem};
+use super::rest_to_rest::{RestToRest, uniform_path_jerk};
 
 /// Where x̂ is below this fraction of its largest value it is raised to it before the
 /// jerk rows are linearized (the tangent stays an inner approximation, see the module
@@ -185,8 +192,7 @@ pub struct ConvexJerk {
     pub newton_iterations: Vec<usize>,
     /// Whether the last relative change of the duration was within the tolerance.
     pub converged: bool,
-    /// Duration of the torque-limited reachability profile (the first linearization
-    /// point), s.
+    /// Duration of the torque-limited reachability profile, s.
     pub torque_duration: f64,
     /// At a cubic rest end (start, end; `None` elsewhere): the joint jerk there, the
     /// largest |q'_j| times the constant path jerk of the end segment, as a fraction of
@@ -293,7 +299,14 @@ pub fn solve_with(
     let static_rows = StaticRows::new(pc, &model, x_start, x_end)?;
     let samples = jerk_samples(pc, path, &model, options.jerk_points);
     let time = model.segment_times(pc.grid());
-    let mut z_hat = first_point(&base);
+    let rest_to_rest = (x_start == 0.0 && x_end == 0.0)
+        .then(|| {
+            let grid = pc.grid();
+            let jerk = uniform_path_jerk(path, grid, jerk_max);
+            RestToRest::new(grid[n - 1] - grid[0], jerk)
+        })
+        .filter(|motion| motion.duration() > 0.0 && motion.duration().is_finite());
+    let mut z_hat = first_point(&base, rest_to_rest.as_ref());
     let mut durations: Vec<f64> = Vec::new();
     let mut newton_iterations = Vec::new();
     let mut converged = false;
@@ -464,16 +477,25 @@ impl Model {
     }
 }
 
-/// The first linearization point as a variable vector: the reachability profile `base`,
-/// u at a grid point the average of its segments' u. It is also the first start point
-/// (the interior-point method scales it into the interior).
-fn first_point(base: &Profile) -> Vec<f64> {
+/// The first linearization point as a variable vector: at each grid point the slower of
+/// the reachability profile `base` (u at a grid point the average of its segments' u)
+/// and, from rest to rest, the motion under the uniform path jerk (`x` and `u` of
+/// `rest_to_rest` there). It is also the first start point (the interior-point method
+/// scales it into the interior).
+fn first_point(base: &Profile, rest_to_rest: Option<&RestToRest>) -> Vec<f64> {
     let n = base.x.len();
     let mut z = vec![0.0; VARS * n];
     for i in 0..n {
         z[col_x(i)] = base.x[i];
         if i > 0 && i < n - 1 {
             z[col_u(i)] = 0.5 * (base.u[i - 1] + base.u[i]);
+        }
+        if let Some(motion) = rest_to_rest {
+            let (x, u) = motion.at(base.s[i] - base.s[0]);
+            if x < base.x[i] {
+                z[col_x(i)] = x;
+                z[col_u(i)] = u;
+            }
         }
     }
     z
@@ -944,7 +966,8 @@ mod tests {
         let static_rows = StaticRows::new(&pc, &model, 0.0, 0.0).unwrap();
         let samples = jerk_samples(&pc, &path, &model, JerkPoints::Segments);
         let time = model.segment_times(pc.grid());
-        let mut z_hat = first_point(&base);
+        // From the reachability profile: the first subproblems, far from the solution.
+        let mut z_hat = first_point(&base, None);
         for iteration in 0..2 {
             let inequalities = static_rows.with_jerk(&samples, &jerk, &z_hat);
             let sub = Subproblem {

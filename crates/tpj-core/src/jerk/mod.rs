@@ -38,6 +38,7 @@
 
 pub mod convex;
 mod interior;
+mod rest_to_rest;
 mod sweep;
 mod target;
 mod tuning;
@@ -54,6 +55,7 @@ use crate::error::{Error, Result};
 use crate::topp::Profile;
 use crate::trajectory::Knot;
 use crate::{LimitKind, Path, Robot, Trajectory};
+use rest_to_rest::{RestToRest, uniform_path_jerk};
 use sweep::{Cause, Direction, Failure, Landing, Outcome, Problem, Sample, Sweep};
 use target::{GuideSddot, Target};
 pub use tuning::Tuning;
@@ -187,7 +189,7 @@ pub fn refine(
         check: &check,
         check_jerk: &check_jerk,
         dt: options.dt,
-        jerk_cap: tuning.jerk_cap_factor * uniform_path_jerk(path, baseline, &options.jerk_max),
+        jerk_cap: tuning.jerk_cap_factor * uniform_path_jerk(path, &baseline.s, &options.jerk_max),
         max_samples: tuning.max_sweep_length * horizon_steps,
         horizon_steps,
         tuning,
@@ -472,27 +474,13 @@ fn convex_guide(profile: &Profile, baseline: &Profile, braking: f64) -> Target {
     Target::with_guide(baseline, guide, GuideSddot::PerSegment, braking)
 }
 
-/// The path jerk that the tightest jerk limit allows where the path moves fastest in s
-/// (1/s^3): min_j J_j / max_s |q'_j(s)| over the baseline's grid, state terms aside.
-fn uniform_path_jerk(path: &Path, baseline: &Profile, jerk_max: &[f64]) -> f64 {
-    let n = path.dof();
-    let mut dq = vec![0.0; n];
-    let mut dq_max = 0.0f64;
-    for &s in &baseline.s {
-        path.eval(s, None, Some(&mut dq), None, None);
-        dq_max = dq.iter().fold(dq_max, |m, d| m.max(d.abs()));
-    }
-    let j_min = jerk_max.iter().copied().fold(f64::INFINITY, f64::min);
-    j_min / dq_max.max(f64::MIN_POSITIVE)
-}
-
-/// The duration of the rest-to-rest move over the path's length L with the path jerk
-/// bounded by [`uniform_path_jerk`] alone (jerk +J, -J, -J, +J for a quarter each):
-/// (32 L / J)^(1/3), s. The jerk-limited plans of the corpus' 36 short moves last 1.002 to
-/// 1.058 times this.
+/// The duration of the rest-to-rest move over the path's length with the path jerk
+/// bounded by [`uniform_path_jerk`] alone on the baseline's grid
+/// ([`RestToRest::duration`]), s. The jerk-limited plans of the corpus' 36 short moves
+/// last 1.002 to 1.058 times this.
 fn jerk_time_floor(path: &Path, baseline: &Profile, jerk_max: &[f64]) -> f64 {
     let length = path.s_end() - path.s_start();
-    (32.0 * length / uniform_path_jerk(path, baseline, jerk_max)).cbrt()
+    RestToRest::new(length, uniform_path_jerk(path, &baseline.s, jerk_max)).duration()
 }
 
 /// The s of the baseline's first interior local minimum (where the stretch that rises
