@@ -15,6 +15,7 @@ use std::sync::Arc;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use robots_dir::robots_dir;
+use tpj_core::jerk::GuideOutcome;
 use tpj_core::metrics::{Peaks, servo_times};
 use tpj_core::{Error, Method, Path, PlanOptions, Robot, Trajectory};
 
@@ -363,7 +364,7 @@ struct Refinement {
     /// Factor on the guide's sdot^2 (1 unless the last resort was taken).
     scale: f64,
     slowed_down: bool,
-    /// Every guide planned, in order, with its wall time.
+    /// Every guide planned, in order, with its scale, wall time and outcome.
     guides: Vec<GuideRun>,
     /// The coarse convex guide's subproblems (0 when it was not needed) and their time.
     convex_iterations: usize,
@@ -373,7 +374,16 @@ struct Refinement {
 #[derive(serde::Serialize)]
 struct GuideRun {
     guide: String,
+    scale: f64,
     ms: f64,
+    /// "planned", "behind" (given up behind a better plan) or "failed".
+    outcome: &'static str,
+    /// The planned duration, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    duration_s: Option<f64>,
+    /// Why it failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    error: Option<String>,
 }
 
 impl Refinement {
@@ -388,9 +398,20 @@ impl Refinement {
             guides: stats
                 .guide_runs
                 .iter()
-                .map(|(g, t)| GuideRun {
-                    guide: format!("{g:?}"),
-                    ms: t * 1e3,
+                .map(|run| {
+                    let (outcome, duration_s, error) = match &run.outcome {
+                        GuideOutcome::Planned { duration } => ("planned", Some(*duration), None),
+                        GuideOutcome::Behind => ("behind", None, None),
+                        GuideOutcome::Failed { error } => ("failed", None, Some(error.clone())),
+                    };
+                    GuideRun {
+                        guide: format!("{:?}", run.guide),
+                        scale: run.scale,
+                        ms: run.seconds * 1e3,
+                        outcome,
+                        duration_s,
+                        error,
+                    }
                 })
                 .collect(),
             convex_iterations: stats.convex_iterations,
@@ -429,7 +450,7 @@ fn text(s: &Summary) -> String {
         let tried: Vec<String> = r
             .guides
             .iter()
-            .map(|g| format!("{} {:.1} ms", g.guide, g.ms))
+            .map(|g| format!("{} {:.1} ms {}", g.guide, g.ms, g.outcome))
             .collect();
         out += &format!(
             "refinement guide {}, {} dents, {} rounds, {} integration steps{}\n\

@@ -1,6 +1,7 @@
 //! `tpj plan --format json` reports what the jerk-limited refinement did: its guide,
 //! dents, rounds, integration steps and whether the last resort (a uniform slow-down)
-//! was taken; the torque method has no refinement. On the shipped default path the jerk
+//! was taken, and every guide planned with its outcome; the torque method has no
+//! refinement. On the shipped default path the jerk
 //! plan needs dents and no slow-down, and it is no faster than the torque-only plan.
 
 use std::process::Command;
@@ -36,4 +37,20 @@ fn plan_json_reports_the_refinement() {
     assert_eq!(r["slowed_down"], false, "{r}");
     assert_eq!(r["scale"], 1.0, "{r}");
     assert!(jerk["duration_s"].as_f64().unwrap() >= torque["duration_s"].as_f64().unwrap());
+    // The guide that gave the result is among those planned, with the plan's duration.
+    let guides = r["guides"].as_array().expect("the guides planned");
+    let winner = guides
+        .iter()
+        .find(|g| g["guide"] == r["guide"] && g["outcome"] == "planned")
+        .unwrap_or_else(|| panic!("{r}"));
+    let planned = winner["duration_s"].as_f64().unwrap();
+    assert!(
+        (planned - jerk["duration_s"].as_f64().unwrap()).abs() < 1e-9,
+        "{winner}"
+    );
+    for g in guides {
+        let outcome = g["outcome"].as_str().unwrap();
+        assert!(["planned", "behind", "failed"].contains(&outcome), "{g}");
+        assert_eq!(g["error"].is_string(), outcome == "failed", "{g}");
+    }
 }

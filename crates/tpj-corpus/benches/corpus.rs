@@ -24,13 +24,12 @@
 //! Duration ratios are against the reference where it was run and converged, and against
 //! the torque-only plan (the lower bound of every jerk-limited plan) always.
 
-use std::io::Write;
 use std::sync::Arc;
 use std::time::Instant;
 
 use clap::Parser;
 use tpj_core::Method;
-use tpj_core::jerk::Tuning;
+use tpj_core::jerk::{GuideOutcome, Tuning};
 use tpj_core::plan::plan_details;
 use tpj_corpus::{Case, Corpus, Half, PathKind};
 
@@ -96,6 +95,10 @@ struct JerkRun {
     rounds: usize,
     /// Guides planned, the coarse convex guide's subproblems and its time (s).
     guides_tried: usize,
+    /// Whether the first guide (the baseline) failed at full scale, and every guide
+    /// planned with its outcome (`Guide=outcome`, `;`-separated).
+    first_failed: bool,
+    outcomes: String,
     convex_iterations: usize,
     convex_seconds: f64,
 }
@@ -222,6 +225,21 @@ fn run_case<'a>(
         jerk.dents = stats.dents.len();
         jerk.rounds = stats.rounds;
         jerk.guides_tried = stats.guide_runs.len();
+        let failed = |o: &GuideOutcome| matches!(o, GuideOutcome::Failed { .. });
+        jerk.first_failed = stats.guide_runs.first().is_some_and(|g| failed(&g.outcome));
+        jerk.outcomes = stats
+            .guide_runs
+            .iter()
+            .map(|g| {
+                let outcome = match g.outcome {
+                    GuideOutcome::Planned { .. } => "planned",
+                    GuideOutcome::Behind => "behind",
+                    GuideOutcome::Failed { .. } => "failed",
+                };
+                format!("{:?}@{}={outcome}", g.guide, g.scale)
+            })
+            .collect::<Vec<_>>()
+            .join(";");
         jerk.convex_iterations = stats.convex_iterations;
         jerk.convex_seconds = stats.convex_seconds;
     }
@@ -281,6 +299,7 @@ fn summary(title: &str, rows: &[&Row]) {
     // The portfolio reached: plans that needed guides beyond the first, and the coarse
     // convex guide among them.
     let more_guides = planned.iter().filter(|r| r.jerk.guides_tried > 1).count();
+    let first_failed = planned.iter().filter(|r| r.jerk.first_failed).count();
     let convex_guide = planned
         .iter()
         .filter(|r| r.jerk.convex_iterations > 0)
@@ -305,7 +324,7 @@ fn summary(title: &str, rows: &[&Row]) {
         .filter(|r| over_reference(r) < 1.0 - 1e-4)
         .count();
     println!(
-        "| {title} | {} | {failed} | {violations} | {slowed} | {more_guides} | {convex_guide} | {reference_behind} | {} | {} | {} | {} |",
+        "| {title} | {} | {failed} | {violations} | {slowed} | {first_failed} | {more_guides} | {convex_guide} | {reference_behind} | {} | {} | {} | {} |",
         rows.len(),
         fmt3(jerk_ms, 1),
         fmt3(time_ratio, 1),
@@ -316,60 +335,87 @@ fn summary(title: &str, rows: &[&Row]) {
 
 fn table_header(first: &str) {
     println!(
-        "| {first} | cases | failed | over a limit | slowed down | more guides | coarse convex | \
-         reference behind | jerk plan, ms | time / torque-only | T / torque-only T | T / reference T |"
+        "| {first} | cases | failed | over a limit | slowed down | baseline failed | more guides | \
+         coarse convex | reference behind | jerk plan, ms | time / torque-only | T / torque-only T | \
+         T / reference T |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
 }
 
-fn write_csv(path: &std::path::Path, rows: &[Row]) -> std::io::Result<()> {
+fn write_csv(path: &std::path::Path, rows: &[Row]) -> Result<(), csv::Error> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;
     }
-    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(
-        f,
-        "id,half,kind,robot,grid,torque_ok,torque_s,torque_T,jerk_ok,jerk_s,jerk_T,jerk_worst,\
-         guide,scale,dents,rounds,guides_tried,convex_iterations,convex_s,reference_ok,reference_s,reference_T,reference_worst,error"
-    )?;
+    let mut f = csv::Writer::from_path(path)?;
+    f.write_record([
+        "id",
+        "half",
+        "kind",
+        "robot",
+        "grid",
+        "torque_ok",
+        "torque_s",
+        "torque_T",
+        "jerk_ok",
+        "jerk_s",
+        "jerk_T",
+        "jerk_worst",
+        "guide",
+        "scale",
+        "dents",
+        "rounds",
+        "guides_tried",
+        "baseline_failed",
+        "guide_outcomes",
+        "convex_iterations",
+        "convex_s",
+        "reference_ok",
+        "reference_s",
+        "reference_T",
+        "reference_worst",
+        "error",
+    ])?;
     for r in rows {
         let c = r.case;
         let reference = r.reference.clone().unwrap_or_default();
         let robot = c.id.split('/').next().unwrap_or("");
-        writeln!(
-            f,
-            "{},{},{},{robot},{},{},{:.6e},{:.6},{},{:.6e},{:.6},{:.7},{},{},{},{},{},{},{:.6e},{},{:.6e},{:.6},{:.7},\"{}\"",
-            c.id,
-            c.half.name(),
-            c.kind.name(),
-            c.grid_points,
-            r.torque.ok,
-            r.torque.seconds,
-            r.torque.duration,
-            r.jerk.run.ok,
-            r.jerk.run.seconds,
-            r.jerk.run.duration,
-            r.jerk.run.worst_fraction,
-            r.jerk.guide,
-            r.jerk.scale,
-            r.jerk.dents,
-            r.jerk.rounds,
-            r.jerk.guides_tried,
-            r.jerk.convex_iterations,
-            r.jerk.convex_seconds,
-            reference.ok,
-            reference.seconds,
-            reference.duration,
-            reference.worst_fraction,
-            [&r.torque.error, &r.jerk.run.error, &reference.error]
-                .iter()
-                .filter(|e| !e.is_empty())
-                .map(|e| e.replace('"', "'"))
-                .collect::<Vec<_>>()
-                .join("; ")
-        )?;
+        let errors = [&r.torque.error, &r.jerk.run.error, &reference.error]
+            .iter()
+            .filter(|e| !e.is_empty())
+            .map(|e| e.as_str())
+            .collect::<Vec<_>>()
+            .join("; ");
+        f.write_record([
+            c.id.clone(),
+            c.half.name().to_string(),
+            c.kind.name().to_string(),
+            robot.to_string(),
+            c.grid_points.to_string(),
+            r.torque.ok.to_string(),
+            format!("{:.6e}", r.torque.seconds),
+            format!("{:.6}", r.torque.duration),
+            r.jerk.run.ok.to_string(),
+            format!("{:.6e}", r.jerk.run.seconds),
+            format!("{:.6}", r.jerk.run.duration),
+            format!("{:.7}", r.jerk.run.worst_fraction),
+            r.jerk.guide.clone(),
+            r.jerk.scale.to_string(),
+            r.jerk.dents.to_string(),
+            r.jerk.rounds.to_string(),
+            r.jerk.guides_tried.to_string(),
+            r.jerk.first_failed.to_string(),
+            r.jerk.outcomes.clone(),
+            r.jerk.convex_iterations.to_string(),
+            format!("{:.6e}", r.jerk.convex_seconds),
+            reference.ok.to_string(),
+            format!("{:.6e}", reference.seconds),
+            format!("{:.6}", reference.duration),
+            format!("{:.7}", reference.worst_fraction),
+            errors,
+        ])?;
     }
-    f.flush()
+    f.flush()?;
+    Ok(())
 }
 
 /// One line per case on stderr while the bench runs.

@@ -115,13 +115,40 @@ pub struct RefineStats {
     /// [`Tuning::step_budget`] times the steps of one sweep over the baseline, so that a plan that
     /// cannot be repaired fails in bounded time.
     pub step_limit: usize,
-    /// Every guide planned, in order, with its wall time in s (integration, dents and
-    /// verification; a guide that gave up or failed is listed too), over all scales.
-    pub guide_runs: Vec<(Guide, f64)>,
+    /// Every guide planned, in order, over all scales: what became of it and its time.
+    pub guide_runs: Vec<GuideRun>,
     /// The convex subproblems of the coarse convex guide (0 when it was not needed) and
     /// their wall time, s.
     pub convex_iterations: usize,
     pub convex_seconds: f64,
+    /// Set when the guide being planned gives up behind the best plan so far.
+    fell_behind: bool,
+}
+
+/// One guide planned by [`refine`] (an entry of [`RefineStats::guide_runs`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GuideRun {
+    pub guide: Guide,
+    /// The factor on the baseline's x it was planned at ([`RefineStats::scale`]).
+    pub scale: f64,
+    /// Wall time, s: integration, dents and verification (the coarse convex profile's
+    /// own is [`RefineStats::convex_seconds`]).
+    pub seconds: f64,
+    pub outcome: GuideOutcome,
+}
+
+/// What became of a guide.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GuideOutcome {
+    /// Planned and verified: the duration of its trajectory, s.
+    Planned { duration: f64 },
+    /// Given up as soon as it fell behind the best plan so far ([`Tuning::behind`]): the
+    /// pruning of the portfolio, not a failure.
+    Behind,
+    /// It failed: no dent made the integration pass, the repairs of the verification did
+    /// not converge, its step budget ran out, or the coarse convex guide's convex
+    /// problem failed. The error.
+    Failed { error: String },
 }
 
 fn shrink(limits: &Limits, margin: f64) -> Limits {
@@ -196,9 +223,9 @@ pub fn refine(
     };
     let mut stats = RefineStats::default();
     let mut failure = None;
-    // The coarse convex profile, solved when a guide first needs it (None inside: it
-    // cannot be had).
-    let mut coarse_convex: Option<Option<Profile>> = None;
+    // The coarse convex profile, solved when a guide first needs it (or why it cannot be
+    // had).
+    let mut coarse_convex: Option<std::result::Result<Profile, String>> = None;
     let baseline_braking = if options.baseline_jerk_limited {
         tuning.braking_jerk_limited
     } else {
@@ -228,18 +255,28 @@ pub fn refine(
                     time * mean_velocity(&scaled),
                     tuning.braking_cornered,
                 ),
-                // A convex guide that cannot be had (the coarse problem fails) is skipped.
+                // A convex guide that cannot be had (the coarse problem fails) fails.
                 Guide::CoarseConvex { braking } => {
                     let profile = coarse_convex.get_or_insert_with(|| {
                         let started = Instant::now();
-                        let solved = coarse_convex_profile(robot, path, limits, options).ok();
+                        let solved = coarse_convex_profile(robot, path, limits, options);
                         stats.convex_seconds = started.elapsed().as_secs_f64();
                         stats.convex_iterations = solved.as_ref().map_or(0, |c| c.iterations);
-                        solved.map(|c| c.profile)
+                        solved.map(|c| c.profile).map_err(|e| e.to_string())
                     });
                     match profile {
-                        Some(profile) => convex_guide(profile, &scaled, braking),
-                        None => continue,
+                        Ok(profile) => convex_guide(profile, &scaled, braking),
+                        Err(error) => {
+                            stats.guide_runs.push(GuideRun {
+                                guide,
+                                scale,
+                                seconds: 0.0,
+                                outcome: GuideOutcome::Failed {
+                                    error: format!("the coarse convex profile: {error}"),
+                                },
+                            });
+                            continue;
+                        }
                     }
                 }
             };
@@ -261,9 +298,21 @@ pub fn refine(
                 robot, path, limits, &problem, &bound, target, options, &mut run,
             );
             stats.steps = run.steps;
-            stats
-                .guide_runs
-                .push((guide, started.elapsed().as_secs_f64()));
+            let outcome = match &result {
+                Ok(t) => GuideOutcome::Planned {
+                    duration: t.duration(),
+                },
+                Err(_) if run.fell_behind => GuideOutcome::Behind,
+                Err(e) => GuideOutcome::Failed {
+                    error: e.to_string(),
+                },
+            };
+            stats.guide_runs.push(GuideRun {
+                guide,
+                scale,
+                seconds: started.elapsed().as_secs_f64(),
+                outcome,
+            });
             match result {
                 Ok(t)
                     if best
@@ -617,6 +666,7 @@ fn sweep_with_repair(
         if let Some(z) = samples.last()
             && bound.behind(direction, z, s_last)
         {
+            stats.fell_behind = true;
             return Err(infeasible(
                 baseline,
                 s_last,
