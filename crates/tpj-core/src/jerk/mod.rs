@@ -63,7 +63,10 @@ pub use tuning::Tuning;
 /// A profile the integration tracks (below the baseline; dents lower it further).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Guide {
-    /// The torque-limited baseline itself.
+    /// The torque-limited baseline itself; from rest to rest, where the rest-to-rest
+    /// motion under the uniform path jerk (`rest_to_rest`) takes longer than the
+    /// baseline, the baseline capped by that motion, tracked as a jerk-limited profile
+    /// ([`Tuning::braking_jerk_limited`]).
     #[default]
     Baseline,
     /// The baseline with the humps cut off that the path covers in `time` s at its mean
@@ -196,9 +199,11 @@ pub fn refine(
     // sweep over the path: at least the baseline's duration, and at least the time of the
     // rest-to-rest move under the jerk limit alone, which on short moves is the longer one
     // by up to 20x (and the baseline's duration alone cut their sweeps off).
-    let horizon = baseline
-        .duration()
-        .max(jerk_time_floor(path, baseline, &options.jerk_max));
+    let rest_to_rest = RestToRest::new(
+        path.s_end() - path.s_start(),
+        uniform_path_jerk(path, &baseline.s, &options.jerk_max),
+    );
+    let horizon = baseline.duration().max(rest_to_rest.duration());
     let horizon_steps = ((horizon / options.dt).min(max_sweep_steps) as usize).max(1);
     let plan = shrink(limits, tuning.limit_margin);
     let check = shrink(limits, 0.5 * tuning.limit_margin);
@@ -231,6 +236,15 @@ pub fn refine(
     } else {
         tuning.braking_cornered
     };
+    // From rest to rest, the duration of the rest-to-rest motion under the uniform path
+    // jerk estimates what a move dominated by the jerk limit lasts (no bound: the path
+    // jerk allowed is larger where |q'| is below its largest).
+    let at_rest = options.sdot_start == 0.0 && options.sdot_end == 0.0;
+    let jerk_estimate = if at_rest {
+        rest_to_rest.duration()
+    } else {
+        0.0
+    };
     for &scale in &tuning.global_scales {
         stats.scale = scale;
         let scaled = Profile {
@@ -243,12 +257,30 @@ pub fn refine(
         let mut best: Option<(Trajectory, RefineStats)> = None;
         for guide in tuning.guides {
             if let Some((b, r)) = &best
-                && (b.duration() <= tuning.guide_penalty * scaled.duration()
+                && (b.duration() <= tuning.guide_penalty * scaled.duration().max(jerk_estimate)
                     || (matches!(guide, Guide::CoarseConvex { .. }) && r.dents.is_empty()))
             {
                 continue;
             }
             let target = match guide {
+                // A move that the rest-to-rest motion takes longer than the torque-limited
+                // baseline is dominated by the jerk limit: the baseline, hundreds of times
+                // too fast in x there, is capped by that motion, a jerk-limited profile.
+                Guide::Baseline
+                    if at_rest
+                        && !options.baseline_jerk_limited
+                        && rest_to_rest.duration() > scaled.duration() =>
+                {
+                    let x = (scaled.s.iter().zip(&scaled.x))
+                        .map(|(&s, &x)| rest_to_rest.at(s - path.s_start()).0.min(x))
+                        .collect();
+                    Target::with_guide(
+                        &scaled,
+                        x,
+                        GuideSddot::Interpolated,
+                        tuning.braking_jerk_limited,
+                    )
+                }
                 Guide::Baseline => Target::new(&scaled, 0.0, baseline_braking),
                 Guide::Opened { time } => Target::new(
                     &scaled,
@@ -521,15 +553,6 @@ fn convex_guide(profile: &Profile, baseline: &Profile, braking: f64) -> Target {
     // Its sddot stays per segment: interpolated, one of the shipped plans (ur5e_pick,
     // cubic spline) failed at a dent and came out 13% longer.
     Target::with_guide(baseline, guide, GuideSddot::PerSegment, braking)
-}
-
-/// The duration of the rest-to-rest move over the path's length with the path jerk
-/// bounded by [`uniform_path_jerk`] alone on the baseline's grid
-/// ([`RestToRest::duration`]), s. The jerk-limited plans of the corpus' 36 short moves
-/// last 1.002 to 1.058 times this.
-fn jerk_time_floor(path: &Path, baseline: &Profile, jerk_max: &[f64]) -> f64 {
-    let length = path.s_end() - path.s_start();
-    RestToRest::new(length, uniform_path_jerk(path, &baseline.s, jerk_max)).duration()
 }
 
 /// The s of the baseline's first interior local minimum (where the stretch that rises

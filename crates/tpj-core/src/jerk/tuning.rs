@@ -34,7 +34,9 @@ pub struct Tuning {
     /// both.
     pub guides: [Guide; 5],
     /// The guides after the first are planned only when the first comes out more than
-    /// this factor slower than the baseline: where the jerk limit costs that much, the
+    /// this factor slower than the baseline (from rest to rest, than the longer of the
+    /// baseline and the rest-to-rest motion under the uniform path jerk, which is what a
+    /// move dominated by the jerk limit costs): where the jerk limit costs that much, the
     /// baseline has humps the jerk-limited profile cannot follow, which is where the
     /// others won (the shipped pick-and-place paths, 1.17-1.6x, 0.5-12% shorter plans); on
     /// 56 random smooth paths (1.01-1.13x) they never won and doubled the planning time.
