@@ -70,6 +70,8 @@ const SCP_MAX: usize = 10;
 
 /// One benchmark problem: a robot, a path and the limits both planners get.
 struct Case {
+    /// The corpus case's id, or `random/<index>`.
+    name: String,
     robot_name: String,
     /// Whether the limits include joint accelerations.
     accelerations: bool,
@@ -149,6 +151,7 @@ fn cases(count: usize) -> Vec<Case> {
                 ..PlanOptions::default()
             };
             Case {
+                name: format!("random/{i}"),
                 robot_name: (*name).to_owned(),
                 accelerations,
                 robot: robot.clone(),
@@ -173,6 +176,7 @@ fn corpus_cases(count: usize, grid: usize, half: Option<&str>) -> Vec<Case> {
             let path = Arc::new(c.path.build(robot.dof()).expect("corpus paths build"));
             let options = c.options(Method::Torque, robot.dof());
             Case {
+                name: c.id.clone(),
                 robot_name: corpus.robots[c.robot].0.name.to_owned(),
                 accelerations: false,
                 limits: options.limits(&robot).expect("limits"),
@@ -634,6 +638,35 @@ fn compare_row(label: &str, a: &Column, b: &Column, keep: &dyn Fn(usize) -> bool
     )
 }
 
+/// The markdown table of the `count` paths where tpj's column `a` is longest against
+/// copp's `b` (T tpj / copp, of the paths both planned), with both times and whether
+/// copp's profile keeps every limit at every 1 kHz sample.
+fn worst_table(label: &str, a: &Column, b: &Column, cases: &[Case], count: usize) -> String {
+    let mut both: Vec<(usize, Run, Run)> = (0..a.runs.len())
+        .filter_map(|i| Some((i, a.runs[i]?, b.runs[i]?)))
+        .collect();
+    both.sort_by(|x, y| (y.1.duration / y.2.duration).total_cmp(&(x.1.duration / x.2.duration)));
+    let mut out = format!(
+        "{label}, the {count} paths with the largest T tpj / copp:\n\n| path | tpj time | copp \
+         time | tpj T | copp T | T tpj / copp - 1 | copp within every limit at 1 kHz |\n\
+         |---|---:|---:|---:|---:|---:|---|\n"
+    );
+    for (i, x, y) in both.iter().take(count) {
+        out += &format!(
+            "| {} | {} | {} | {:.4} s | {:.4} s | {:+.3}% | {} |\n",
+            cases[*i].name,
+            fmt_time(x.seconds),
+            fmt_time(y.seconds),
+            x.duration,
+            y.duration,
+            (x.duration / y.duration - 1.0) * 100.0,
+            y.usage
+                .map_or("-", |u| if u.within() { "yes" } else { "no" }),
+        );
+    }
+    out
+}
+
 /// One markdown row of the 1 kHz limit check of a jerk-limited column.
 fn usage_row(c: &Column) -> String {
     let used: Vec<Usage> = c.runs.iter().flatten().filter_map(|r| r.usage).collect();
@@ -870,6 +903,9 @@ fn main() {
         println!("{}", usage_row(c));
     }
     println!();
+    for (label, a, b) in pairs.iter().skip(1) {
+        println!("{}", worst_table(label, a, b, &cases, 10));
+    }
     for c in thirds.iter().skip(1).filter(|c| c.name.starts_with("copp")) {
         let runs: Vec<&Run> = c.runs.iter().flatten().collect();
         let med = |f: &dyn Fn(&Run) -> f64| median(runs.iter().map(|r| f(r)).collect());
