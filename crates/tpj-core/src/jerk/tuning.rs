@@ -65,7 +65,13 @@ pub struct Tuning {
     /// 1.0421, 244x; 1.0034 / 1.0320 / 1.0421, 283x; 1.0008 / 1.0292 / 1.0421, 375x.
     /// 3 is where the gain per cost falls off.
     pub convex_guide_points_per_piece: usize,
-    /// Where its jerk rows sit.
+    /// Where its jerk rows sit ([`JerkPoints`]). On the corpus's tuning half (against the
+    /// same reference, one run each, 2026-12-24) T over the reference's median / p95 / max
+    /// and the planning time over the torque-only plan's median / p95 read: with
+    /// `Segments` 1.0015 / 1.0154 / 1.0421 and 31.6x / 397x; with `SegmentEnds` 1.0016 /
+    /// 1.0154 / 1.0421 and 30.3x / 312x (dense polylines 16% faster to plan, their p95
+    /// 1.0305 against 1.0269, pick and place 1.0029 against 1.0018 at the median); with
+    /// `Midpoints`, blind to the jumps of du/ds, one dense polyline fails.
     pub convex_guide_rows: JerkPoints,
     /// The relative change of duration at which its sequential subproblems stop (a guide
     /// needs the shape, not the last 1e-4).
@@ -210,7 +216,8 @@ impl Tuning {
     /// Sets the field `name` (as spelled in this struct) to `value`, parsed as its type:
     /// how a study of the planner overrides one constant (the corpus bench's `--tune`).
     /// The guides are set as a whole by `guides=baseline,coarse-convex:0.7,opened:0.2,...`
-    /// (exactly five). Errors name the field or the value.
+    /// (exactly five), `convex_guide_rows` by `segments`, `midpoints` or `segment-ends`.
+    /// Errors name the field or the value.
     pub fn set(&mut self, name: &str, value: &str) -> Result<(), String> {
         fn parse<T: std::str::FromStr>(name: &str, value: &str) -> Result<T, String> {
             value
@@ -255,6 +262,19 @@ impl Tuning {
             "settle_gap" => self.settle_gap = parse(name, value)?,
             "settle_steps" => self.settle_steps = parse(name, value)?,
             "guides" => self.guides = parse_guides(value)?,
+            "convex_guide_rows" => {
+                self.convex_guide_rows = match value {
+                    "segments" => JerkPoints::Segments,
+                    "midpoints" => JerkPoints::Midpoints,
+                    "segment-ends" => JerkPoints::SegmentEnds,
+                    _ => {
+                        return Err(format!(
+                            "--tune convex_guide_rows={value}: not segments, midpoints or \
+                             segment-ends"
+                        ));
+                    }
+                };
+            }
             _ => return Err(format!("--tune {name}: no such constant in jerk::Tuning")),
         }
         Ok(())
@@ -323,6 +343,9 @@ mod tests {
         assert!(error("kapa", "1").contains("no such constant"));
         assert!(error("lookahead", "1.5").contains("lookahead"));
         assert!(error("guides", "baseline").contains("exactly 5"));
+        t.set("convex_guide_rows", "midpoints").unwrap();
+        assert_eq!(t.convex_guide_rows, super::JerkPoints::Midpoints);
+        assert!(error("convex_guide_rows", "ends").contains("segment-ends"));
         assert!(error("guides", "baseline,fast,opened:1,opened:2,opened:3").contains("fast"));
     }
 }
