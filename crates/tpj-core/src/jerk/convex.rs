@@ -99,8 +99,9 @@
 //! is up to hundreds of times too fast in x, the first subproblem's tangent at it is far
 //! below J x^{-1/2} at the solution, and the iterates then climb to it at most threefold
 //! in x per iteration (eight subproblems on a 0.13 s move whose torque-only duration is
-//! 5.5 ms, two with the cap). x̂ is floored at [`X_HAT_FLOOR`] times its maximum. The iteration stops when the duration changes by
-//! less than [`ConvexJerkOptions::tolerance`] (relative) between two iterates.
+//! 5.5 ms, two with the cap). x̂ is floored at [`X_HAT_FLOOR`] times its maximum. The
+//! iteration stops when the duration changes by less than
+//! [`ConvexJerkOptions::tolerance`] (relative) between two iterates.
 //!
 //! # Objective
 //!

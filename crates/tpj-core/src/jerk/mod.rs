@@ -5,11 +5,12 @@
 //!
 //! 1. **Target.** The torque-limited baseline x*(s), the envelope of every
 //!    torque-feasible profile ([`crate::topp::reachable_envelope`]), bounds each of them
-//!    from above; it is the `target::Target` that the integration tracks. Where the
-//!    jerk limit costs much ([`Tuning::guide_penalty`]) other [`Guide`]s are planned too: the
-//!    convex reference on a coarse grid, and the baseline with its narrow humps cut off;
-//!    each gives up when it falls behind the best one so far, the shortest result is
-//!    kept.
+//!    from above; it is the `target::Target` that the integration tracks (on a move
+//!    dominated by the jerk limit, capped by the rest-to-rest motion under the uniform
+//!    path jerk, `rest_to_rest`). Where the jerk limit costs much
+//!    ([`Tuning::guide_penalty`]) other [`Guide`]s are planned too: the convex reference
+//!    on a coarse grid, and the baseline with its narrow humps cut off; each gives up
+//!    when it falls behind the best one so far, the shortest result is kept.
 //! 2. **Bounded-jerk integration** (`sweep`): in time, with a constant path jerk on
 //!    every step of `dt` (by default the servo period), each step tracking the target
 //!    as closely as the torque interval [beta, alpha] and the jerk interval [eta, gamma]
