@@ -119,7 +119,7 @@ use crate::topp::convex::Rows;
 use crate::topp::{self, DEG_TOL, Profile};
 
 use super::interior::{self, Subproblem};
-use super::rest_to_rest::{RestToRest, uniform_path_jerk};
+use super::rest_to_rest::RestToRest;
 
 /// Where x̂ is below this fraction of its largest value it is raised to it before the
 /// jerk rows are linearized (the tangent stays an inner approximation, see the module
@@ -301,11 +301,7 @@ pub fn solve_with(
     let samples = jerk_samples(pc, path, &model, options.jerk_points);
     let time = model.segment_times(pc.grid());
     let rest_to_rest = (x_start == 0.0 && x_end == 0.0)
-        .then(|| {
-            let grid = pc.grid();
-            let jerk = uniform_path_jerk(path, grid, jerk_max);
-            RestToRest::new(grid[n - 1] - grid[0], jerk)
-        })
+        .then(|| RestToRest::along(path, pc.grid(), jerk_max))
         .filter(|motion| motion.duration() > 0.0 && motion.duration().is_finite());
     let mut z_hat = first_point(&base, rest_to_rest.as_ref());
     let mut durations: Vec<f64> = Vec::new();

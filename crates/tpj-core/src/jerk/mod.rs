@@ -56,7 +56,7 @@ use crate::error::{Error, Result};
 use crate::topp::Profile;
 use crate::trajectory::Knot;
 use crate::{LimitKind, Path, Robot, Trajectory};
-use rest_to_rest::{RestToRest, uniform_path_jerk};
+use rest_to_rest::RestToRest;
 use sweep::{Cause, Direction, Failure, Landing, Outcome, Problem, Sample, Sweep};
 use target::{GuideSddot, Target};
 pub use tuning::Tuning;
@@ -200,8 +200,7 @@ pub fn refine(
     // sweep over the path: at least the baseline's duration, and at least the time of the
     // rest-to-rest move under the jerk limit alone, which on short moves is the longer one
     // by up to 20x (and the baseline's duration alone cut their sweeps off).
-    let path_jerk = uniform_path_jerk(path, &baseline.s, &options.jerk_max);
-    let rest_to_rest = RestToRest::new(path.s_end() - path.s_start(), path_jerk);
+    let rest_to_rest = RestToRest::along(path, &baseline.s, &options.jerk_max);
     let horizon = baseline.duration().max(rest_to_rest.duration());
     let horizon_steps = ((horizon / options.dt).min(max_sweep_steps) as usize).max(1);
     let plan = shrink(limits, tuning.limit_margin);
@@ -220,7 +219,7 @@ pub fn refine(
         check: &check,
         check_jerk: &check_jerk,
         dt: options.dt,
-        jerk_cap: tuning.jerk_cap_factor * path_jerk,
+        jerk_cap: tuning.jerk_cap_factor * rest_to_rest.jerk(),
         max_samples: tuning.max_sweep_length * horizon_steps,
         horizon_steps,
         tuning,

@@ -7,7 +7,7 @@ use crate::Path;
 
 /// The path jerk that the tightest jerk limit allows where the path moves fastest in s
 /// (1/s^3): min_j J_j / max |q'_j(s)| over the points `grid`, state terms aside.
-pub(crate) fn uniform_path_jerk(path: &Path, grid: &[f64], jerk_max: &[f64]) -> f64 {
+fn uniform_path_jerk(path: &Path, grid: &[f64], jerk_max: &[f64]) -> f64 {
     let mut dq = vec![0.0; path.dof()];
     let mut dq_max = 0.0f64;
     for &s in grid {
@@ -28,8 +28,23 @@ pub(crate) struct RestToRest {
 }
 
 impl RestToRest {
-    pub(crate) fn new(length: f64, jerk: f64) -> RestToRest {
+    #[cfg(test)]
+    fn new(length: f64, jerk: f64) -> RestToRest {
         RestToRest { length, jerk }
+    }
+
+    /// The motion over the whole of `path` under its uniform path jerk, the largest |q'|
+    /// taken at the points `grid` (the planning grid).
+    pub(crate) fn along(path: &Path, grid: &[f64], jerk_max: &[f64]) -> RestToRest {
+        RestToRest {
+            length: path.s_end() - path.s_start(),
+            jerk: uniform_path_jerk(path, grid, jerk_max),
+        }
+    }
+
+    /// The path jerk bound j, 1/s^3.
+    pub(crate) fn jerk(&self) -> f64 {
+        self.jerk
     }
 
     /// Its duration T = (32 L / j)^(1/3), s.
