@@ -79,7 +79,8 @@
 // It tracked the convex reference solved on a coarse grid.
 #define TPJ_GUIDE_COARSE_CONVEX 2
 
-// It tracked the baseline with its narrow humps cut off.
+// Reserved: the baseline with its narrow humps cut off, a guide of tpj 0.2 that is no
+// longer planned and never reported.
 #define TPJ_GUIDE_OPENED 3
 
 // Largest number of joints of a robot, and the length of the per-joint arrays of

@@ -18,7 +18,8 @@ pub const TPJ_GUIDE_NONE: u32 = 0;
 pub const TPJ_GUIDE_BASELINE: u32 = 1;
 /// It tracked the convex reference solved on a coarse grid.
 pub const TPJ_GUIDE_COARSE_CONVEX: u32 = 2;
-/// It tracked the baseline with its narrow humps cut off.
+/// Reserved: the baseline with its narrow humps cut off, a guide of tpj 0.2 that is no
+/// longer planned and never reported.
 pub const TPJ_GUIDE_OPENED: u32 = 3;
 
 /// What `tpj_plan` did, filled by `tpj_trajectory_plan_report`. Times are wall clock, s.
@@ -96,7 +97,6 @@ impl TpjPlanReport {
             report.guide = match r.guide {
                 Guide::Baseline => TPJ_GUIDE_BASELINE,
                 Guide::CoarseConvex { .. } => TPJ_GUIDE_COARSE_CONVEX,
-                Guide::Opened { .. } => TPJ_GUIDE_OPENED,
             };
             report.guides_tried = count(r.guide_runs.len());
             report.convex_iterations = report

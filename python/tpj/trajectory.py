@@ -55,8 +55,8 @@ class Stats:
 @dataclass(frozen=True)
 class PlanReport:
     """What the planner did (tpj_trajectory_plan_report): the guide kept (``"none"``,
-    ``"baseline"``, ``"coarse-convex"``, ``"opened"``), counts, the slow-down factor (1
-    unless the last resort was taken) and the time of each stage, s."""
+    ``"baseline"``, ``"coarse-convex"``), counts, the slow-down factor (1 unless the last
+    resort was taken) and the time of each stage, s."""
 
     guide: str
     guides_tried: int
@@ -77,7 +77,6 @@ _GUIDES = {
     lib.TPJ_GUIDE_NONE: "none",
     lib.TPJ_GUIDE_BASELINE: "baseline",
     lib.TPJ_GUIDE_COARSE_CONVEX: "coarse-convex",
-    lib.TPJ_GUIDE_OPENED: "opened",
 }
 
 

@@ -79,7 +79,7 @@ int main(int argc, char **argv) {
     TpjTrajectory *jerk = plan(robot, path, TPJ_METHOD_JERK, dof);
     r = report_of(jerk);
     check_times("jerk", jerk, &r);
-    CHECK(r.guide != TPJ_GUIDE_NONE && r.guide <= TPJ_GUIDE_OPENED && r.guides_tried >= 1 &&
+    CHECK(r.guide != TPJ_GUIDE_NONE && r.guide <= TPJ_GUIDE_COARSE_CONVEX && r.guides_tried >= 1 &&
               r.integration_steps > 0 && r.rounds >= 1 && r.refinement_time > 0.0 &&
               r.reference_time == 0.0 && r.slowdown == 1.0,
           "jerk: guide %u, %u tried, %u rounds, %llu steps, refinement %g s, slowdown %g", r.guide,

@@ -132,7 +132,6 @@ pub fn figure(torque: &PlanDetails, jerk: &PlanDetails, convex: &PlanDetails) ->
         .map_or(Guide::Baseline, |r| r.guide)
     {
         Guide::Baseline => "the baseline itself".to_string(),
-        Guide::Opened { time } => format!("the baseline's humps under {time} s cut off"),
         Guide::CoarseConvex { .. } => "the convex reference on a coarse grid".to_string(),
     };
     let mut panel = Panel::new(

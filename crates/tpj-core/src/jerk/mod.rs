@@ -8,9 +8,10 @@
 //!    from above; it is the `target::Target` that the integration tracks (on a move
 //!    dominated by the jerk limit, capped by the rest-to-rest motion under the uniform
 //!    path jerk, `rest_to_rest`). Where the jerk limit costs much
-//!    ([`Tuning::guide_penalty`]) other [`Guide`]s are planned too: the convex reference
-//!    on a coarse grid, and the baseline with its narrow humps cut off; each gives up
-//!    when it falls behind the best one so far, the shortest result is kept.
+//!    ([`Tuning::guide_penalty`]) the convex reference solved on a coarse grid is
+//!    planned as a guide too ([`Guide::CoarseConvex`]), tracked with two braking
+//!    shares; each gives up when it falls behind the best one so far, the shortest
+//!    result is kept.
 //! 2. **Bounded-jerk integration** (`sweep`): in time, with a constant path jerk on
 //!    every step of `dt` (by default the servo period), each step tracking the target
 //!    as closely as the torque interval [beta, alpha] and the jerk interval [eta, gamma]
@@ -70,9 +71,6 @@ pub enum Guide {
     /// ([`Tuning::braking_jerk_limited`]).
     #[default]
     Baseline,
-    /// The baseline with the humps cut off that the path covers in `time` s at its mean
-    /// velocity (a morphological opening, `target::Target::new`).
-    Opened { time: f64 },
     /// The convex reference ([`convex`]) solved loosely on a coarse grid
     /// ([`Tuning::convex_guide_points`]), below the baseline, tracked with the lookahead planning
     /// with `braking` of the braking rate (`Target::lookahead_braking`).
@@ -279,12 +277,7 @@ pub fn refine(
                         tuning.braking_jerk_limited,
                     )
                 }
-                Guide::Baseline => Target::new(&scaled, 0.0, baseline_braking),
-                Guide::Opened { time } => Target::new(
-                    &scaled,
-                    time * mean_velocity(&scaled),
-                    tuning.braking_cornered,
-                ),
+                Guide::Baseline => Target::new(&scaled, baseline_braking),
                 // A convex guide that cannot be had (the coarse problem fails) fails.
                 Guide::CoarseConvex { braking } => {
                     let profile = coarse_convex.get_or_insert_with(|| {
@@ -560,11 +553,6 @@ fn first_valley(baseline: &Profile) -> f64 {
     (1..x.len() - 1)
         .find(|&i| x[i] <= x[i - 1] && x[i] < x[i + 1])
         .map_or(baseline.s[x.len() - 1], |i| baseline.s[i])
-}
-
-/// The mean path velocity of a profile, 1/s.
-fn mean_velocity(profile: &Profile) -> f64 {
-    profile.x.iter().map(|x| x.max(0.0).sqrt()).sum::<f64>() / profile.x.len() as f64
 }
 
 fn grid_spacing(baseline: &Profile) -> f64 {

@@ -731,12 +731,18 @@ impl Sweep<'_> {
         if s0 < landing.first_s() {
             return None;
         }
-        let (xb, _) = landing.at(s0);
-        if (z.v * z.v - xb).abs() > self.problem.tuning.landing_gap * xb {
-            return None;
-        }
         let dt = self.problem.dt;
         let (eta0, gamma0) = self.jerk_bounds(p, self.problem.plan_jerk, z).ok()?;
+        // Only where the landing profile is within what a bridge can reach: over both of
+        // its steps (at most 2 H) the path velocity moves by at most 2 H |a| + 2 H^2 j
+        // with |j| <= the larger jerk bound here, and the landing profile's by about
+        // 2 H |a_b|.
+        let (xb, ab) = landing.at(s0);
+        let bridge = 2.0 * self.problem.tuning.landing_steps * dt;
+        let jerk = eta0.abs().max(gamma0.abs());
+        if (xb.sqrt() - z.v).abs() > bridge * (z.a.abs() + ab.abs() + 0.5 * jerk * bridge) {
+            return None;
+        }
         // Candidate knots from two steps ahead to about 2 `landing_steps` steps ahead.
         let first = landing.knots.partition_point(|kn| kn.s <= s0 + z.v * dt);
         let last = landing

@@ -53,8 +53,8 @@ pub struct Target {
     s: Vec<f64>,
     x: Vec<f64>,
     u: Vec<f64>,
-    /// The baseline's morphological opening (`opening`) on the same grid, and its
-    /// segment slopes / 2: what the integration tracks.
+    /// The guide on the same grid (at most the baseline), and its segment slopes / 2:
+    /// what the integration tracks.
     guide_x: Vec<f64>,
     guide_u: Vec<f64>,
     /// 1 / the mean grid spacing, for [`Target::segment`].
@@ -64,58 +64,14 @@ pub struct Target {
     dents: Vec<Dent>,
 }
 
-/// The morphological opening of `x` (erosion then dilation by a flat window of `radius`
-/// grid points either side): the largest profile below `x` made of pieces at least
-/// 2 radius + 1 points wide, i.e. `x` with every hump narrower than that cut off at its
-/// base. A jerk-limited trajectory cannot follow such humps anyway; tracking them only
-/// makes it brake for each. Linear in the length of `x`, whatever the radius.
-fn opening(x: &[f64], radius: usize) -> Vec<f64> {
-    let eroded = sliding_extremum(x, radius, |a, b| a <= b);
-    let dilated = sliding_extremum(&eroded, radius, |a, b| a >= b);
-    dilated
-        .iter()
-        .zip(x)
-        .map(|(d, &xi)| d.max(0.0).min(xi))
-        .collect()
-}
-
-/// The extremum of `x` over the window [i - radius, i + radius] (clipped to the ends) at
-/// every i, where `keeps(a, b)` says that a is at least as extreme as b (`<=` for the
-/// minimum, `>=` for the maximum). A monotone queue of candidate indices: each index
-/// enters and leaves it once, so the cost is linear in the length of `x`.
-fn sliding_extremum(x: &[f64], radius: usize, keeps: impl Fn(f64, f64) -> bool) -> Vec<f64> {
-    let n = x.len();
-    let mut queue = std::collections::VecDeque::with_capacity(n.min(2 * radius + 1));
-    let mut next = 0;
-    (0..n)
-        .map(|i| {
-            while next < n && next <= i + radius {
-                while queue.back().is_some_and(|&k: &usize| keeps(x[next], x[k])) {
-                    queue.pop_back();
-                }
-                queue.push_back(next);
-                next += 1;
-            }
-            while queue.front().is_some_and(|&k| k + radius < i) {
-                queue.pop_front();
-            }
-            x[*queue.front().expect("the window holds i")]
-        })
-        .collect()
-}
-
 impl Target {
-    /// The undented target of `baseline`, with the humps narrower than about `width` (in
-    /// s) cut off its guide (`opening`), its sddot [`GuideSddot::Interpolated`],
-    /// tracked with `lookahead_braking` ([`super::Tuning::braking_cornered`] or
-    /// [`super::Tuning::braking_jerk_limited`]).
-    pub fn new(baseline: &Profile, width: f64, lookahead_braking: f64) -> Target {
-        let s = &baseline.s;
-        let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;
-        let radius = (0.5 * width / spacing).round() as usize;
+    /// The undented target of `baseline` with the baseline itself as its guide, its sddot
+    /// [`GuideSddot::Interpolated`], tracked with `lookahead_braking`
+    /// ([`super::Tuning::braking_cornered`] or [`super::Tuning::braking_jerk_limited`]).
+    pub fn new(baseline: &Profile, lookahead_braking: f64) -> Target {
         Target::with_guide(
             baseline,
-            opening(&baseline.x, radius),
+            baseline.x.clone(),
             GuideSddot::Interpolated,
             lookahead_braking,
         )
@@ -172,7 +128,7 @@ impl Target {
         self.interpolate(&self.x, &self.u, s)
     }
 
-    /// The guide (the baseline's opening) at s, without dents: what is tracked.
+    /// The guide at s, without dents: what is tracked.
     pub fn guide(&self, s: f64) -> (f64, f64) {
         let i = self.segment(s);
         let (x, u) = self.interpolate_on(i, &self.guide_x, &self.guide_u, s);
@@ -233,47 +189,5 @@ impl Target {
             f *= g;
         }
         (f, df)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The opening by its definition: the window minimum, then the window maximum of that.
-    fn opening_by_definition(x: &[f64], radius: usize) -> Vec<f64> {
-        let n = x.len();
-        let window = |i: usize| i.saturating_sub(radius)..(i + radius + 1).min(n);
-        let eroded: Vec<f64> = (0..n)
-            .map(|i| x[window(i)].iter().copied().fold(f64::INFINITY, f64::min))
-            .collect();
-        (0..n)
-            .map(|i| {
-                eroded[window(i)]
-                    .iter()
-                    .copied()
-                    .fold(0.0, f64::max)
-                    .min(x[i])
-            })
-            .collect()
-    }
-
-    #[test]
-    fn opening_matches_its_definition() {
-        // A deterministic rough profile with plateaus (equal values) and narrow humps.
-        let x: Vec<f64> = (0..257)
-            .map(|i| {
-                let t = f64::from(i);
-                ((t * 0.37).sin() + 0.5 * (t * 1.9).cos() + 2.0).floor() * 0.5 + 0.01 * (t % 7.0)
-            })
-            .collect();
-        for radius in [0, 1, 2, 5, 31, 128, 300] {
-            assert_eq!(
-                opening(&x, radius),
-                opening_by_definition(&x, radius),
-                "radius {radius}"
-            );
-        }
-        assert_eq!(opening(&[], 3), Vec::<f64>::new());
     }
 }

@@ -23,16 +23,20 @@ pub struct Tuning {
 
     // ---- the guides (the portfolio)
     /// The guides in the order they are tried (see [`Guide`]). Which one is fastest
-    /// depends on the path: tracking every hump pays on smooth paths, cutting narrow ones
-    /// where joints stop and reverse, and the coarse convex profile has the long flat
-    /// stretches below every valley of the baseline that dents do not find (11-12%
-    /// shorter plans on the 6-axis arms' pick-and-place cubic splines). It is tracked
+    /// depends on the path: tracking every hump of the baseline pays on smooth paths, and
+    /// the coarse convex profile has the long flat stretches below every valley of the
+    /// baseline that dents do not find (11-12% shorter plans on the 6-axis arms'
+    /// pick-and-place cubic splines). The baseline's morphological openings (its humps
+    /// narrower than 0.2 s and 0.3 s cut off) were guides too: on the corpus's tuning
+    /// half, once the forward sweep lands wherever a bridge can reach the landing
+    /// profile, they won on no case, and without them every plan there is the same
+    /// (T / reference 1.0014 / 1.0151 / 1.0420). The coarse convex profile is tracked
     /// twice, braking as on a jerk-limited profile and as on the baseline: the first wins
     /// on most shipped paths and jerk limits, the second where the tracking needs many
     /// dents (at 100 and 500 rad/s^3 on `industrial6_pick`, 3.0% and 4.6% above the
     /// converged reference against 6.1% and 5.8%); the subproblems are solved once for
     /// both.
-    pub guides: [Guide; 5],
+    pub guides: [Guide; 3],
     /// The guides after the first are planned only when the first comes out more than
     /// this factor slower than the baseline (from rest to rest, than the longer of the
     /// baseline and the rest-to-rest motion under the uniform path jerk, which is what a
@@ -79,8 +83,8 @@ pub struct Tuning {
     /// The duality gap each subproblem is solved to (the same guide duration to 1e-6 as
     /// with 1e-10).
     pub convex_guide_gap: f64,
-    /// Share of the braking rate the lookahead plans with on the torque-limited baseline
-    /// and its openings, whose torque switches are corners no jerk-limited profile
+    /// Share of the braking rate the lookahead plans with on the torque-limited baseline,
+    /// whose torque switches are corners no jerk-limited profile
     /// follows (the dents find them). 0.65 plans shorter on both halves of the corpus but
     /// takes 28-46% more planning time and chatters more on the Fig. 6 path: not taken.
     pub braking_cornered: f64,
@@ -155,8 +159,6 @@ pub struct Tuning {
     pub mid_check_clearance: f64,
     /// Halvings of a failing step before its failure counts.
     pub max_halvings: u32,
-    /// A forward sweep tries to land once its x is this close to the landing profile's.
-    pub landing_gap: f64,
     /// Longest bridge step onto the landing profile, in integration steps.
     pub landing_steps: f64,
     /// A backward sweep stops once it has tracked the undented baseline this closely ...
@@ -174,8 +176,6 @@ impl Tuning {
             Guide::Baseline,
             Guide::CoarseConvex { braking: 0.7 },
             Guide::CoarseConvex { braking: 0.5 },
-            Guide::Opened { time: 0.2 },
-            Guide::Opened { time: 0.3 },
         ],
         guide_penalty: 1.15,
         behind: 0.02,
@@ -207,7 +207,6 @@ impl Tuning {
         ceiling_tolerance: 2e-3,
         mid_check_clearance: 0.05,
         max_halvings: 6,
-        landing_gap: 0.05,
         landing_steps: 32.0,
         settle_gap: 1e-6,
         settle_steps: 16,
@@ -215,8 +214,8 @@ impl Tuning {
 
     /// Sets the field `name` (as spelled in this struct) to `value`, parsed as its type:
     /// how a study of the planner overrides one constant (the corpus bench's `--tune`).
-    /// The guides are set as a whole by `guides=baseline,coarse-convex:0.7,opened:0.2,...`
-    /// (exactly five), `convex_guide_rows` by `segments`, `midpoints` or `segment-ends`.
+    /// The guides are set as a whole by `guides=baseline,coarse-convex:0.7,coarse-convex:0.5`
+    /// (exactly three), `convex_guide_rows` by `segments`, `midpoints` or `segment-ends`.
     /// Errors name the field or the value.
     pub fn set(&mut self, name: &str, value: &str) -> Result<(), String> {
         fn parse<T: std::str::FromStr>(name: &str, value: &str) -> Result<T, String> {
@@ -257,7 +256,6 @@ impl Tuning {
             "ceiling_tolerance" => self.ceiling_tolerance = parse(name, value)?,
             "mid_check_clearance" => self.mid_check_clearance = parse(name, value)?,
             "max_halvings" => self.max_halvings = parse(name, value)?,
-            "landing_gap" => self.landing_gap = parse(name, value)?,
             "landing_steps" => self.landing_steps = parse(name, value)?,
             "settle_gap" => self.settle_gap = parse(name, value)?,
             "settle_steps" => self.settle_steps = parse(name, value)?,
@@ -287,8 +285,8 @@ impl Default for Tuning {
     }
 }
 
-/// Five guides from `baseline`, `coarse-convex:BRAKING`, `opened:TIME`, comma-separated.
-fn parse_guides(value: &str) -> Result<[Guide; 5], String> {
+/// Three guides from `baseline` and `coarse-convex:BRAKING`, comma-separated.
+fn parse_guides(value: &str) -> Result<[Guide; 3], String> {
     let guide = |item: &str| -> Result<Guide, String> {
         let number = |text: &str| {
             text.parse::<f64>()
@@ -299,11 +297,8 @@ fn parse_guides(value: &str) -> Result<[Guide; 5], String> {
             Some(("coarse-convex", braking)) => Ok(Guide::CoarseConvex {
                 braking: number(braking)?,
             }),
-            Some(("opened", time)) => Ok(Guide::Opened {
-                time: number(time)?,
-            }),
             _ => Err(format!(
-                "--tune guides: {item} is not baseline, coarse-convex:B or opened:T"
+                "--tune guides: {item} is not baseline or coarse-convex:B"
             )),
         }
     };
@@ -311,7 +306,7 @@ fn parse_guides(value: &str) -> Result<[Guide; 5], String> {
     let count = guides.len();
     guides
         .try_into()
-        .map_err(|_| format!("--tune guides: {count} guides given, exactly 5 needed"))
+        .map_err(|_| format!("--tune guides: {count} guides given, exactly 3 needed"))
 }
 
 #[cfg(test)]
@@ -332,20 +327,17 @@ mod tests {
             },
             Tuning::DEFAULT
         );
-        t.set(
-            "guides",
-            "baseline,opened:0.1,coarse-convex:0.6,opened:0.2,opened:0.4",
-        )
-        .unwrap();
-        assert_eq!(t.guides[1], Guide::Opened { time: 0.1 });
-        assert_eq!(t.guides[2], Guide::CoarseConvex { braking: 0.6 });
+        t.set("guides", "coarse-convex:0.6,baseline,coarse-convex:0.4")
+            .unwrap();
+        assert_eq!(t.guides[0], Guide::CoarseConvex { braking: 0.6 });
+        assert_eq!(t.guides[1], Guide::Baseline);
         let error = |name: &str, value: &str| Tuning::DEFAULT.clone().set(name, value).unwrap_err();
         assert!(error("kapa", "1").contains("no such constant"));
         assert!(error("lookahead", "1.5").contains("lookahead"));
-        assert!(error("guides", "baseline").contains("exactly 5"));
+        assert!(error("guides", "baseline").contains("exactly 3"));
         t.set("convex_guide_rows", "midpoints").unwrap();
         assert_eq!(t.convex_guide_rows, super::JerkPoints::Midpoints);
         assert!(error("convex_guide_rows", "ends").contains("segment-ends"));
-        assert!(error("guides", "baseline,fast,opened:1,opened:2,opened:3").contains("fast"));
+        assert!(error("guides", "baseline,fast,coarse-convex:1").contains("fast"));
     }
 }
