@@ -86,32 +86,49 @@ pub fn violations(
     }
     let breaks = path.breaks();
     let near = BREAK_NUDGE * (path.s_end() - path.s_start());
+    // The breakpoint within `near` of s, if any: a step cut at a breakpoint ends on it
+    // only to the rounding of its s.
+    let break_at = |s: f64| {
+        let i = breaks.partition_point(|&b| b < s - near);
+        breaks.get(i).copied().filter(|&b| b <= s + near)
+    };
     for (k, kn) in knots.iter().enumerate() {
+        let on_break = break_at(kn.s);
+        // On a breakpoint each segment is evaluated on the path piece it runs on: the one
+        // that starts at the knot on the piece after, the one that ends there on the
+        // piece before (rounding may put the knot a hair on either side, where the other
+        // segment's path jerk would meet the wrong piece's q''').
         let state = PathState {
-            s: kn.s,
+            s: on_break.map_or(kn.s, |b| (b + near).min(path.s_end())),
             sd: kn.sd,
             sdd: kn.sdd,
             sddd: kn.sddd,
         };
         // The end of the segment before differs from the knot only in its path jerk,
-        // unless the knot sits on a breakpoint: then it is taken just short of the knot,
-        // on the path piece that segment ran on.
-        let i = breaks.partition_point(|&b| b < kn.s - near);
-        let on_break = breaks.get(i).is_some_and(|&b| b <= kn.s + near);
-        let before = (k > 0 && !on_break && kn.sd > 0.0).then(|| knots[k - 1].sddd);
+        // unless the knot sits on a breakpoint: then it is taken just short of the knot.
+        let before = (k > 0 && on_break.is_none() && kn.sd > 0.0).then(|| knots[k - 1].sddd);
+        let torque = on_break.is_some();
         if k + 1 < knots.len() {
-            check(kn.t, state, before, false, &mut qdd);
+            check(kn.t, state, before, torque, &mut qdd);
         } else if let Some(sddd) = before {
             check(kn.t, PathState { sddd, ..state }, None, false, &mut qdd);
         }
         if k > 0 && before.is_none() {
             let t = kn.t - 1e-9 * (kn.t - knots[k - 1].t);
-            check(t, law.state(t).0, None, false, &mut qdd);
+            let mut end = law.state(t).0;
+            if let Some(b) = on_break {
+                end.s = end.s.min(b - near).max(path.s_start());
+            }
+            check(t, end, None, torque, &mut qdd);
         }
     }
     for &b in &breaks[1..breaks.len() - 1] {
         let k = knots.partition_point(|kn| kn.s <= b);
         if k == 0 || k >= knots.len() {
+            continue;
+        }
+        // A knot on the breakpoint has had both sides checked above.
+        if [k - 1, k].iter().any(|&i| (knots[i].s - b).abs() <= near) {
             continue;
         }
         let (mut lo, mut hi) = (knots[k - 1].t, knots[k].t);
@@ -210,4 +227,87 @@ fn check_state(
         }
     }
     worst
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::violations;
+    use crate::constraints::Limits;
+    use crate::trajectory::Knot;
+    use crate::{LimitKind, Path, Robot, Trajectory};
+
+    /// A 6-joint path whose joint 0 runs at q' = 0.3 on [0, 1] (q''' = 0) and bends on
+    /// [1, 2] (q''' = 3), the other joints still; at constant sdot = 1 across s = 1, then
+    /// path jerk `sddd` from a knot `offset` off the breakpoint (as rounding leaves a step
+    /// cut there). Joint 0's jerk is 0 before it and 3 + 0.3 sddd after.
+    fn across_the_breakpoint(sddd: f64, offset: f64) -> Trajectory {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots");
+        let robot = Robot::from_urdf_file(&root.join("industrial6.urdf"), None, None).unwrap();
+        let (dof, pieces, degree) = (6, 2, 3);
+        // coeffs[(m * K + k) * dof + j], highest power first.
+        let mut coeffs = vec![0.0; (degree + 1) * pieces * dof];
+        let mut set = |m: usize, k: usize, v: f64| coeffs[(m * pieces + k) * dof] = v;
+        set(2, 0, 0.3); // piece 0: 0.3 s
+        set(0, 1, 0.5); // piece 1: 0.3 + 0.3 t + 0.5 t^3
+        set(2, 1, 0.3);
+        set(3, 1, 0.3);
+        let path = Path::from_ppoly(&[0.0, 1.0, 2.0], &coeffs, degree, dof).unwrap();
+        let b = 1.0 + offset;
+        let start = Knot {
+            t: 0.0,
+            s: 0.0,
+            sd: 1.0,
+            sdd: 0.0,
+            sddd: 0.0,
+        };
+        let on = Knot {
+            t: b,
+            s: b,
+            sd: 1.0,
+            sdd: 0.0,
+            sddd,
+        };
+        let h = 0.01;
+        let end = Knot {
+            t: b + h,
+            s: b + h + sddd * h * h * h / 6.0,
+            sd: 1.0 + 0.5 * sddd * h * h,
+            sdd: sddd * h,
+            sddd: 0.0,
+        };
+        Trajectory::from_segments(Arc::new(robot), Arc::new(path), vec![start, on, end]).unwrap()
+    }
+
+    /// The ratios of the jerk limit (10 on every joint) reported within 1 ms of s = 1.
+    fn jerk_violations(trajectory: &Trajectory) -> Vec<f64> {
+        let limits = Limits {
+            tau_min: vec![-1e6; 6],
+            tau_max: vec![1e6; 6],
+            qd_max: vec![1e6; 6],
+            qdd_max: vec![f64::INFINITY; 6],
+        };
+        // The synthetic trajectory stops short with sdot > 0 (its last state reads
+        // sddot = 0 there): only what is reported about the knot on the breakpoint.
+        violations(trajectory, &limits, &[10.0; 6], 1e-3)
+            .iter()
+            .filter(|v| v.kind == LimitKind::Jerk && (v.t - 1.0).abs() < 1e-3)
+            .map(|v| v.ratio)
+            .collect()
+    }
+
+    /// With sddd = -40 the jerk is 0 before s = 1 and -9 after (limit 10): nothing to
+    /// report, whichever side of the breakpoint rounding put the knot; paired with the
+    /// other segment's path jerk, the other piece's q''' would read 12.
+    #[test]
+    fn a_knot_on_a_breakpoint_is_checked_on_each_piece() {
+        for offset in [-1e-15, 0.0, 1e-15] {
+            let found = jerk_violations(&across_the_breakpoint(-40.0, offset));
+            assert!(found.is_empty(), "offset {offset}: {found:?}");
+        }
+        // At -80 the jerk after it is -21: reported, at 2.1 of the limit.
+        let found = jerk_violations(&across_the_breakpoint(-80.0, -1e-15));
+        assert!(found.iter().any(|r| (r - 2.1).abs() < 1e-3), "{found:?}");
+    }
 }
