@@ -116,47 +116,52 @@ fn hard_kinds_plan_near_the_convex_reference() {
     }
 }
 
-/// A short move of the UR3 (tuning half, N = 500; 10.9 times its torque-only plan,
-/// dominated by the jerk limit) plans on its first guide, the baseline capped by the
-/// rest-to-rest motion under the uniform path jerk, without the coarse convex guide, and
-/// within 1% of the converged convex reference. The baseline alone failed as a guide on
-/// this move (the forward integration never landed on the one back from the end), and
-/// the coarse convex guide's plan was 0.25% longer than the reference (measured
-/// 2026-12-24: 0.9959 of it now).
+/// Two short moves (tuning half; dominated by the jerk limit, 10.9 and 24.7 times their
+/// torque-only plans) plan on their first guide, the baseline capped by the rest-to-rest
+/// motion under the uniform path jerk, without the coarse convex guide, and within 1% of
+/// the converged convex reference (0.9959 and 0.9907 of it, measured 2026-12-24):
+/// - erd-ur3/short/0 (N = 500): the baseline alone failed as a guide (the forward
+///   integration never landed on the one back from the end);
+/// - industrial6/short/2 (N = 2000): the integration back from the end stalled just short
+///   of the start, on the capped guide's rise there, and was dented like a failure
+///   elsewhere (no dent passed) while the first rise was taken from the baseline, whose
+///   own first valley lies before that point; the coarse convex guide's plan was 3.5%
+///   longer than the reference.
 #[test]
 fn a_move_dominated_by_the_jerk_limit_plans_on_its_first_guide() {
     use tpj_core::jerk::{Guide, GuideOutcome};
     let corpus = Corpus::generate().unwrap_or_else(|e| panic!("{e}"));
-    let id = "erd-ur3/short/0";
-    let case = corpus
-        .cases
-        .iter()
-        .find(|c| c.id == id)
-        .expect("in the corpus");
-    let robot = corpus.robot(case);
-    let path = Arc::new(case.path.build(robot.dof()).expect("corpus paths build"));
-    let plan = |method| {
-        plan_details(robot, &path, &case.options(method, robot.dof()))
-            .unwrap_or_else(|e| panic!("{id}: {e}"))
-    };
-    let (jerk, torque, reference) = (
-        plan(Method::Jerk),
-        plan(Method::Torque),
-        plan(Method::JerkConvex),
-    );
-    assert!(jerk.trajectory.duration() > 5.0 * torque.trajectory.duration());
-    let refinement = jerk.refinement.expect("a jerk plan reports its refinement");
-    assert_eq!(refinement.guide, Guide::Baseline, "{refinement:?}");
-    assert!(
-        matches!(
-            refinement.guide_runs[0].outcome,
-            GuideOutcome::Planned { .. }
-        ),
-        "{refinement:?}"
-    );
-    assert_eq!(refinement.convex_iterations, 0, "{refinement:?}");
-    let ratio = jerk.trajectory.duration() / reference.trajectory.duration();
-    assert!(ratio <= 1.01, "{id}: T / reference T = {ratio}");
+    for id in ["erd-ur3/short/0", "industrial6/short/2"] {
+        let case = corpus
+            .cases
+            .iter()
+            .find(|c| c.id == id)
+            .expect("in the corpus");
+        let robot = corpus.robot(case);
+        let path = Arc::new(case.path.build(robot.dof()).expect("corpus paths build"));
+        let plan = |method| {
+            plan_details(robot, &path, &case.options(method, robot.dof()))
+                .unwrap_or_else(|e| panic!("{id}: {e}"))
+        };
+        let (jerk, torque, reference) = (
+            plan(Method::Jerk),
+            plan(Method::Torque),
+            plan(Method::JerkConvex),
+        );
+        assert!(jerk.trajectory.duration() > 5.0 * torque.trajectory.duration());
+        let refinement = jerk.refinement.expect("a jerk plan reports its refinement");
+        assert_eq!(refinement.guide, Guide::Baseline, "{id}: {refinement:?}");
+        assert!(
+            matches!(
+                refinement.guide_runs[0].outcome,
+                GuideOutcome::Planned { .. }
+            ),
+            "{id}: {refinement:?}"
+        );
+        assert_eq!(refinement.convex_iterations, 0, "{id}: {refinement:?}");
+        let ratio = jerk.trajectory.duration() / reference.trajectory.duration();
+        assert!(ratio <= 1.01, "{id}: T / reference T = {ratio}");
+    }
 }
 
 #[test]

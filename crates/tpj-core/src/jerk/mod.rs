@@ -546,15 +546,6 @@ fn convex_guide(profile: &Profile, baseline: &Profile, braking: f64) -> Target {
     Target::with_guide(baseline, guide, GuideSddot::PerSegment, braking)
 }
 
-/// The s of the baseline's first interior local minimum (where the stretch that rises
-/// from the start ends), or the end of the path.
-fn first_valley(baseline: &Profile) -> f64 {
-    let x = &baseline.x;
-    (1..x.len() - 1)
-        .find(|&i| x[i] <= x[i - 1] && x[i] < x[i + 1])
-        .map_or(baseline.s[x.len() - 1], |i| baseline.s[i])
-}
-
 fn grid_spacing(baseline: &Profile) -> f64 {
     let s = &baseline.s;
     (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64
@@ -712,10 +703,10 @@ fn sweep_with_repair(
         if target.dents().len() >= problem.tuning.max_dents {
             return Err(failure_error(baseline, &failure, "too many repairs"));
         }
-        // On the baseline's first rise from the start, the forward sweep takes over: it
-        // lands on the backward profile before this point (the paper's S*). Elsewhere a
-        // failure of the backward sweep is repaired like any other.
-        let ends_here = direction == Direction::Backward && failure.s <= first_valley(baseline);
+        // On the guide's first rise from the start, the forward sweep takes over: it lands
+        // on the backward profile before this point (the paper's S*). Elsewhere a failure
+        // of the backward sweep is repaired like any other.
+        let ends_here = direction == Direction::Backward && failure.s <= target.first_valley();
         if ends_here {
             // A backward sweep that stalled on its way to the start (it braked to rest
             // before s = 0 while tracking the vanishing target there) would leave the

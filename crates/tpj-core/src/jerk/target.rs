@@ -164,6 +164,17 @@ impl Target {
     }
 
     /// The x of [`Self::guide`] alone (what the sweep's lookahead reads).
+    /// The s of the guide's first interior local minimum (where the stretch that rises
+    /// from the start ends), or the end of the path. On a move dominated by the jerk
+    /// limit the guide (the baseline capped by the rest-to-rest motion) rises from the
+    /// start where the baseline itself may already have had a valley.
+    pub fn first_valley(&self) -> f64 {
+        let x = &self.guide_x;
+        (1..x.len() - 1)
+            .find(|&i| x[i] <= x[i - 1] && x[i] < x[i + 1])
+            .map_or(self.s[x.len() - 1], |i| self.s[i])
+    }
+
     pub fn guide_x(&self, s: f64) -> f64 {
         self.interpolate(&self.guide_x, &self.guide_u, s).0
     }
