@@ -427,7 +427,7 @@ fn shooting_is_near_the_convex_reference() {
     assert_near_the_convex_reference(JERK, 0.03);
 }
 
-/// At a lower and a higher jerk limit the gaps are larger (up to 4.7% at 100 rad/s^3, on
+/// At a lower and a higher jerk limit the gaps are larger (up to 3.7% at 100 rad/s^3, on
 /// the cubic `industrial6_fig6`; a version before 2026-12-22 was 29% off on
 /// `panda_pick`): held to 5%.
 #[test]
