@@ -57,6 +57,8 @@ pub struct Target {
     /// what the integration tracks.
     guide_x: Vec<f64>,
     guide_u: Vec<f64>,
+    /// See [`Target::first_valley`].
+    first_valley: f64,
     /// 1 / the mean grid spacing, for [`Target::segment`].
     inv_spacing: f64,
     sddot: GuideSddot,
@@ -91,11 +93,15 @@ impl Target {
         let guide_u = (0..s.len() - 1)
             .map(|i| 0.5 * (guide_x[i + 1] - guide_x[i]) / (s[i + 1] - s[i]))
             .collect();
+        let first_valley = (1..guide_x.len() - 1)
+            .find(|&i| guide_x[i] <= guide_x[i - 1] && guide_x[i] < guide_x[i + 1])
+            .map_or(s[s.len() - 1], |i| s[i]);
         Target {
             s: s.clone(),
             x: baseline.x.clone(),
             u: baseline.u.clone(),
             guide_x,
+            first_valley,
             guide_u,
             inv_spacing: 1.0 / spacing,
             sddot,
@@ -163,18 +169,15 @@ impl Target {
         }
     }
 
-    /// The x of [`Self::guide`] alone (what the sweep's lookahead reads).
     /// The s of the guide's first interior local minimum (where the stretch that rises
     /// from the start ends), or the end of the path. On a move dominated by the jerk
     /// limit the guide (the baseline capped by the rest-to-rest motion) rises from the
     /// start where the baseline itself may already have had a valley.
     pub fn first_valley(&self) -> f64 {
-        let x = &self.guide_x;
-        (1..x.len() - 1)
-            .find(|&i| x[i] <= x[i - 1] && x[i] < x[i + 1])
-            .map_or(self.s[x.len() - 1], |i| self.s[i])
+        self.first_valley
     }
 
+    /// The x of [`Self::guide`] alone (what the sweep's lookahead reads).
     pub fn guide_x(&self, s: f64) -> f64 {
         self.interpolate(&self.guide_x, &self.guide_u, s).0
     }
