@@ -49,6 +49,30 @@ pub fn servo_times(duration: f64, dt: f64) -> impl Iterator<Item = f64> {
     })
 }
 
+/// Jerk chatter: summed over the joints, how many times a joint's analytic jerk jumps
+/// from beyond +J/2 to beyond -J/2 (or back) between consecutive samples `dt` apart
+/// ([`servo_times`]), J its limit in `jerk_max` (rad/s^3, one per joint). A plan that
+/// rides its jerk limits changes sign between them over several samples; one whose
+/// tracking answers every step with a jerk pulse swings at nearly every sample.
+pub fn jerk_swings(trajectory: &Trajectory, jerk_max: &[f64], dt: f64) -> usize {
+    let n = trajectory.dof().min(jerk_max.len());
+    let (mut jerk, mut previous) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+    let mut swings = 0;
+    for (k, t) in servo_times(trajectory.duration(), dt).enumerate() {
+        trajectory.sample(t, None, None, None, Some(&mut jerk[..trajectory.dof()]));
+        if k > 0 {
+            swings += (0..n)
+                .filter(|&j| {
+                    let half = 0.5 * jerk_max[j];
+                    jerk[j] * previous[j] < 0.0 && jerk[j].abs() > half && previous[j].abs() > half
+                })
+                .count();
+        }
+        previous = jerk;
+    }
+    swings
+}
+
 /// Checks a sampling period: finite and in [[`MIN_SAMPLE_PERIOD`], [`MAX_SAMPLE_PERIOD`]]
 /// s; the error names the argument `name`.
 pub fn check_sample_period(name: &str, dt: f64) -> Result<()> {

@@ -329,18 +329,7 @@ fn fig6_jerk_does_not_chatter() {
     let (name, robot, path) = case("industrial6_fig6 (quintic)");
     let n = robot.dof();
     let t = tpj_core::plan(&robot, &path, &jerk_options(n, JERK)).unwrap();
-    let (mut jerk, mut previous) = (vec![0.0; n], vec![0.0; n]);
-    let mut swings = 0;
-    for (k, time) in servo_times(t.duration(), 1e-3).enumerate() {
-        t.sample(time, None, None, None, Some(&mut jerk));
-        if k > 0 {
-            swings += (0..n)
-                .filter(|&j| jerk[j] * previous[j] < 0.0)
-                .filter(|&j| jerk[j].abs() > 0.5 * JERK && previous[j].abs() > 0.5 * JERK)
-                .count();
-        }
-        previous.copy_from_slice(&jerk);
-    }
+    let swings = tpj_core::metrics::jerk_swings(&t, &vec![JERK; n], 1e-3);
     println!("{name}: {swings} jerk swings between +-J/2");
     assert!(swings < 150, "{name}: {swings} jerk swings between +-J/2");
 }

@@ -101,6 +101,9 @@ struct JerkRun {
     outcomes: String,
     convex_iterations: usize,
     convex_seconds: f64,
+    /// Jerk chatter of the plan at 1 kHz ([`tpj_core::metrics::jerk_swings`]) per second
+    /// of its duration.
+    swings_per_second: f64,
 }
 
 struct Row<'a> {
@@ -243,6 +246,11 @@ fn run_case<'a>(
         jerk.convex_iterations = stats.convex_iterations;
         jerk.convex_seconds = stats.convex_seconds;
     }
+    jerk.swings_per_second = r.as_ref().map_or(f64::NAN, |d| {
+        let jerk_max = vec![tpj_corpus::JERK_MAX; robot.dof()];
+        tpj_core::metrics::jerk_swings(&d.trajectory, &jerk_max, SERVO) as f64
+            / d.trajectory.duration()
+    });
     let reference = match reference {
         ReferenceSource::None => None,
         ReferenceSource::Solve => {
@@ -318,18 +326,20 @@ fn summary(title: &str, rows: &[&Row]) {
     );
     let over_ref = spread(planned.iter().map(|r| over_reference(r)).collect());
     let jerk_ms = spread(planned.iter().map(|r| r.jerk.run.seconds * 1e3).collect());
+    let swings = spread(planned.iter().map(|r| r.jerk.swings_per_second).collect());
     // A reference slower than the jerk-limited plan has not converged to the optimum.
     let reference_behind = planned
         .iter()
         .filter(|r| over_reference(r) < 1.0 - 1e-4)
         .count();
     println!(
-        "| {title} | {} | {failed} | {violations} | {slowed} | {first_failed} | {more_guides} | {convex_guide} | {reference_behind} | {} | {} | {} | {} |",
+        "| {title} | {} | {failed} | {violations} | {slowed} | {first_failed} | {more_guides} | {convex_guide} | {reference_behind} | {} | {} | {} | {} | {} |",
         rows.len(),
         fmt3(jerk_ms, 1),
         fmt3(time_ratio, 1),
         fmt3(over_torque, 3),
         fmt3(over_ref, 4),
+        fmt3(swings, 1),
     );
 }
 
@@ -337,9 +347,9 @@ fn table_header(first: &str) {
     println!(
         "| {first} | cases | failed | over a limit | slowed down | baseline failed | more guides | \
          coarse convex | reference behind | jerk plan, ms | time / torque-only | T / torque-only T | \
-         T / reference T |"
+         T / reference T | jerk swings / s |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
 }
 
 fn write_csv(path: &std::path::Path, rows: &[Row]) -> Result<(), csv::Error> {
@@ -360,6 +370,7 @@ fn write_csv(path: &std::path::Path, rows: &[Row]) -> Result<(), csv::Error> {
         "jerk_s",
         "jerk_T",
         "jerk_worst",
+        "jerk_swings_per_s",
         "guide",
         "scale",
         "dents",
@@ -398,6 +409,7 @@ fn write_csv(path: &std::path::Path, rows: &[Row]) -> Result<(), csv::Error> {
             format!("{:.6e}", r.jerk.run.seconds),
             format!("{:.6}", r.jerk.run.duration),
             format!("{:.7}", r.jerk.run.worst_fraction),
+            format!("{:.3}", r.jerk.swings_per_second),
             r.jerk.guide.clone(),
             r.jerk.scale.to_string(),
             r.jerk.dents.to_string(),
