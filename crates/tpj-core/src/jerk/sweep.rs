@@ -436,9 +436,13 @@ impl Sweep<'_> {
                     cause: Cause::Stall,
                 });
             }
+            let here = match start {
+                Some(intervals) => intervals,
+                None => self.intervals(p, &z)?,
+            };
             let mut h = self.problem.dt;
             let (z1, j, next) = loop {
-                match self.step(&z, p, start, h, p1, middle) {
+                match self.step(&z, p, here, h, p1, middle) {
                     Ok(done) => break done,
                     Err(_)
                         if h > self.problem.dt
@@ -449,7 +453,7 @@ impl Sweep<'_> {
                     Err(f) => return Err(f),
                 }
             };
-            if let Some(landed) = self.try_land(&z, p) {
+            if let Some(landed) = self.try_land(&z, p, here.jerk) {
                 return Ok(landed);
             }
             samples.last_mut().expect("not empty").j = j;
@@ -473,8 +477,22 @@ impl Sweep<'_> {
         Ok(Outcome::Reached)
     }
 
-    /// One step of length `h` from `z` (path data `p`, and the intervals there when the
-    /// step before has them): the state it ends in, its jerk and the intervals at its end
+    /// The admissible frame acceleration and path jerk at `z` (path data `p`) under the
+    /// plan limits, or under the check limits where the state is outside the plan limits
+    /// (it ended the last step inside the check limits only).
+    fn intervals(&self, p: &PointData, z: &Sample) -> Result<Intervals, Failure> {
+        let (pr, x) = (self.problem, z.v * z.v);
+        Ok(Intervals {
+            accel: self
+                .accel_bounds(p, pr.plan, x)
+                .or_else(|_| self.accel_bounds(p, pr.check, x))?,
+            jerk: self
+                .jerk_bounds(p, pr.plan_jerk, z)
+                .or_else(|_| self.jerk_bounds(p, pr.check_jerk, z))?,
+        })
+    }
+
+    /// One step of length `h` from `z` (path data `p`, and the intervals there): the state it ends in, its jerk and the intervals at its end
     /// when they hold for the next step, with the path data to start the next step from
     /// written to `p1` (`scratch` is overwritten); or why it fails.
     #[expect(
@@ -485,30 +503,17 @@ impl Sweep<'_> {
         &self,
         z: &Sample,
         p: &PointData,
-        start: Option<Intervals>,
+        start: Intervals,
         h: f64,
         p1: &mut PointData,
         scratch: &mut PointData,
     ) -> Result<(Sample, f64, Option<Intervals>), Failure> {
         let pr = self.problem;
         let length = self.length();
-        let x = z.v * z.v;
-        // A state that ended the last step inside the check limits but outside the plan
-        // limits starts this one under the check limits.
         let Intervals {
             accel: (lo, hi),
             jerk: (eta, gamma),
-        } = match start {
-            Some(start) => start,
-            None => Intervals {
-                accel: self
-                    .accel_bounds(p, pr.plan, x)
-                    .or_else(|_| self.accel_bounds(p, pr.check, x))?,
-                jerk: self
-                    .jerk_bounds(p, pr.plan_jerk, z)
-                    .or_else(|_| self.jerk_bounds(p, pr.check_jerk, z))?,
-            },
-        };
+        } = start;
         // Aim at the target where this step ends.
         let v_next = z.v + z.a * h;
         let sigma_next = z.sigma + h * (z.v + 0.5 * h * z.a);
@@ -717,12 +722,13 @@ impl Sweep<'_> {
     /// Forward sweeps near the landing profile: a bridge of two constant-jerk steps of
     /// equal length h (at most [`Tuning::landing_steps`] integration steps) from `z` that ends
     /// exactly (s, sdot, sddot) on a landing knot, if one with admissible jerks (checked at
-    /// both ends of both steps) exists; `None` to go on.
+    /// both ends of both steps) exists; `None` to go on. `(eta0, gamma0)` is the jerk
+    /// interval at `z` that the step from it used.
     ///
     /// For a given h the two jerks follow linearly from the end sdot and sddot; with them
     /// the end s is quadratic in h, and h is its smallest root in range ([`bridge_length`])
     /// at which the end s matches.
-    fn try_land(&self, z: &Sample, p: &PointData) -> Option<Outcome> {
+    fn try_land(&self, z: &Sample, p: &PointData, (eta0, gamma0): (f64, f64)) -> Option<Outcome> {
         let landing = self.landing?;
         if self.direction != Direction::Forward {
             return None;
@@ -732,7 +738,6 @@ impl Sweep<'_> {
             return None;
         }
         let dt = self.problem.dt;
-        let (eta0, gamma0) = self.jerk_bounds(p, self.problem.plan_jerk, z).ok()?;
         // Only where the landing profile is within what a bridge can reach: over both of
         // its steps (at most 2 H) the path velocity moves by at most 2 H |a| + 2 H^2 j
         // with |j| <= the larger jerk bound here, and the landing profile's by about

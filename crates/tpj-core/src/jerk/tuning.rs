@@ -331,6 +331,7 @@ mod tests {
             .unwrap();
         assert_eq!(t.guides[0], Guide::CoarseConvex { braking: 0.6 });
         assert_eq!(t.guides[1], Guide::Baseline);
+        assert_eq!(t.guides[2], Guide::CoarseConvex { braking: 0.4 });
         let error = |name: &str, value: &str| Tuning::DEFAULT.clone().set(name, value).unwrap_err();
         assert!(error("kapa", "1").contains("no such constant"));
         assert!(error("lookahead", "1.5").contains("lookahead"));
