@@ -322,8 +322,9 @@ fn bad_jerk_limits_name_the_joint() {
 
 /// The jerk of the Fig. 6 plan does not chatter between its limits: summed over the
 /// joints, a joint's jerk jumps from beyond +J/2 to beyond -J/2 (or back) between
-/// consecutive 1 kHz samples fewer than 150 times in the 3.9 s (94 now; 313 when the
-/// tracked sddot stepped at every grid point).
+/// consecutive 1 kHz samples fewer than 150 times in the 3.8 s (132 on the coarse convex
+/// guide that it is planned on, 2026-12-24; 277 when that guide's sddot stepped at each
+/// of its grid points).
 #[test]
 fn fig6_jerk_does_not_chatter() {
     let (name, robot, path) = case("industrial6_fig6 (quintic)");
@@ -332,6 +333,44 @@ fn fig6_jerk_does_not_chatter() {
     let swings = tpj_core::metrics::jerk_swings(&t, &vec![JERK; n], 1e-3);
     println!("{name}: {swings} jerk swings between +-J/2");
     assert!(swings < 150, "{name}: {swings} jerk swings between +-J/2");
+}
+
+/// On the Fig. 6 path the first guide plans within 15% of the torque-only plan (no other
+/// guide would be tried for that), but its dents lower the baseline by more than
+/// `Tuning::dent_cost` of its duration: the coarse convex guide is planned too, and it
+/// is shorter (3.8445 s against 3.8642 s, measured 2026-12-24). Without the rule the
+/// baseline's plan is kept alone.
+#[test]
+fn deep_dents_plan_the_coarse_convex_guide() {
+    use tpj_core::jerk::{Guide, GuideOutcome};
+    let (name, robot, path) = case("industrial6_fig6 (quintic)");
+    let n = robot.dof();
+    let planned = |run: &tpj_core::jerk::GuideRun| match run.outcome {
+        GuideOutcome::Planned { duration } => duration,
+        _ => panic!("{name}: {run:?}"),
+    };
+    let mut options = jerk_options(n, JERK);
+    let details = tpj_core::plan::plan_details(&robot, &path, &options).unwrap();
+    let torque = tpj_core::plan(&robot, &path, &PlanOptions::default()).unwrap();
+    let runs = &details.refinement.as_ref().unwrap().guide_runs;
+    assert_eq!(runs[0].guide, Guide::Baseline, "{name}: {runs:?}");
+    let first = planned(&runs[0]);
+    assert!(first < options.jerk_tuning.guide_penalty * torque.duration());
+    let convex = runs
+        .iter()
+        .find(|r| matches!(r.guide, Guide::CoarseConvex { .. }))
+        .unwrap_or_else(|| panic!("{name}: no coarse convex guide in {runs:?}"));
+    let kept = details.trajectory.duration();
+    assert!(
+        planned(convex) < first && kept == planned(convex),
+        "{name}: {runs:?}"
+    );
+
+    options.jerk_tuning.dent_cost = 1e9;
+    let alone = tpj_core::plan::plan_details(&robot, &path, &options).unwrap();
+    let runs = &alone.refinement.as_ref().unwrap().guide_runs;
+    assert_eq!(runs.len(), 1, "{name}: {runs:?}");
+    assert_eq!(alone.trajectory.duration(), first);
 }
 
 #[test]

@@ -202,9 +202,35 @@ pub struct ConvexJerk {
     /// which spreads the ramp of sddot over the whole segment, is slower than the
     /// discretized optimum (module docs).
     pub rest_jerk_ratio: [Option<f64>; 2],
+    /// Whether the first and the last segment are cubic rest ends ([`Segment`]).
+    cubic_ends: [bool; 2],
 }
 
 impl ConvexJerk {
+    /// (x, u) of the result's own motion at s (clamped to the grid): u linear between
+    /// the grid values `u_grid` and x = x_i + 2 ∫ u ds quadratic on each segment, except
+    /// on a cubic rest end, where u ~ (distance to the end)^(1/3) and x ~ that^(4/3).
+    /// Unlike x linear between grid points, its u is continuous, and its du/ds and hence
+    /// its jerk are those the jerk rows bound.
+    pub fn at(&self, s: f64) -> (f64, f64) {
+        let (grid, x, u) = (&self.profile.s, &self.profile.x, &self.u_grid);
+        let n = grid.len();
+        let i = grid.partition_point(|&g| g <= s).clamp(1, n - 1) - 1;
+        let d = grid[i + 1] - grid[i];
+        let r = ((s - grid[i]) / d).clamp(0.0, 1.0);
+        if i == 0 && self.cubic_ends[0] {
+            return (x[1] * r.powf(4.0 / 3.0), u[1] * r.cbrt());
+        }
+        if i == n - 2 && self.cubic_ends[1] {
+            let q = 1.0 - r;
+            return (x[n - 2] * q.powf(4.0 / 3.0), u[n - 2] * q.cbrt());
+        }
+        let ds = r * d;
+        let du = u[i + 1] - u[i];
+        let xs = x[i] + 2.0 * ds * (u[i] + 0.5 * du * r);
+        (xs.max(0.0), u[i] + du * r)
+    }
+
     /// Duration of the result, s: [`Profile::duration`], with the exact time 3 Δ / sqrt(x)
     /// (rather than 2 Δ / sqrt(x)) of a cubic end segment.
     pub fn duration(&self) -> f64 {
@@ -345,6 +371,10 @@ pub fn solve_with(
         converged,
         torque_duration,
         rest_jerk_ratio,
+        cubic_ends: [
+            model.segment(0) != Segment::Linear,
+            model.segment(n - 2) != Segment::Linear,
+        ],
     })
 }
 
@@ -983,6 +1013,52 @@ mod tests {
                 "iteration {iteration}: {ours} s against clarabel's {theirs} s"
             );
             z_hat = z;
+        }
+    }
+
+    /// The result's own motion ([`ConvexJerk::at`]) passes through its grid values, its
+    /// u is continuous and dx/ds = 2u (central differences), cubic rest ends included.
+    #[test]
+    fn the_motion_at_s_is_the_models() {
+        let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots"));
+        let robot = Robot::from_urdf_file(&root.join("industrial6.urdf"), None, None).unwrap();
+        let w = crate::io::read_waypoints_csv(&root.join("paths/industrial6_short.csv")).unwrap();
+        let path = Path::from_waypoints(&w.values, w.n, w.dof).unwrap();
+        let limits = PlanOptions::default().limits(&robot).unwrap();
+        let pc = PathConstraints::build(&robot, &path, &limits, 40).unwrap();
+        let c = solve(&pc, &path, &vec![250.0; pc.dof()], 0.0, 0.0).unwrap();
+        assert_eq!(c.cubic_ends, [true, true]);
+        let grid = pc.grid();
+        let n = grid.len();
+        let scale_u = c.u_grid.iter().fold(0.0f64, |m, u| m.max(u.abs()));
+        for i in 1..n - 1 {
+            let (x, u) = c.at(grid[i]);
+            assert!(
+                (x - c.profile.x[i]).abs() <= 1e-12 * (1.0 + x),
+                "x at grid point {i}"
+            );
+            assert!(
+                (u - c.u_grid[i]).abs() <= 1e-12 * scale_u,
+                "u at grid point {i}"
+            );
+            let below = c.at(grid[i] - 1e-9 * (grid[i] - grid[i - 1])).1;
+            assert!(
+                (below - u).abs() <= 1e-6 * scale_u,
+                "u jumps at grid point {i}"
+            );
+        }
+        for i in 0..n - 1 {
+            for r in [0.25, 0.5, 0.75] {
+                let d = grid[i + 1] - grid[i];
+                let (s, h) = (grid[i] + r * d, 1e-5 * d);
+                let slope = (c.at(s + h).0 - c.at(s - h).0) / (2.0 * h);
+                let u = c.at(s).1;
+                assert!(
+                    (slope - 2.0 * u).abs() <= 1e-5 * scale_u,
+                    "segment {i} at {r}: dx/ds {slope} against 2u {}",
+                    2.0 * u
+                );
+            }
         }
     }
 }

@@ -59,7 +59,7 @@ use crate::trajectory::Knot;
 use crate::{LimitKind, Path, Robot, Trajectory};
 use rest_to_rest::RestToRest;
 use sweep::{Cause, Direction, Failure, Landing, Outcome, Problem, Sample, Sweep};
-use target::{GuideSddot, Target};
+use target::Target;
 pub use tuning::Tuning;
 
 /// A profile the integration tracks (below the baseline; dents lower it further).
@@ -226,7 +226,7 @@ pub fn refine(
     let mut failure = None;
     // The coarse convex profile, solved when a guide first needs it (or why it cannot be
     // had).
-    let mut coarse_convex: Option<std::result::Result<Profile, String>> = None;
+    let mut coarse_convex: Option<std::result::Result<convex::ConvexJerk, String>> = None;
     let baseline_braking = if options.baseline_jerk_limited {
         tuning.braking_jerk_limited
     } else {
@@ -253,7 +253,8 @@ pub fn refine(
         let mut best: Option<(Trajectory, RefineStats)> = None;
         for guide in tuning.guides {
             if let Some((b, r)) = &best
-                && (b.duration() <= tuning.guide_penalty * scaled.duration().max(jerk_estimate)
+                && ((b.duration() <= tuning.guide_penalty * scaled.duration().max(jerk_estimate)
+                    && target::dent_cost(&scaled, &r.dents) <= tuning.dent_cost)
                     || (matches!(guide, Guide::CoarseConvex { .. }) && r.dents.is_empty()))
             {
                 continue;
@@ -270,12 +271,7 @@ pub fn refine(
                     let x = (scaled.s.iter().zip(&scaled.x))
                         .map(|(&s, &x)| rest_to_rest.at(s - path.s_start()).0.min(x))
                         .collect();
-                    Target::with_guide(
-                        &scaled,
-                        x,
-                        GuideSddot::Interpolated,
-                        tuning.braking_jerk_limited,
-                    )
+                    Target::with_guide(&scaled, x, tuning.braking_jerk_limited)
                 }
                 Guide::Baseline => Target::new(&scaled, baseline_braking),
                 // A convex guide that cannot be had (the coarse problem fails) fails.
@@ -285,7 +281,7 @@ pub fn refine(
                         let solved = coarse_convex_profile(robot, path, limits, options);
                         stats.convex_seconds = started.elapsed().as_secs_f64();
                         stats.convex_iterations = solved.as_ref().map_or(0, |c| c.iterations);
-                        solved.map(|c| c.profile).map_err(|e| e.to_string())
+                        solved.map_err(|e| e.to_string())
                     });
                     match profile {
                         Ok(profile) => convex_guide(profile, &scaled, braking),
@@ -526,24 +522,16 @@ fn coarse_convex_profile(
 }
 
 /// The target of [`Guide::CoarseConvex`] on the grid of `baseline`: the coarse convex
-/// `profile`, linear between its grid points, capped by `baseline`, tracked with
-/// `braking`.
-fn convex_guide(profile: &Profile, baseline: &Profile, braking: f64) -> Target {
-    let (s, x) = (&profile.s, &profile.x);
-    let at = |p: f64| {
-        let i = s.partition_point(|&g| g <= p).clamp(1, s.len() - 1);
-        let w = ((p - s[i - 1]) / (s[i] - s[i - 1])).clamp(0.0, 1.0);
-        (x[i - 1] + w * (x[i] - x[i - 1])).max(0.0)
-    };
+/// solution's own motion ([`convex::ConvexJerk::at`]: x quadratic and sddot linear
+/// between its grid points), capped by `baseline`, tracked with `braking`.
+fn convex_guide(coarse: &convex::ConvexJerk, baseline: &Profile, braking: f64) -> Target {
     let guide = baseline
         .s
         .iter()
         .zip(&baseline.x)
-        .map(|(&p, &xb)| at(p).min(xb))
+        .map(|(&p, &xb)| coarse.at(p).0.min(xb))
         .collect();
-    // Its sddot stays per segment: interpolated, one of the shipped plans (ur5e_pick,
-    // cubic spline) failed at a dent and came out 13% longer.
-    Target::with_guide(baseline, guide, GuideSddot::PerSegment, braking)
+    Target::with_guide(baseline, guide, braking)
 }
 
 fn grid_spacing(baseline: &Profile) -> f64 {

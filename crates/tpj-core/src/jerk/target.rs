@@ -34,17 +34,25 @@ impl Dent {
     }
 }
 
-/// How the guide's path acceleration u_T, the tracking law's feed-forward, varies along
-/// a grid segment.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum GuideSddot {
-    /// Constant on each segment (the slope of the piecewise-linear x), stepping at every
-    /// grid point: the tracking law answers each step with a jerk pulse.
-    PerSegment,
-    /// Linear between the segments' midpoints: no steps. On the Fig. 6 path it cut the
-    /// jerk swings from +J/2 to -J/2 between 1 kHz samples from 88 to 32 and the RMS
-    /// torque rate by 6%, at +0.04% of duration.
-    Interpolated,
+/// The time that `dents` add to `profile` (x at its grid points lowered by their product),
+/// as a fraction of its duration. Each dent visits only the grid points it covers.
+pub fn dent_cost(profile: &Profile, dents: &[Dent]) -> f64 {
+    let mut x = profile.x.clone();
+    for d in dents {
+        let first = profile.s.partition_point(|&s| s <= d.center - d.width);
+        for (i, &s) in profile.s.iter().enumerate().skip(first) {
+            if s >= d.center + d.width {
+                break;
+            }
+            x[i] *= d.factor(s).0;
+        }
+    }
+    let dented = Profile {
+        s: profile.s.clone(),
+        x,
+        u: profile.u.clone(),
+    };
+    dented.duration() / profile.duration() - 1.0
 }
 
 /// The baseline x*(s) >= 0, u*(s) = x*'(s) / 2 on its grid, and the dents.
@@ -54,40 +62,29 @@ pub struct Target {
     x: Vec<f64>,
     u: Vec<f64>,
     /// The guide on the same grid (at most the baseline), and its segment slopes / 2:
-    /// what the integration tracks.
+    /// what the integration tracks (x linear on each segment, sddot linear between the
+    /// segments' midpoints, [`Target::guide`]).
     guide_x: Vec<f64>,
     guide_u: Vec<f64>,
     /// See [`Target::first_valley`].
     first_valley: f64,
     /// 1 / the mean grid spacing, for [`Target::segment`].
     inv_spacing: f64,
-    sddot: GuideSddot,
     lookahead_braking: f64,
     dents: Vec<Dent>,
 }
 
 impl Target {
-    /// The undented target of `baseline` with the baseline itself as its guide, its sddot
-    /// [`GuideSddot::Interpolated`], tracked with `lookahead_braking`
-    /// ([`super::Tuning::braking_cornered`] or [`super::Tuning::braking_jerk_limited`]).
+    /// The undented target of `baseline` with the baseline itself as its guide, tracked
+    /// with `lookahead_braking` ([`super::Tuning::braking_cornered`] or
+    /// [`super::Tuning::braking_jerk_limited`]).
     pub fn new(baseline: &Profile, lookahead_braking: f64) -> Target {
-        Target::with_guide(
-            baseline,
-            baseline.x.clone(),
-            GuideSddot::Interpolated,
-            lookahead_braking,
-        )
+        Target::with_guide(baseline, baseline.x.clone(), lookahead_braking)
     }
 
     /// The undented target of `baseline` with the guide `guide_x` (x on the baseline's
-    /// grid, each at most the baseline's), its sddot varying as `sddot` says, tracked with
-    /// `lookahead_braking` in (0, 1].
-    pub fn with_guide(
-        baseline: &Profile,
-        guide_x: Vec<f64>,
-        sddot: GuideSddot,
-        lookahead_braking: f64,
-    ) -> Target {
+    /// grid, each at most the baseline's), tracked with `lookahead_braking` in (0, 1].
+    pub fn with_guide(baseline: &Profile, guide_x: Vec<f64>, lookahead_braking: f64) -> Target {
         let s = &baseline.s;
         let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;
         let guide_u = (0..s.len() - 1)
@@ -104,7 +101,6 @@ impl Target {
             first_valley,
             guide_u,
             inv_spacing: 1.0 / spacing,
-            sddot,
             lookahead_braking,
             dents: Vec::new(),
         }
@@ -134,13 +130,15 @@ impl Target {
         self.interpolate(&self.x, &self.u, s)
     }
 
-    /// The guide at s, without dents: what is tracked.
+    /// The guide at s, without dents: what is tracked. Its x is linear on each grid
+    /// segment; its sddot, the tracking law's feed-forward, is linear between the
+    /// segments' midpoints rather than each segment's slope, which steps at every grid
+    /// point (the law would answer each step with a jerk pulse: on the Fig. 6 path 88
+    /// swings of the jerk from +J/2 to -J/2 between 1 kHz samples against 32, and a 6%
+    /// larger RMS torque rate, for 0.04% of duration).
     pub fn guide(&self, s: f64) -> (f64, f64) {
         let i = self.segment(s);
-        let (x, u) = self.interpolate_on(i, &self.guide_x, &self.guide_u, s);
-        if self.sddot == GuideSddot::PerSegment {
-            return (x, u);
-        }
+        let (x, _) = self.interpolate_on(i, &self.guide_x, &self.guide_u, s);
         let r = ((s - self.s[i]) / (self.s[i + 1] - self.s[i])).clamp(0.0, 1.0) - 0.5;
         let g = &self.guide_u;
         let u = if r < 0.0 && i > 0 {
@@ -203,5 +201,62 @@ impl Target {
             f *= g;
         }
         (f, df)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Dent, Profile, Target, dent_cost};
+
+    /// `dent_cost`, which visits only the grid points a dent covers, equals the time that
+    /// the target's own dent factor at every grid point adds; a dent lowering x by 19%
+    /// on a uniform stretch adds 1 / sqrt(0.81) - 1 of that stretch's time.
+    #[test]
+    fn dent_cost_is_the_time_the_dents_add() {
+        let n = 401;
+        let s: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
+        let x: Vec<f64> = s.iter().map(|s| 1.0 + 0.5 * (6.0 * s).sin()).collect();
+        let u = (0..n - 1)
+            .map(|i| 0.5 * (x[i + 1] - x[i]) / (s[i + 1] - s[i]))
+            .collect();
+        let profile = Profile { s, x, u };
+        assert_eq!(dent_cost(&profile, &[]), 0.0);
+        let dents = [
+            Dent {
+                center: 0.3,
+                width: 0.1,
+                depth: 0.2,
+            },
+            Dent {
+                center: 0.35,
+                width: 0.05,
+                depth: 0.1,
+            },
+            Dent {
+                center: 0.9,
+                width: 0.2,
+                depth: 0.4,
+            },
+            Dent {
+                center: 2.0,
+                width: 0.5,
+                depth: 0.5,
+            },
+        ];
+        let mut target = Target::new(&profile, 0.5);
+        dents.iter().for_each(|&d| target.push(d));
+        let x = (profile.s.iter().zip(&profile.x))
+            .map(|(&s, &x)| x * target.dent_factor(s).0)
+            .collect();
+        let dented = Profile {
+            x,
+            ..profile.clone()
+        };
+        let expected = dented.duration() / profile.duration() - 1.0;
+        let cost = dent_cost(&profile, &dents);
+        assert!(
+            cost > 0.01 && (cost - expected).abs() <= 1e-14,
+            "{cost} against {expected}"
+        );
     }
 }

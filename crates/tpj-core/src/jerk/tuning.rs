@@ -47,6 +47,16 @@ pub struct Tuning {
     /// On the corpus's tuning half 1.05 is 0.26% shorter at p95 for 38% more planning
     /// time.
     pub guide_penalty: f64,
+    /// They are planned too when the first plan's dents lower the baseline by more than
+    /// this fraction of its duration (`target::dent_cost`): the dents found valleys
+    /// that a jerk-limited profile spreads wider than they do. On the corpus's tuning half
+    /// (one run each, against the same reference, 2026-12-24) T over the reference's
+    /// median / p95 / max and the planning time over the torque-only plan's median read,
+    /// without the rule 1.0015 / 1.0152 / 1.0420 and 24.6x; with 0.05 1.0015 / 1.0146 /
+    /// 1.0296, 24.9x; 0.03 1.0015 / 1.0119 / 1.0296, 25.5x; 0.02 1.0015 / 1.0082 /
+    /// 1.0296, 27.1x; 0.01 1.0014 / 1.0081 / 1.0296, 30.4x; 0.005 1.0012 / 1.0081 /
+    /// 1.0296, 38.8x. 0.02 is where the p95 stops falling.
+    pub dent_cost: f64,
     /// A guide is given up as soon as it falls behind the best one so far by more than
     /// this fraction of that one's duration.
     pub behind: f64,
@@ -178,6 +188,7 @@ impl Tuning {
             Guide::CoarseConvex { braking: 0.5 },
         ],
         guide_penalty: 1.15,
+        dent_cost: 0.02,
         behind: 0.02,
         convex_guide_points: 200,
         convex_guide_points_per_piece: 3,
@@ -227,6 +238,7 @@ impl Tuning {
             "limit_margin" => self.limit_margin = parse(name, value)?,
             "jerk_margin" => self.jerk_margin = parse(name, value)?,
             "guide_penalty" => self.guide_penalty = parse(name, value)?,
+            "dent_cost" => self.dent_cost = parse(name, value)?,
             "behind" => self.behind = parse(name, value)?,
             "convex_guide_points" => self.convex_guide_points = parse(name, value)?,
             "convex_guide_points_per_piece" => {
