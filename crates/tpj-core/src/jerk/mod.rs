@@ -278,7 +278,8 @@ pub fn refine(
                 Guide::CoarseConvex { braking } => {
                     let profile = coarse_convex.get_or_insert_with(|| {
                         let started = Instant::now();
-                        let solved = coarse_convex_profile(robot, path, limits, options);
+                        let solved =
+                            coarse_convex_profile(robot, path, limits, options, baseline.s.len());
                         stats.convex_seconds = started.elapsed().as_secs_f64();
                         stats.convex_iterations = solved.as_ref().map_or(0, |c| c.iterations);
                         solved.map_err(|e| e.to_string())
@@ -498,18 +499,21 @@ fn refine_target(
 }
 
 /// The convex reference on [`Tuning::convex_guide_points`] points (at least
-/// [`Tuning::convex_guide_points_per_piece`] times the path's pieces), solved loosely.
+/// [`Tuning::convex_guide_points_per_piece`] times the path's pieces, at most the plan's
+/// `grid_points`), solved loosely.
 fn coarse_convex_profile(
     robot: &Robot,
     path: &Path,
     limits: &Limits,
     options: &JerkOptions,
+    grid_points: usize,
 ) -> Result<convex::ConvexJerk> {
     let tuning = &options.tuning;
     let pieces = path.breaks().len() - 1;
     let points = tuning
         .convex_guide_points
-        .max(tuning.convex_guide_points_per_piece * pieces);
+        .max(tuning.convex_guide_points_per_piece * pieces)
+        .min(grid_points);
     let coarse = PathConstraints::build(robot, path, limits, points)?;
     let solve_options = convex::ConvexJerkOptions {
         tolerance: tuning.convex_guide_tolerance,

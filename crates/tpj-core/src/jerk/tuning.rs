@@ -65,7 +65,13 @@ pub struct Tuning {
     /// any would pay 50x its time for it). On the shipped pick-and-place paths 200 points
     /// put every plan within 2.1% of the converged reference, 150 and 250 within 2.9% and
     /// 2.6%, 100 within 3.4%; on the corpus's tuning half 100 and 400 each take the last
-    /// resort (on 1 and 5 cases).
+    /// resort (on 1 and 5 cases). Never more than the plan's grid points: on a grid of 100
+    /// points the guide on 200 came out up to 9.7% slower than the convex problem on the
+    /// plan's own grid (erd-xarm7/pick-place/2: 1.9763 s against 1.8024 s, the finer grid
+    /// imposing more rows); capped, the corpus's tuning half reads T over the reference's
+    /// median / p95 / max 1.0012 / 1.0081 / 1.0236 against 1.0015 / 1.0082 / 1.0296, and
+    /// the planning time over the torque-only plan's median / p95 24.1x / 239x against
+    /// 27.1x / 347x (one run each, 2026-12-24).
     pub convex_guide_points: usize,
     /// At least this many of those grid points per piece of the path on average (between
     /// two of its breakpoints: the waypoints of a waypoint spline, a cubic spline's knots;
