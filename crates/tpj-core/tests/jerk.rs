@@ -322,8 +322,9 @@ fn bad_jerk_limits_name_the_joint() {
 
 /// The jerk of the Fig. 6 plan does not chatter between its limits: summed over the
 /// joints, a joint's jerk jumps from beyond +J/2 to beyond -J/2 (or back) between
-/// consecutive 1 kHz samples fewer than 150 times in the 3.8 s (132 on the coarse convex
-/// guide that it is planned on, 2026-12-24; 277 when that guide's sddot stepped at each
+/// consecutive 1 kHz samples fewer than 60 times in the 3.8 s (29 on the coarse convex
+/// guide tracked without a lookahead that it is planned on, 2026-12-24; 132 with the
+/// lookahead at 0.7 of the braking rate, 277 when that guide's sddot also stepped at each
 /// of its grid points).
 #[test]
 fn fig6_jerk_does_not_chatter() {
@@ -332,13 +333,13 @@ fn fig6_jerk_does_not_chatter() {
     let t = tpj_core::plan(&robot, &path, &jerk_options(n, JERK)).unwrap();
     let swings = tpj_core::metrics::jerk_swings(&t, &vec![JERK; n], 1e-3);
     println!("{name}: {swings} jerk swings between +-J/2");
-    assert!(swings < 150, "{name}: {swings} jerk swings between +-J/2");
+    assert!(swings < 60, "{name}: {swings} jerk swings between +-J/2");
 }
 
 /// On the Fig. 6 path the first guide plans within 15% of the torque-only plan (no other
 /// guide would be tried for that), but its dents lower the baseline by more than
 /// `Tuning::dent_cost` of its duration: the coarse convex guide is planned too, and it
-/// is shorter (3.8445 s against 3.8642 s, measured 2026-12-24). Without the rule the
+/// is shorter (3.8386 s against 3.8642 s, measured 2026-12-24). Without the rule the
 /// baseline's plan is kept alone.
 #[test]
 fn deep_dents_plan_the_coarse_convex_guide() {

@@ -73,7 +73,8 @@ pub enum Guide {
     Baseline,
     /// The convex reference ([`convex`]) solved loosely on a coarse grid
     /// ([`Tuning::convex_guide_points`]), below the baseline, tracked with the lookahead planning
-    /// with `braking` of the braking rate (`Target::lookahead_braking`).
+    /// with `braking` of the braking rate (`Target::lookahead_braking`), or without a
+    /// lookahead where `braking` is infinite.
     CoarseConvex { braking: f64 },
 }
 

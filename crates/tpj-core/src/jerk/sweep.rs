@@ -360,7 +360,8 @@ impl Sweep<'_> {
     /// stays below the (dented) baseline and landing profile at the lookahead distances
     /// v dt 2^k, k < [`Tuning::lookahead`]: x + 2 a d - kappa rate d^2 <= x_T(sigma + d). This is
     /// what anticipates the target's corners (an alpha -> beta switch of the baseline, the
-    /// start of a velocity limit) that the local law cannot.
+    /// start of a velocity limit) that the local law cannot. With an infinite kappa (a
+    /// jerk-limited guide that anticipates its own corners) nothing is looked ahead at.
     ///
     /// The caller clamps the result to at least `floor`, so the search stops once it is
     /// below that. A distance is skipped, without evaluating the target there, where
@@ -368,6 +369,9 @@ impl Sweep<'_> {
     /// so the result is the same value. Together the two save 44% of the target
     /// evaluations on `industrial6_fig6` and 61% on `industrial6_pick`.
     fn lookahead_bound(&self, z: &Sample, rate: f64, cap: f64, floor: f64) -> f64 {
+        if self.target.lookahead_braking() == f64::INFINITY {
+            return cap;
+        }
         let x = z.v * z.v;
         let step = z.v.max(self.problem.tuning.v_floor) * self.problem.dt;
         let braking = self.target.lookahead_braking() * rate;

@@ -83,7 +83,8 @@ impl Target {
     }
 
     /// The undented target of `baseline` with the guide `guide_x` (x on the baseline's
-    /// grid, each at most the baseline's), tracked with `lookahead_braking` in (0, 1].
+    /// grid, each at most the baseline's), tracked with `lookahead_braking` in (0, 1], or
+    /// infinite: no lookahead.
     pub fn with_guide(baseline: &Profile, guide_x: Vec<f64>, lookahead_braking: f64) -> Target {
         let s = &baseline.s;
         let spacing = (s[s.len() - 1] - s[0]) / (s.len() - 1) as f64;
@@ -107,7 +108,7 @@ impl Target {
     }
 
     /// The share of the braking rate, in (0, 1], that the sweep's lookahead plans with on
-    /// this target.
+    /// this target; infinite where the sweep does not look ahead.
     pub fn lookahead_braking(&self) -> f64 {
         self.lookahead_braking
     }

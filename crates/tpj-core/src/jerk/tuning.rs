@@ -31,11 +31,17 @@ pub struct Tuning {
     /// half, once the forward sweep lands wherever a bridge can reach the landing
     /// profile, they won on no case, and without them every plan there is the same
     /// (T / reference 1.0014 / 1.0151 / 1.0420). The coarse convex profile is tracked
-    /// twice, braking as on a jerk-limited profile and as on the baseline: the first wins
-    /// on most shipped paths and jerk limits, the second where the tracking needs many
-    /// dents (at 100 and 500 rad/s^3 on `industrial6_pick`, 3.0% and 4.6% above the
-    /// converged reference against 6.1% and 5.8%); the subproblems are solved once for
-    /// both.
+    /// twice (its subproblems solved once for both): first without a lookahead (braking
+    /// infinite), since a jerk-limited profile anticipates its own corners and the
+    /// lookahead, planning with a share of the braking rate, brakes before every one of
+    /// them; then with the lookahead at 0.7 of the braking rate, which wins where the
+    /// guide, feasible on its coarse grid only, needs many dents. On the corpus's tuning
+    /// half (one run each against the same reference, 2026-12-24) T over the reference's
+    /// median / p95 / max and the planning time over the torque-only plan's median read,
+    /// with the brakings (0.7, 0.5) 1.0012 / 1.0081 / 1.0236 and 24.1x; (inf, 0.7) 1.0005
+    /// / 1.0076 / 1.0129, 26.1x; (0.7, inf) 1.0007 / 1.0076 / 1.0129, 25.0x; (inf, 0.5)
+    /// 1.0005 / 1.0081 / 1.1524, 25.8x; (0.85, 0.6) 1.0012 / 1.0114 / 1.0254; (0.9, 0.7)
+    /// 1.0009 / 1.0098 / 1.0236. With (inf, 0.7) the second wins on 3 cases of 162.
     pub guides: [Guide; 3],
     /// The guides after the first are planned only when the first comes out more than
     /// this factor slower than the baseline (from rest to rest, than the longer of the
@@ -190,8 +196,10 @@ impl Tuning {
         jerk_margin: 1e-3,
         guides: [
             Guide::Baseline,
+            Guide::CoarseConvex {
+                braking: f64::INFINITY,
+            },
             Guide::CoarseConvex { braking: 0.7 },
-            Guide::CoarseConvex { braking: 0.5 },
         ],
         guide_penalty: 1.15,
         dent_cost: 0.02,
@@ -231,7 +239,7 @@ impl Tuning {
 
     /// Sets the field `name` (as spelled in this struct) to `value`, parsed as its type:
     /// how a study of the planner overrides one constant (the corpus bench's `--tune`).
-    /// The guides are set as a whole by `guides=baseline,coarse-convex:0.7,coarse-convex:0.5`
+    /// The guides are set as a whole by `guides=baseline,coarse-convex:inf,coarse-convex:0.7`
     /// (exactly three), `convex_guide_rows` by `segments`, `midpoints` or `segment-ends`.
     /// Errors name the field or the value.
     pub fn set(&mut self, name: &str, value: &str) -> Result<(), String> {
@@ -345,9 +353,14 @@ mod tests {
             },
             Tuning::DEFAULT
         );
-        t.set("guides", "coarse-convex:0.6,baseline,coarse-convex:0.4")
+        t.set("guides", "coarse-convex:inf,baseline,coarse-convex:0.4")
             .unwrap();
-        assert_eq!(t.guides[0], Guide::CoarseConvex { braking: 0.6 });
+        assert_eq!(
+            t.guides[0],
+            Guide::CoarseConvex {
+                braking: f64::INFINITY
+            }
+        );
         assert_eq!(t.guides[1], Guide::Baseline);
         assert_eq!(t.guides[2], Guide::CoarseConvex { braking: 0.4 });
         let error = |name: &str, value: &str| Tuning::DEFAULT.clone().set(name, value).unwrap_err();
