@@ -3,8 +3,9 @@
 //! each timed in the same run; every jerk-limited result sampled at 1 kHz (torque by RNEA,
 //! analytic joint jerk) against its limits. Reports distributions per half (median, p95,
 //! max), per path kind, the fallbacks taken (a uniform slow-down; guides beyond the
-//! first, the coarse convex guide among them) and the worst cases, and writes one CSV row
-//! per case.
+//! first, the coarse convex guide among them) and the worst cases, the dense polylines'
+//! planning time against that of the sparse path through their corners, and writes one
+//! CSV row per case.
 //!
 //!     cargo bench -p tpj-corpus --bench corpus                        # jerk vs torque
 //!     cargo bench -p tpj-corpus --bench corpus -- --reference         # and the reference
@@ -111,6 +112,9 @@ struct Row<'a> {
     torque: Run,
     jerk: JerkRun,
     reference: Option<Run>,
+    /// A dense polyline's jerk-limited plan of the sparse path through its corners
+    /// ([`tpj_corpus::PathSpec::corners`]), timed as the dense one.
+    sparse: Option<Run>,
 }
 
 /// Wall time of `f` and its result: the (lower) median of `runs` calls; a call over 2 s
@@ -188,13 +192,14 @@ fn run_case<'a>(
         Ok(p) => Arc::new(p),
         Err(e) => panic!("{}: the corpus path does not build: {e}", case.id),
     };
-    let plan = |method: Method, runs: usize| {
+    let plan_on = |path: &Arc<tpj_core::Path>, method: Method, runs: usize| {
         let options = tpj_core::PlanOptions {
             jerk_tuning: tuning.clone(),
             ..case.options(method, robot.dof())
         };
-        timed(runs, || plan_details(robot, &path, &options))
+        timed(runs, || plan_details(robot, path, &options))
     };
+    let plan = |method: Method, runs: usize| plan_on(&path, method, runs);
     let finish =
         |seconds: f64, result: &tpj_core::Result<tpj_core::plan::PlanDetails>, jerk: bool| {
             match result {
@@ -259,11 +264,23 @@ fn run_case<'a>(
         }
         ReferenceSource::Saved(saved) => saved.get(&case.id).cloned(),
     };
+    let sparse = (case.kind == PathKind::DensePolyline)
+        .then(|| case.path.corners(robot.dof()))
+        .flatten()
+        .map(|corners| {
+            let corners = match corners.build(robot.dof()) {
+                Ok(p) => Arc::new(p),
+                Err(e) => panic!("{}: the path of its corners does not build: {e}", case.id),
+            };
+            let (t, r) = plan_on(&corners, Method::Jerk, 2);
+            finish(t, &r, true)
+        });
     Row {
         case,
         torque,
         jerk,
         reference,
+        sparse,
     }
 }
 
@@ -384,6 +401,8 @@ fn write_csv(path: &std::path::Path, rows: &[Row]) -> Result<(), csv::Error> {
         "reference_s",
         "reference_T",
         "reference_worst",
+        "sparse_s",
+        "sparse_T",
         "error",
     ])?;
     for r in rows {
@@ -423,6 +442,12 @@ fn write_csv(path: &std::path::Path, rows: &[Row]) -> Result<(), csv::Error> {
             format!("{:.6e}", reference.seconds),
             format!("{:.6}", reference.duration),
             format!("{:.7}", reference.worst_fraction),
+            r.sparse
+                .as_ref()
+                .map_or(String::new(), |s| format!("{:.6e}", s.seconds)),
+            r.sparse
+                .as_ref()
+                .map_or(String::new(), |s| format!("{:.6}", s.duration)),
             errors,
         ])?;
     }
@@ -516,6 +541,42 @@ fn main() {
     report(&rows, started.elapsed().as_secs_f64(), &args.tune);
 }
 
+/// Per half, the dense polylines' jerk-limited planning time over that of the sparse
+/// path through their corners (same robot, grid and limits), and their durations'
+/// ratio.
+fn dense_against_sparse(rows: &[Row]) {
+    let pairs: Vec<(&Row, &Run)> = rows
+        .iter()
+        .filter_map(|r| r.sparse.as_ref().map(|s| (r, s)))
+        .filter(|(r, s)| r.jerk.run.ok && s.ok)
+        .collect();
+    if pairs.is_empty() {
+        return;
+    }
+    println!("\ndense polylines against the path through their corners (jerk method):\n");
+    println!(
+        "| half | cases | dense, ms | corners, ms | time dense / corners | T dense / T corners |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|");
+    for half in [Half::Tuning, Half::HeldOut] {
+        let of: Vec<&(&Row, &Run)> = pairs.iter().filter(|(r, _)| r.case.half == half).collect();
+        if of.is_empty() {
+            continue;
+        }
+        let column =
+            |f: &dyn Fn(&Row, &Run) -> f64| spread(of.iter().map(|(r, s)| f(r, s)).collect());
+        println!(
+            "| {} | {} | {} | {} | {} | {} |",
+            half.name(),
+            of.len(),
+            fmt3(column(&|r, _| r.jerk.run.seconds * 1e3), 1),
+            fmt3(column(&|_, s| s.seconds * 1e3), 1),
+            fmt3(column(&|r, s| r.jerk.run.seconds / s.seconds), 1),
+            fmt3(column(&|r, s| r.jerk.run.duration / s.duration), 3),
+        );
+    }
+}
+
 /// The tables on stdout: per half, per path kind, per grid size, and the worst cases.
 fn report(rows: &[Row], seconds: f64, tune: &[String]) {
     let (today, machine) = tpj_corpus::run_stamp();
@@ -553,6 +614,7 @@ fn report(rows: &[Row], seconds: f64, tune: &[String]) {
             summary(&grid.to_string(), &of);
         }
     }
+    dense_against_sparse(rows);
     let mut worst: Vec<&Row> = rows.iter().collect();
     worst.sort_by(|a, b| {
         let key = |r: &Row| {

@@ -112,6 +112,37 @@ impl PathSpec {
             PathSpec::Ppoly { breaks, .. } => breaks.len(),
         }
     }
+
+    /// The sparse path a dense polyline was drawn from: tpj's quintic through the
+    /// waypoints where it turns (its first and last, and every one where the directions of
+    /// the steps before and after it differ), `dof` joints. `None` for a piecewise
+    /// polynomial.
+    pub fn corners(&self, dof: usize) -> Option<PathSpec> {
+        let PathSpec::Waypoints { values, n } = self else {
+            return None;
+        };
+        let point = |i: usize| &values[i * dof..(i + 1) * dof];
+        let step = |i: usize| -> Vec<f64> {
+            point(i + 1)
+                .iter()
+                .zip(point(i))
+                .map(|(b, a)| b - a)
+                .collect()
+        };
+        let turns = |i: usize| {
+            let (a, b) = (step(i - 1), step(i));
+            let dot: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            dot < (1.0 - 1e-9) * norm(&a) * norm(&b)
+        };
+        let kept: Vec<usize> = (0..*n)
+            .filter(|&i| i == 0 || i == n - 1 || turns(i))
+            .collect();
+        Some(PathSpec::Waypoints {
+            values: kept.iter().flat_map(|&i| point(i).to_vec()).collect(),
+            n: kept.len(),
+        })
+    }
 }
 
 /// The box waypoints are drawn in: per joint (centre, half-width), rad (m).

@@ -93,3 +93,37 @@ fn the_corpus_is_complete_deterministic_and_split_evenly() {
         );
     }
 }
+
+/// Every dense polyline turns at 4-6 corners: the sparse path of its corners has that many
+/// waypoints, each one of the polyline's own, and both share their ends.
+#[test]
+fn every_dense_polyline_has_its_corners() {
+    let corpus = Corpus::generate().unwrap_or_else(|e| panic!("{e}"));
+    let mut checked = 0;
+    for case in corpus
+        .cases
+        .iter()
+        .filter(|c| c.kind == PathKind::DensePolyline)
+    {
+        let dof = corpus.robot(case).dof();
+        let tpj_corpus::PathSpec::Waypoints { values, n } = &case.path else {
+            panic!("{}: a dense polyline is waypoints", case.id);
+        };
+        let Some(tpj_corpus::PathSpec::Waypoints { values: c, n: m }) = case.path.corners(dof)
+        else {
+            panic!("{}: no corners", case.id);
+        };
+        assert!(
+            (4..=6).contains(&m),
+            "{}: {m} corners of {n} waypoints",
+            case.id
+        );
+        assert_eq!(&c[..dof], &values[..dof], "{}", case.id);
+        assert_eq!(&c[(m - 1) * dof..], &values[(n - 1) * dof..], "{}", case.id);
+        for corner in c.chunks(dof) {
+            assert!(values.chunks(dof).any(|w| w == corner), "{}", case.id);
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, 36);
+}
