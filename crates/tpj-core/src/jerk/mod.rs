@@ -253,9 +253,16 @@ pub fn refine(
         // gives up as soon as it falls behind the best one so far (`Bound::behind`).
         let mut best: Option<(Trajectory, RefineStats)> = None;
         for guide in tuning.guides {
+            // Dents that cost much say the baseline has valleys that a jerk-limited
+            // profile spreads wider; a jerk-limited baseline (the converged reference) is
+            // such a profile already, and is tracked alone unless it comes out slow.
+            let dents_cheap = |r: &RefineStats| {
+                options.baseline_jerk_limited
+                    || target::dent_cost(&scaled, &r.dents) <= tuning.dent_cost
+            };
             if let Some((b, r)) = &best
                 && ((b.duration() <= tuning.guide_penalty * scaled.duration().max(jerk_estimate)
-                    && target::dent_cost(&scaled, &r.dents) <= tuning.dent_cost)
+                    && dents_cheap(r))
                     || (matches!(guide, Guide::CoarseConvex { .. }) && r.dents.is_empty()))
             {
                 continue;
