@@ -972,16 +972,22 @@ mod tests {
         interior::duration(sub.time, &v)
     }
 
-    /// Two iterations of the sequential programme on the shipped short move, each
-    /// subproblem solved by the interior-point method and, independently, by clarabel:
-    /// the optimal durations agree to 1e-9.
-    #[test]
-    fn the_interior_point_method_agrees_with_clarabel() {
+    /// The shipped short move on `industrial6` with its default limits.
+    fn short_move() -> (Robot, Path, crate::constraints::Limits) {
         let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots"));
         let robot = Robot::from_urdf_file(&root.join("industrial6.urdf"), None, None).unwrap();
         let w = crate::io::read_waypoints_csv(&root.join("paths/industrial6_short.csv")).unwrap();
         let path = Path::from_waypoints(&w.values, w.n, w.dof).unwrap();
         let limits = PlanOptions::default().limits(&robot).unwrap();
+        (robot, path, limits)
+    }
+
+    /// Two iterations of the sequential programme on the shipped short move, each
+    /// subproblem solved by the interior-point method and, independently, by clarabel:
+    /// the optimal durations agree to 1e-9.
+    #[test]
+    fn the_interior_point_method_agrees_with_clarabel() {
+        let (robot, path, limits) = short_move();
         let n = 120;
         let pc = PathConstraints::build(&robot, &path, &limits, n).unwrap();
         let jerk = vec![250.0; pc.dof()];
@@ -1020,11 +1026,7 @@ mod tests {
     /// u is continuous and dx/ds = 2u (central differences), cubic rest ends included.
     #[test]
     fn the_motion_at_s_is_the_models() {
-        let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots"));
-        let robot = Robot::from_urdf_file(&root.join("industrial6.urdf"), None, None).unwrap();
-        let w = crate::io::read_waypoints_csv(&root.join("paths/industrial6_short.csv")).unwrap();
-        let path = Path::from_waypoints(&w.values, w.n, w.dof).unwrap();
-        let limits = PlanOptions::default().limits(&robot).unwrap();
+        let (robot, path, limits) = short_move();
         let pc = PathConstraints::build(&robot, &path, &limits, 40).unwrap();
         let c = solve(&pc, &path, &vec![250.0; pc.dof()], 0.0, 0.0).unwrap();
         assert_eq!(c.cubic_ends, [true, true]);
