@@ -86,7 +86,8 @@ fn dense_polylines_keep_the_servo_rate_jerk() {
 /// The first tuning-half case on the UR5e (N = 500) of a clamped cubic spline, a dense
 /// polyline and a pick and place: each within 3% of the converged convex reference
 /// (`--method jerk-convex`, tracked and verified the same way), without the slow-down.
-/// Measured 2026-12-24: 1.0027, 1.0288 and 1.0026 of it.
+/// Measured 2026-12-24: 1.0026, 0.9954 and 0.9942 of it (the dense polyline 1.0288 before
+/// the coarse convex guide was tracked without a lookahead).
 #[test]
 fn hard_kinds_plan_near_the_convex_reference() {
     let corpus = Corpus::generate().unwrap_or_else(|e| panic!("{e}"));
