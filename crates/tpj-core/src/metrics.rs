@@ -53,13 +53,18 @@ pub fn servo_times(duration: f64, dt: f64) -> impl Iterator<Item = f64> {
 /// from beyond +J/2 to beyond -J/2 (or back) between consecutive samples `dt` apart
 /// ([`servo_times`]), J its limit in `jerk_max` (rad/s^3, one per joint). A plan that
 /// rides its jerk limits changes sign between them over several samples; one whose
-/// tracking answers every step with a jerk pulse swings at nearly every sample.
-pub fn jerk_swings(trajectory: &Trajectory, jerk_max: &[f64], dt: f64) -> usize {
-    let n = trajectory.dof().min(jerk_max.len());
+/// tracking answers every step with a jerk pulse swings at nearly every sample. Errors
+/// name `jerk_max` (not one finite positive limit per joint) or `dt`
+/// ([`check_sample_period`]).
+pub fn jerk_swings(trajectory: &Trajectory, jerk_max: &[f64], dt: f64) -> Result<usize> {
+    let n = trajectory.dof();
+    crate::validate::length("jerk_max", jerk_max, n)?;
+    crate::validate::positive("jerk_max", jerk_max)?;
+    check_sample_period("dt", dt)?;
     let (mut jerk, mut previous) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
     let mut swings = 0;
     for (k, t) in servo_times(trajectory.duration(), dt).enumerate() {
-        trajectory.sample(t, None, None, None, Some(&mut jerk[..trajectory.dof()]));
+        trajectory.sample(t, None, None, None, Some(&mut jerk[..n]));
         if k > 0 {
             swings += (0..n)
                 .filter(|&j| {
@@ -70,7 +75,7 @@ pub fn jerk_swings(trajectory: &Trajectory, jerk_max: &[f64], dt: f64) -> usize 
         }
         previous = jerk;
     }
-    swings
+    Ok(swings)
 }
 
 /// Checks a sampling period: finite and in [[`MIN_SAMPLE_PERIOD`], [`MAX_SAMPLE_PERIOD`]]

@@ -331,7 +331,7 @@ fn fig6_jerk_does_not_chatter() {
     let (name, robot, path) = case("industrial6_fig6 (quintic)");
     let n = robot.dof();
     let t = tpj_core::plan(&robot, &path, &jerk_options(n, JERK)).unwrap();
-    let swings = tpj_core::metrics::jerk_swings(&t, &vec![JERK; n], 1e-3);
+    let swings = tpj_core::metrics::jerk_swings(&t, &vec![JERK; n], 1e-3).unwrap();
     println!("{name}: {swings} jerk swings between +-J/2");
     assert!(swings < 60, "{name}: {swings} jerk swings between +-J/2");
 }

@@ -367,4 +367,18 @@ fn bad_arguments_are_rejected_by_name() {
         .unwrap_err()
         .to_string();
     assert!(m.contains("tau_max"), "{m}");
+
+    let swings = |jerk: &[f64], dt: f64| {
+        tpj_core::metrics::jerk_swings(&tr, jerk, dt)
+            .unwrap_err()
+            .to_string()
+    };
+    for dt in [0.0, -1e-3, f64::NAN] {
+        let m = swings(&[250.0; 6], dt);
+        assert!(m.contains("`dt`"), "{m}");
+    }
+    assert!(swings(&[250.0; 5], 1e-3).contains("jerk_max"));
+    let m = swings(&[250.0, 250.0, -1.0, 250.0, 250.0, 250.0], 1e-3);
+    assert!(m.contains("jerk_max[2]"), "{m}");
+    assert!(tpj_core::metrics::jerk_swings(&tr, &[250.0; 6], 1e-3).is_ok());
 }

@@ -253,7 +253,8 @@ fn run_case<'a>(
     }
     jerk.swings_per_second = r.as_ref().map_or(f64::NAN, |d| {
         let jerk_max = vec![tpj_corpus::JERK_MAX; robot.dof()];
-        tpj_core::metrics::jerk_swings(&d.trajectory, &jerk_max, SERVO) as f64
+        tpj_core::metrics::jerk_swings(&d.trajectory, &jerk_max, SERVO)
+            .map_or(f64::NAN, |swings| swings as f64)
             / d.trajectory.duration()
     });
     let reference = match reference {

@@ -496,9 +496,10 @@ impl Sweep<'_> {
         })
     }
 
-    /// One step of length `h` from `z` (path data `p`, and the intervals there): the state it ends in, its jerk and the intervals at its end
-    /// when they hold for the next step, with the path data to start the next step from
-    /// written to `p1` (`scratch` is overwritten); or why it fails.
+    /// One step of length `h` from `z` (path data `p`, and the intervals `start` there):
+    /// the state it ends in, its jerk and the intervals at its end when they hold for the
+    /// next step, with the path data to start the next step from written to `p1`
+    /// (`scratch` is overwritten); or why it fails.
     #[expect(
         clippy::too_many_lines,
         reason = "one bounded-jerk integration step and its checks, read in one place"

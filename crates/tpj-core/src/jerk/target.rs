@@ -210,8 +210,8 @@ mod tests {
     use super::{Dent, Profile, Target, dent_cost};
 
     /// `dent_cost`, which visits only the grid points a dent covers, equals the time that
-    /// the target's own dent factor at every grid point adds; a dent lowering x by 19%
-    /// on a uniform stretch adds 1 / sqrt(0.81) - 1 of that stretch's time.
+    /// the target's own dent factor at every grid point adds (overlapping dents, and one
+    /// beyond the grid).
     #[test]
     fn dent_cost_is_the_time_the_dents_add() {
         let n = 401;
