@@ -344,7 +344,10 @@ pub fn solve_with(
         };
         // From the second iteration on the start is the last iterate, feasible for this
         // subproblem (module docs).
-        let settings = interior::Settings { gap: options.gap };
+        let settings = interior::Settings {
+            gap: options.gap,
+            screen: !durations.is_empty(),
+        };
         let solution = interior::solve(&subproblem, &z_hat, settings)
             .map_err(|f| subproblem_failed(pc, &static_rows, &f))?;
         newton_iterations.push(solution.iterations);
@@ -982,9 +985,10 @@ mod tests {
         (robot, path, limits)
     }
 
-    /// Two iterations of the sequential programme on the shipped short move, each
+    /// Three iterations of the sequential programme on the shipped short move, each
     /// subproblem solved by the interior-point method and, independently, by clarabel:
-    /// the optimal durations agree to 1e-9.
+    /// the optimal durations agree to 1e-9, the second and third solved on a part of
+    /// their rows (screening from the last iterate) and the first on all of them.
     #[test]
     fn the_interior_point_method_agrees_with_clarabel() {
         let (robot, path, limits) = short_move();
@@ -1001,7 +1005,7 @@ mod tests {
         let time = model.segment_times(pc.grid());
         // From the reachability profile: the first subproblems, far from the solution.
         let mut z_hat = first_point(&base, None);
-        for iteration in 0..2 {
+        for iteration in 0..3 {
             let inequalities = static_rows.with_jerk(&samples, &jerk, &z_hat);
             let sub = Subproblem {
                 n,
@@ -1009,9 +1013,32 @@ mod tests {
                 equalities: &static_rows.zero,
                 inequalities: &inequalities,
             };
-            let z = interior::solve(&sub, &z_hat, interior::Settings { gap: 1e-10 })
-                .unwrap()
-                .v;
+            let settings = interior::Settings {
+                gap: 1e-10,
+                screen: iteration > 0,
+            };
+            let solution = interior::solve(&sub, &z_hat, settings).unwrap();
+            let all = inequalities.b.len();
+            println!("iteration {iteration}: {} of {all} rows", solution.rows);
+            if iteration == 0 {
+                assert!(solution.rows > all / 2, "{} of {all} rows", solution.rows);
+            } else {
+                assert!(solution.rows < all / 2, "{} of {all} rows", solution.rows);
+            }
+            let z = solution.v;
+            // From a start far inside (x and u at a quarter, still on E v = e from rest
+            // to rest), the rows near it are not those at the solution: the ones it
+            // breaks join, and the result is the same.
+            if iteration > 0 {
+                let far: Vec<f64> = z_hat.iter().map(|v| 0.25 * v).collect();
+                let again = interior::solve(&sub, &far, settings).unwrap();
+                let from_far = interior::duration(&time, &again.v);
+                let ours = interior::duration(&time, &z);
+                assert!(
+                    (from_far - ours).abs() <= 1e-9 * ours,
+                    "{from_far} against {ours}"
+                );
+            }
             let ours = interior::duration(&time, &z);
             let theirs = clarabel_duration(&sub);
             assert!(

@@ -44,6 +44,20 @@
 //! Variables fixed by an equality of one term (the end values) are held at their value
 //! and leave the Newton system; rows that then involve no free variable are checked and
 //! dropped.
+//!
+//! # Screening
+//!
+//! Most rows are far from binding: of the 25,000 of a 6-axis arm at N = 500, about 540
+//! bind at the optimum. From a start inside every row that is near the solution (the
+//! last iterate of the sequential programme, [`Settings::screen`]) only some take part:
+//! those whose slack at the start is at most [`SCREEN`] of their scale, the rows of one
+//! variable (the velocity bounds, which keep the reduced problem bounded), and for every
+//! free variable the nearest row with a positive and the nearest with a negative
+//! coefficient on it. The problem being convex, the minimizer over those rows is the
+//! minimizer over all of them once it meets the others. Where it breaks some, they join,
+//! with every row near the broken solution, and the solve starts again from the start;
+//! where the method fails on a part of the rows, every row takes part (never on the
+//! corpus's tuning half).
 
 use crate::banded::{BandLdlt, SymBand};
 use crate::topp::convex::Rows;
@@ -54,6 +68,9 @@ pub struct Settings {
     /// Stop when the complementarity gap lambda^T s, and what the dual residual could
     /// still change F by, are below this fraction of the duration.
     pub gap: f64,
+    /// Solve on the rows near the start first ([`solve`]): for a start near the solution,
+    /// as the last iterate of the sequential programme is from its second subproblem on.
+    pub screen: bool,
 }
 
 /// A solved subproblem.
@@ -61,8 +78,10 @@ pub struct Settings {
 pub struct Solution {
     /// The minimizer, x and u interleaved as the start.
     pub v: Vec<f64>,
-    /// Newton matrices factored (one per iteration).
+    /// Newton matrices factored (one per iteration), over every solve of the screening.
     pub iterations: usize,
+    /// The inequality rows the last solve took part with (module docs: screening).
+    pub rows: usize,
 }
 
 /// Most iterations (Newton matrices factored) of one solve.
@@ -92,6 +111,17 @@ const START_SCALE: f64 = 0.9;
 const REGULARIZATION: f64 = 1e-13;
 /// Iterative-refinement sweeps per Newton step.
 const REFINEMENTS: usize = 2;
+/// Screening (module docs) takes a row when its slack at the start is at most this
+/// fraction of its scale |h_k| + sum_c |g_kc v_c|. Chosen on the convex references of the
+/// corpus's tuning half (`jerk::convex::solve` on each of its 162 cases, 2026-12-24), by
+/// rows times Newton iterations summed, against 542.6 M (11,201 iterations) with every
+/// row: 0.5 452.4 M (11,612), 0.3 386.1 M (12,344), 0.1 331.6 M (12,933), 0.03 307.2 M
+/// (14,527), 0.01 300.1 M (16,088). With a Newton matrix costing about as much as 10 rows
+/// per grid point, 0.1 and 0.03 cost the same (68% and 66% of every row) and 0.1 starts
+/// over less often. (That was before the rows of one variable were always taken, which
+/// keeps the reduced problem bounded: with them 0.1 reads 345.7 M, 12,958 iterations.)
+/// Every duration is that of the whole problem to 3e-8.
+const SCREEN: f64 = 0.1;
 
 /// Why the method stopped without a solution.
 #[derive(Debug, Clone, PartialEq)]
@@ -292,10 +322,6 @@ impl Layout {
 /// need not be feasible: it is projected onto E v = e and then scaled toward v = 0
 /// (keeping the fixed variables) until it is strictly inside every inequality. The
 /// solution is returned in the same layout.
-#[expect(
-    clippy::too_many_lines,
-    reason = "the method's set-up and its iteration, read in one place"
-)]
 pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solution, Failure> {
     let nv = 2 * sub.n;
     let eq = Compressed::of(sub.equalities);
@@ -327,19 +353,122 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
             return Err(Failure::NoInteriorPoint { row: r });
         }
     }
-    let slack = |r: usize, v: &[f64]| ineq_all.rhs[r] - ineq_all.dot(r, v);
     let layout = Layout::new(nv, &eq, &linked, &ineq_all, &rows);
+    let setup = Setup {
+        sub,
+        eq,
+        ineq: ineq_all,
+        fixed,
+        linked,
+        layout,
+    };
+    // Screening (module docs): the relative slack of row r at v.
+    let closeness = |r: usize, v: &[f64]| {
+        let ineq = &setup.ineq;
+        let scale: f64 =
+            ineq.rhs[r].abs() + ineq.row(r).map(|(c, a)| (a * v[c]).abs()).sum::<f64>();
+        (ineq.rhs[r] - ineq.dot(r, v)) / scale.max(f64::MIN_POSITIVE)
+    };
+    let inside = settings.screen && rows.iter().all(|&r| closeness(r, &v) > 0.0);
+    let mut taking = vec![!inside; setup.ineq.len()];
+    if inside {
+        // Per free variable, the nearest row with a positive and with a negative
+        // coefficient on it.
+        let mut nearest = vec![[(f64::INFINITY, usize::MAX); 2]; nv];
+        for &r in &rows {
+            let c_r = closeness(r, &v);
+            let mut free_columns = 0;
+            for (c, a) in setup.ineq.row(r).filter(|&(c, _)| setup.fixed[c].is_none()) {
+                free_columns += 1;
+                let side = &mut nearest[c][usize::from(a > 0.0)];
+                if c_r < side.0 {
+                    *side = (c_r, r);
+                }
+            }
+            taking[r] = free_columns == 1 || c_r <= SCREEN;
+        }
+        for &(_, r) in nearest.iter().flatten() {
+            if r != usize::MAX {
+                taking[r] = true;
+            }
+        }
+    }
+    let mut iterations = 0;
+    loop {
+        let kept: Vec<usize> = rows.iter().copied().filter(|&r| taking[r]).collect();
+        let solution = match solve_on(&setup, &kept, v.clone(), settings) {
+            // A part of the rows the method cannot solve says nothing of all of them.
+            Err(_) if kept.len() < rows.len() => {
+                taking.fill(true);
+                continue;
+            }
+            solved => solved?,
+        };
+        iterations += solution.iterations;
+        let broken: Vec<usize> = rows
+            .iter()
+            .copied()
+            .filter(|&r| !taking[r] && setup.ineq.dot(r, &solution.v) >= setup.ineq.rhs[r])
+            .collect();
+        if broken.is_empty() {
+            return Ok(Solution {
+                iterations,
+                ..solution
+            });
+        }
+        for &r in &rows {
+            taking[r] |= closeness(r, &solution.v) <= SCREEN;
+        }
+        for r in broken {
+            taking[r] = true;
+        }
+    }
+}
+
+/// What [`solve`] sets up once for the solves on screened rows ([`solve_on`]).
+struct Setup<'a> {
+    sub: &'a Subproblem<'a>,
+    eq: Compressed,
+    ineq: Compressed,
+    fixed: Vec<Option<f64>>,
+    linked: Vec<usize>,
+    layout: Layout,
+}
+
+/// The interior-point iteration of [`solve`] on the inequalities `rows` only, from `v`
+/// (the fixed variables at their values).
+#[expect(
+    clippy::too_many_lines,
+    reason = "the method's start and its iteration, read in one place"
+)]
+fn solve_on(
+    setup: &Setup,
+    rows: &[usize],
+    mut v: Vec<f64>,
+    settings: Settings,
+) -> Result<Solution, Failure> {
+    let Setup {
+        sub,
+        ref eq,
+        ineq: ref ineq_all,
+        ref fixed,
+        ref linked,
+        ref layout,
+    } = *setup;
+    let nv = 2 * sub.n;
+    let free = |c: usize| fixed[c].is_none();
+    let slack = |r: usize, v: &[f64]| ineq_all.rhs[r] - ineq_all.dot(r, v);
     let Layout {
         ref pos_var,
         ref pos_eq,
         size,
         width,
-    } = layout;
+    } = *layout;
     let mut newton = Newton {
-        eq: &eq,
-        linked: &linked,
-        fixed: &fixed,
-        layout: &layout,
+        eq,
+        linked,
+        fixed,
+        layout,
         kkt: SymBand::zeros(size, width),
         factor: None,
         refine: vec![0.0; size],
@@ -372,7 +501,7 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
                 rhs[p] = weight * v[c];
             }
         }
-        for &r in &linked {
+        for &r in linked {
             let fixed_part: f64 = eq
                 .row(r)
                 .filter(|&(c, _)| !free(c))
@@ -411,7 +540,7 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
         val: Vec::new(),
         rhs: Vec::with_capacity(rows.len()),
     };
-    for &r in &rows {
+    for &r in rows {
         let mut h = ineq_all.rhs[r];
         for (c, a) in ineq_all.row(r) {
             if free(c) {
@@ -472,7 +601,7 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
             newton_rhs[pos_var[c]] = -grad[c];
         }
         let mut primal_ok = true;
-        for &r in &linked {
+        for &r in linked {
             let mut ev = -eq.rhs[r];
             for (c, a) in eq.row(r) {
                 ev += a * v[c];
@@ -560,6 +689,7 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
             return Ok(Solution {
                 v,
                 iterations: iteration + 1,
+                rows: rows.len(),
             });
         }
         let alpha_p = to_boundary(&s, &ds_affine).min(1.0);
@@ -598,7 +728,7 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
         for (vc, d) in v.iter_mut().zip(&dv) {
             *vc += alpha_p * d;
         }
-        for &r in &linked {
+        for &r in linked {
             w[r] += alpha_p * step[pos_eq[r]];
         }
         for (lk, d) in lambda.iter_mut().zip(&dl) {
