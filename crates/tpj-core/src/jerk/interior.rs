@@ -78,7 +78,8 @@ pub struct Settings {
 pub struct Solution {
     /// The minimizer, x and u interleaved as the start.
     pub v: Vec<f64>,
-    /// Newton matrices factored (one per iteration), over every solve of the screening.
+    /// Newton matrices factored (one per iteration), over the solves of the screening that
+    /// finished.
     pub iterations: usize,
     /// The inequality rows the last solve took part with (module docs: screening).
     pub rows: usize,
