@@ -7,8 +7,8 @@
 //! A virtual machine's host can take a CPU away for milliseconds, which no executor can
 //! ride through; the [`host_stalls`] witnesses see when it does. An execution stopped for
 //! lost frames or overruns while they saw a stall is the host's doing: it is counted,
-//! printed and run again, at most `MAX_HOST_STOPS` times. Without a stall, or more often,
-//! it fails the test.
+//! printed and run again (on a new emulated bus whose drives are where it starts), at
+//! most `MAX_HOST_STOPS` times. Without a stall, or more often, it fails the test.
 //!
 //! The hogs are bounded: they stop when the executions are done, or after
 //! `HOG_LIMIT` whatever happens.
@@ -80,8 +80,12 @@ fn thirty_executions_under_load_all_complete() {
         settle_time: 0.1,
         ..ExecutorConfig::default()
     };
-    let executor = industrial6::open_sim(&industrial6::sim_at_start(6, &there, &[]), &config)
-        .unwrap_or_else(|e| panic!("open: {e}"));
+    // The emulated drives power up where `trajectory` starts.
+    let open = |trajectory: &Trajectory| {
+        industrial6::open_sim(&industrial6::sim_at_start(6, trajectory, &[]), &config)
+            .unwrap_or_else(|e| panic!("open: {e}"))
+    };
+    let mut executor = open(&there);
     let mut worst = (0u64, 0u64, 0u64, 0u64, 0.0f64, 0.0f64, 0.0f64);
     let mut failures = Vec::new();
     let mut host_stops = Vec::new();
@@ -109,6 +113,10 @@ fn thirty_executions_under_load_all_complete() {
             if hosts_doing && host_stops.len() < MAX_HOST_STOPS {
                 eprintln!("soak: run again, stopped by the host: {stop}");
                 host_stops.push(stop);
+                // The drives stopped along the path: a new bus has them where the
+                // execution starts again.
+                executor.close();
+                executor = open(trajectory);
                 continue;
             }
             failures.push(stop);
