@@ -1026,6 +1026,7 @@ mod tests {
                 assert!(solution.rows < all / 2, "{} of {all} rows", solution.rows);
             }
             let z = solution.v;
+            let ours = interior::duration(&time, &z);
             // From a start far inside (x and u at a quarter, still on E v = e from rest
             // to rest), the rows near it are not those at the solution: the ones it
             // breaks join, and the result is the same.
@@ -1033,13 +1034,11 @@ mod tests {
                 let far: Vec<f64> = z_hat.iter().map(|v| 0.25 * v).collect();
                 let again = interior::solve(&sub, &far, settings).unwrap();
                 let from_far = interior::duration(&time, &again.v);
-                let ours = interior::duration(&time, &z);
                 assert!(
                     (from_far - ours).abs() <= 1e-9 * ours,
                     "{from_far} against {ours}"
                 );
             }
-            let ours = interior::duration(&time, &z);
             let theirs = clarabel_duration(&sub);
             assert!(
                 (ours - theirs).abs() <= 1e-9 * theirs,

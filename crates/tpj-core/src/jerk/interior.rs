@@ -363,21 +363,31 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
         linked,
         layout,
     };
-    // Screening (module docs): the relative slack of row r at v.
-    let closeness = |r: usize, v: &[f64]| {
+    // Screening (module docs): the relative slack of every row at v (indexed by row),
+    // at most 0 where v breaks it.
+    let closeness = |v: &[f64]| -> Vec<f64> {
         let ineq = &setup.ineq;
-        let scale: f64 =
-            ineq.rhs[r].abs() + ineq.row(r).map(|(c, a)| (a * v[c]).abs()).sum::<f64>();
-        (ineq.rhs[r] - ineq.dot(r, v)) / scale.max(f64::MIN_POSITIVE)
+        let mut out = vec![f64::INFINITY; ineq.len()];
+        for &r in &rows {
+            let scale: f64 =
+                ineq.rhs[r].abs() + ineq.row(r).map(|(c, a)| (a * v[c]).abs()).sum::<f64>();
+            out[r] = (ineq.rhs[r] - ineq.dot(r, v)) / scale.max(f64::MIN_POSITIVE);
+        }
+        out
     };
-    let inside = settings.screen && rows.iter().all(|&r| closeness(r, &v) > 0.0);
+    let at_start = if settings.screen {
+        closeness(&v)
+    } else {
+        Vec::new()
+    };
+    let inside = settings.screen && rows.iter().all(|&r| at_start[r] > 0.0);
     let mut taking = vec![!inside; setup.ineq.len()];
     if inside {
         // Per free variable, the nearest row with a positive and with a negative
         // coefficient on it.
         let mut nearest = vec![[(f64::INFINITY, usize::MAX); 2]; nv];
         for &r in &rows {
-            let c_r = closeness(r, &v);
+            let c_r = at_start[r];
             let mut free_columns = 0;
             for (c, a) in setup.ineq.row(r).filter(|&(c, _)| setup.fixed[c].is_none()) {
                 free_columns += 1;
@@ -406,22 +416,20 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
             solved => solved?,
         };
         iterations += solution.iterations;
-        let broken: Vec<usize> = rows
-            .iter()
-            .copied()
-            .filter(|&r| !taking[r] && setup.ineq.dot(r, &solution.v) >= setup.ineq.rhs[r])
-            .collect();
-        if broken.is_empty() {
+        let at_solution = if kept.len() < rows.len() {
+            closeness(&solution.v)
+        } else {
+            Vec::new()
+        };
+        if kept.len() == rows.len() || rows.iter().all(|&r| taking[r] || at_solution[r] > 0.0) {
             return Ok(Solution {
                 iterations,
                 ..solution
             });
         }
+        // The broken rows (at most 0) join with every row near the broken solution.
         for &r in &rows {
-            taking[r] |= closeness(r, &solution.v) <= SCREEN;
-        }
-        for r in broken {
-            taking[r] = true;
+            taking[r] |= at_solution[r] <= SCREEN;
         }
     }
 }
