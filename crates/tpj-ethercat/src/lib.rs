@@ -49,6 +49,6 @@ pub use execution::{DriveCommand, DriveFeedback, ExecutionPhase};
 pub use executor::Executor;
 pub use fault_window::FaultSummary;
 pub use master::{DriveImage, Master};
-pub use realtime::{DEFAULT_PRIORITY as DEFAULT_REALTIME_PRIORITY, fifo_priority};
+pub use realtime::{DEFAULT_PRIORITY as DEFAULT_REALTIME_PRIORITY, fifo_priority, pin_to_cpu};
 pub use report::{DriveFault, ExecReport, JointSample, Recording};
 pub use stop_reason::StopReason;

@@ -82,26 +82,10 @@ pub fn apply_realtime(config: &ExecutorConfig) -> Option<String> {
             warnings.push(format!("mlockall failed: {}", os_error()));
         }
     }
-    if config.cpu >= 0 {
-        // SAFETY: a zeroed cpu_set_t is an empty set; CPU_SET stays within it for any
-        // CPU below CPU_SETSIZE (checked).
-        let rc = unsafe {
-            let mut set: libc::cpu_set_t = std::mem::zeroed();
-            let cpu = config.cpu as usize;
-            if cpu >= libc::CPU_SETSIZE as usize {
-                -1
-            } else {
-                libc::CPU_SET(cpu, &mut set);
-                libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set)
-            }
-        };
-        if rc != 0 {
-            warnings.push(format!(
-                "pinning to CPU {} failed: {}",
-                config.cpu,
-                os_error()
-            ));
-        }
+    if config.cpu >= 0
+        && let Err(w) = pin_to_cpu(config.cpu as usize)
+    {
+        warnings.push(w);
     }
     if let Err(w) = fifo_priority(config.realtime_priority) {
         warnings.push(w);
@@ -114,6 +98,29 @@ pub fn apply_realtime(config: &ExecutorConfig) -> Option<String> {
             warnings.join("; ")
         )
     })
+}
+
+/// Pins the calling thread to CPU `cpu`; the warning when the process may not, or the
+/// CPU is beyond `CPU_SETSIZE`.
+pub fn pin_to_cpu(cpu: usize) -> std::result::Result<(), String> {
+    // SAFETY: a zeroed cpu_set_t is an empty set; CPU_SET stays within it for any CPU
+    // below CPU_SETSIZE (checked).
+    let rc = unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        if cpu >= libc::CPU_SETSIZE as usize {
+            -1
+        } else {
+            libc::CPU_SET(cpu, &mut set);
+            libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set)
+        }
+    };
+    if rc != 0 {
+        return Err(format!(
+            "pinning to CPU {cpu} failed: {}",
+            std::io::Error::last_os_error()
+        ));
+    }
+    Ok(())
 }
 
 /// Puts the calling thread under SCHED_FIFO at `priority` (nothing for 0); the warning

@@ -43,24 +43,6 @@ pub struct HostStalls {
     pub warning: Option<String>,
 }
 
-/// Pins the calling thread to `cpu`; the error when refused.
-fn pin(cpu: usize) -> Result<(), String> {
-    // SAFETY: a zeroed cpu_set_t is an empty set; `cpu` is below the machine's CPU count.
-    let rc = unsafe {
-        let mut set: libc::cpu_set_t = std::mem::zeroed();
-        libc::CPU_SET(cpu, &mut set);
-        libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set)
-    };
-    if rc == 0 {
-        Ok(())
-    } else {
-        Err(format!(
-            "pinning to CPU {cpu}: {}",
-            std::io::Error::last_os_error()
-        ))
-    }
-}
-
 impl HostStalls {
     /// Starts one witness per CPU at SCHED_FIFO `priority`.
     pub fn start(priority: i32) -> HostStalls {
@@ -74,7 +56,8 @@ impl HostStalls {
             counters.push(c.clone());
             let (done, warn_tx) = (done.clone(), warn_tx.clone());
             threads.push(std::thread::spawn(move || {
-                let set_up = pin(cpu).and_then(|()| tpj_ethercat::fifo_priority(priority));
+                let set_up = tpj_ethercat::pin_to_cpu(cpu)
+                    .and_then(|()| tpj_ethercat::fifo_priority(priority));
                 if let Err(w) = set_up {
                     let _ = warn_tx.send(w);
                 }
