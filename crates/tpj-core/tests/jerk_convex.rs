@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use tpj_core::LimitKind;
 use tpj_core::constraints::PathConstraints;
+use tpj_core::jerk::Tuning;
 use tpj_core::jerk::convex::{self, ConvexJerk, ConvexJerkOptions, JerkPoints};
 use tpj_core::{Path, PlanOptions, Robot, topp};
 
@@ -236,20 +237,29 @@ fn check_structure(pc: &PathConstraints, r: &ConvexJerk, zero_end_u: bool, cubic
     }
 }
 
-/// Relative change of the duration over the last iteration.
-fn last_change(r: &ConvexJerk) -> f64 {
+/// Relative change of the duration over the last iteration (`None` with one iterate).
+fn last_change(r: &ConvexJerk) -> Option<f64> {
     let d = &r.durations;
-    assert!(d.len() >= 2, "at least two iterates: {d:?}");
-    let (a, b) = (d[d.len() - 2], d[d.len() - 1]);
-    (b - a).abs() / b
+    (d.len() >= 2).then(|| (d[d.len() - 1] - d[d.len() - 2]).abs() / d[d.len() - 1])
 }
 
+/// Converged: either the last subproblem showed that it could not shorten the last
+/// iterate by more than the default tolerance (one subproblem more than iterates) or two
+/// iterates differ by less than it; no iterate is slower than the one before.
 fn check_converged(r: &ConvexJerk) {
     assert!(r.converged, "not converged: {:?}", r.durations);
-    assert!(last_change(r) < 1e-4, "{:?}", r.durations);
-    assert_eq!(r.iterations, r.durations.len());
+    match r.iterations - r.durations.len() {
+        0 => assert!(
+            last_change(r).is_some_and(|c| c < 1e-4),
+            "{:?}",
+            r.durations
+        ),
+        1 => {}
+        _ => panic!("{} subproblems for {:?}", r.iterations, r.durations),
+    }
+    assert_eq!(r.iterations, r.newton_iterations.len());
     assert!(r.iterations <= 30);
-    assert_eq!(r.duration(), r.durations[r.iterations - 1]);
+    assert_eq!(r.duration(), r.durations[r.durations.len() - 1]);
     // Inner approximation: no iterate is slower than the one before.
     for w in r.durations.windows(2) {
         assert!(
@@ -258,6 +268,52 @@ fn check_converged(r: &ConvexJerk) {
             r.durations
         );
     }
+}
+
+/// Where a subproblem stops at the certificate that it cannot shorten the last iterate by
+/// more than the tolerance (1e-4), the result is within that of the limit of the
+/// sequence: a run to a tolerance of 1e-7 with subproblems solved to a gap of 1e-10 ends
+/// at most 1e-4 below it (and not above it), on the shipped short paths of three robots,
+/// Fig. 6 and the pick path. The certifying subproblems take fewer Newton iterations
+/// than the ones solved to the end before them.
+#[test]
+fn a_certified_result_is_within_the_tolerance_of_the_limit() {
+    let mut certified = 0;
+    for (robot_name, path_name, n) in [
+        ("industrial6", "industrial6_short", 150),
+        ("industrial6", "industrial6_fig6", 200),
+        ("industrial6", "industrial6_pick", 200),
+        ("panda", "panda_short", 150),
+        ("ur5e", "ur5e_short", 150),
+    ] {
+        let (pc, path) = setup(robot_name, path_name, n);
+        let jerk = vec![250.0; pc.dof()];
+        let r = convex::solve(&pc, &path, &jerk, 0.0, 0.0).unwrap();
+        let tight = ConvexJerkOptions {
+            tolerance: 1e-7,
+            gap: 1e-10,
+            max_iterations: 100,
+            ..Default::default()
+        };
+        let limit = convex::solve_with(&pc, &path, &jerk, 0.0, 0.0, &tight).unwrap();
+        println!(
+            "{path_name}: {:.9} s {:?}, limit {:.9} s {:?}",
+            r.duration(),
+            r.newton_iterations,
+            limit.duration(),
+            limit.newton_iterations
+        );
+        check_converged(&r);
+        assert!(limit.converged);
+        let rel = r.duration() / limit.duration() - 1.0;
+        assert!((-1e-6..=1e-4).contains(&rel), "{path_name}: {rel:e}");
+        if r.iterations > r.durations.len() {
+            certified += 1;
+            let last = r.newton_iterations[r.iterations - 1];
+            assert!(last < r.newton_iterations[r.iterations - 2], "{path_name}");
+        }
+    }
+    assert!(certified >= 3, "{certified} certified");
 }
 
 #[test]
@@ -543,22 +599,23 @@ fn rejects_bad_arguments() {
     assert!(convex::solve(&other, &path, &vec![250.0; n], 0.0, 0.0).is_err());
 }
 
-/// The subproblems solved to a duality gap of 1e-7 (what the planner's coarse convex
-/// guide does) give the duration of the 1e-10 solves to 1e-6.
+/// The subproblems solved to the duality gap of the planner's coarse convex guide
+/// ([`Tuning::convex_guide_gap`]) give the duration of the 1e-10 solves to 1e-6.
 #[test]
 fn a_loose_solve_gives_the_tight_duration() {
     let (pc, path) = setup("industrial6", "industrial6_pick", 200);
     let jerk = vec![250.0; pc.dof()];
-    let loose = ConvexJerkOptions {
-        gap: 1e-7,
+    let gap = |gap| ConvexJerkOptions {
+        gap,
         ..Default::default()
     };
-    let t_loose = convex::solve_with(&pc, &path, &jerk, 0.0, 0.0, &loose).unwrap();
-    let t_tight = convex::solve(&pc, &path, &jerk, 0.0, 0.0).unwrap();
+    let loose = Tuning::default().convex_guide_gap;
+    let t_loose = convex::solve_with(&pc, &path, &jerk, 0.0, 0.0, &gap(loose)).unwrap();
+    let t_tight = convex::solve_with(&pc, &path, &jerk, 0.0, 0.0, &gap(1e-10)).unwrap();
     check_converged(&t_loose);
     let rel = (t_loose.duration() / t_tight.duration() - 1.0).abs();
     println!(
-        "loose {:.9} s, tight {:.9} s",
+        "loose (gap {loose:e}) {:.9} s, tight {:.9} s",
         t_loose.duration(),
         t_tight.duration()
     );
@@ -618,7 +675,7 @@ fn report() {
                     r.iterations,
                     r.newton_iterations,
                     r.converged,
-                    last_change(&r),
+                    last_change(&r).unwrap_or(f64::NAN),
                     worst_jerk_ratio(&pc, &p, &r, &jerk, scheme),
                     worst_jerk_ratio(&pc, &p, &r, &jerk, JerkPoints::SegmentEnds),
                     r.rest_jerk_ratio

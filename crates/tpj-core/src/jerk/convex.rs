@@ -100,8 +100,11 @@
 //! below J x^{-1/2} at the solution, and the iterates then climb to it at most threefold
 //! in x per iteration (eight subproblems on a 0.13 s move whose torque-only duration is
 //! 5.5 ms, two with the cap). x̂ is floored at [`X_HAT_FLOOR`] times its maximum. The
-//! iteration stops when the duration changes by less than
-//! [`ConvexJerkOptions::tolerance`] (relative) between two iterates.
+//! iteration stops once the next subproblem cannot shorten the duration by more than
+//! [`ConvexJerkOptions::tolerance`] (relative): from the second subproblem on, its
+//! interior-point solve stops as soon as its lower bound on the optimum (the duality gap
+//! subtracted) shows that, and the last iterate is the result; a subproblem solved to
+//! the end within the tolerance of the last iterate also ends the iteration.
 //!
 //! # Objective
 //!
@@ -159,7 +162,12 @@ pub struct ConvexJerkOptions {
     /// constant-path-jerk start s ~ t^3 (module docs); `false`: linear u there as
     /// everywhere else.
     pub cubic_rest_ends: bool,
-    /// How far each subproblem is solved: its duality gap relative to its duration.
+    /// How far each subproblem is solved: its duality gap relative to its duration. The
+    /// default, 1e-6, is a hundredth of the default `tolerance`. Against 1e-8, with
+    /// `solve_with` on each of the 162 cases of the corpus's tuning half (2026-12-24), the
+    /// Newton iterations summed and the largest change of a duration read: 1e-7 0.946 and
+    /// 8e-8, 1e-6 0.897 and 6e-7, 1e-5 0.842 and 1e-4 (a case that took one subproblem
+    /// more).
     pub gap: f64,
 }
 
@@ -170,7 +178,7 @@ impl Default for ConvexJerkOptions {
             tolerance: 1e-4,
             jerk_points: JerkPoints::default(),
             cubic_rest_ends: true,
-            gap: 1e-8,
+            gap: 1e-6,
         }
     }
 }
@@ -184,9 +192,10 @@ pub struct ConvexJerk {
     pub profile: Profile,
     /// sddot at the grid points (piecewise linear in s), length N.
     pub u_grid: Vec<f64>,
-    /// Subproblems solved.
+    /// Subproblems solved: those of [`ConvexJerk::durations`] and, when the last one only
+    /// showed that it could not improve on them, that one.
     pub iterations: usize,
-    /// The duration ([`ConvexJerk::duration`]) after each iteration, s.
+    /// The duration ([`ConvexJerk::duration`]) of each iterate, s.
     pub durations: Vec<f64>,
     /// Iterations (Newton matrices factored) of the interior-point method in each
     /// subproblem.
@@ -238,7 +247,7 @@ impl ConvexJerk {
     }
 }
 
-/// [`solve_with`] with the default options (at most 30 iterations, 1e-4 relative,
+/// [`solve_with`] with the default options (at most 30 iterations, 1e-4 relative, gap 1e-6,
 /// [`JerkPoints::Segments`], cubic rest ends).
 pub fn solve(
     pc: &PathConstraints,
@@ -277,48 +286,8 @@ pub fn solve_with(
     x_end: f64,
     options: &ConvexJerkOptions,
 ) -> Result<ConvexJerk> {
+    check_arguments(pc, path, jerk_max, x_start, x_end, options)?;
     let n = pc.num_points();
-    let dof = pc.dof();
-    if path.dof() != dof {
-        return Err(Error::invalid(
-            "path",
-            format!("has {} joints, the constraints {dof}", path.dof()),
-        ));
-    }
-    crate::validate::length("jerk_max", jerk_max, dof)?;
-    if let Some(j) = jerk_max.iter().position(|v| v.is_nan() || *v <= 0.0) {
-        return Err(Error::invalid(
-            format!("jerk_max[{j}]"),
-            format!("must be > 0, got {}", jerk_max[j]),
-        ));
-    }
-    for (name, v) in [("x_start", x_start), ("x_end", x_end)] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(Error::invalid(
-                name,
-                format!("must be finite and >= 0, got {v}"),
-            ));
-        }
-    }
-    if n < 4 {
-        return Err(Error::invalid(
-            "grid_points",
-            format!("the jerk-limited convex reference needs >= 4, got {n}"),
-        ));
-    }
-    if options.max_iterations == 0
-        || options.tolerance.is_nan()
-        || options.tolerance < 0.0
-        || !(options.gap.is_finite() && options.gap > 0.0)
-    {
-        return Err(Error::invalid(
-            "options",
-            format!(
-                "max_iterations must be >= 1, tolerance >= 0 and gap finite and > 0, got \
-                 {options:?}"
-            ),
-        ));
-    }
     let base = topp::reachability(pc, x_start, x_end)?;
     let torque_duration = base.duration();
     let ends = end_kinds(pc, path, x_start, x_end, options.cubic_rest_ends);
@@ -347,10 +316,15 @@ pub fn solve_with(
         let settings = interior::Settings {
             gap: options.gap,
             screen: !durations.is_empty(),
+            certify: durations.last().map(|t| t * (1.0 - options.tolerance)),
         };
         let solution = interior::solve(&subproblem, &z_hat, settings)
             .map_err(|f| subproblem_failed(pc, &static_rows, &f))?;
         newton_iterations.push(solution.iterations);
+        if solution.certified {
+            converged = true;
+            break;
+        }
         let z = solution.v;
         let (profile, u_grid, duration) = extract(pc, &model, &z, x_start, x_end);
         if let Some(&prev) = durations.last() {
@@ -368,7 +342,7 @@ pub fn solve_with(
     Ok(ConvexJerk {
         profile,
         u_grid,
-        iterations: durations.len(),
+        iterations: newton_iterations.len(),
         durations,
         newton_iterations,
         converged,
@@ -379,6 +353,62 @@ pub fn solve_with(
             model.segment(n - 2) != Segment::Linear,
         ],
     })
+}
+
+/// The argument errors of [`solve_with`].
+fn check_arguments(
+    pc: &PathConstraints,
+    path: &Path,
+    jerk_max: &[f64],
+    x_start: f64,
+    x_end: f64,
+    options: &ConvexJerkOptions,
+) -> Result<()> {
+    let dof = pc.dof();
+    if path.dof() != dof {
+        return Err(Error::invalid(
+            "path",
+            format!("has {} joints, the constraints {dof}", path.dof()),
+        ));
+    }
+    crate::validate::length("jerk_max", jerk_max, dof)?;
+    if let Some(j) = jerk_max.iter().position(|v| v.is_nan() || *v <= 0.0) {
+        return Err(Error::invalid(
+            format!("jerk_max[{j}]"),
+            format!("must be > 0, got {}", jerk_max[j]),
+        ));
+    }
+    for (name, v) in [("x_start", x_start), ("x_end", x_end)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(Error::invalid(
+                name,
+                format!("must be finite and >= 0, got {v}"),
+            ));
+        }
+    }
+    if pc.num_points() < 4 {
+        return Err(Error::invalid(
+            "grid_points",
+            format!(
+                "the jerk-limited convex reference needs >= 4, got {}",
+                pc.num_points()
+            ),
+        ));
+    }
+    if options.max_iterations == 0
+        || options.tolerance.is_nan()
+        || options.tolerance < 0.0
+        || !(options.gap.is_finite() && options.gap > 0.0)
+    {
+        return Err(Error::invalid(
+            "options",
+            format!(
+                "max_iterations must be >= 1, tolerance >= 0 and gap finite and > 0, got \
+                 {options:?}"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Variables per grid point, interleaved so the Newton systems are banded: x_i, u_i
@@ -988,7 +1018,8 @@ mod tests {
     /// Three iterations of the sequential programme on the shipped short move, each
     /// subproblem solved by the interior-point method and, independently, by clarabel:
     /// the optimal durations agree to 1e-9, the second and third solved on a part of
-    /// their rows (screening from the last iterate) and the first on all of them.
+    /// their rows (screening from the last iterate) and the first on all of them. A
+    /// lower bound just below their optimum is certified early, one above it never.
     #[test]
     fn the_interior_point_method_agrees_with_clarabel() {
         let (robot, path, limits) = short_move();
@@ -1016,6 +1047,7 @@ mod tests {
             let settings = interior::Settings {
                 gap: 1e-10,
                 screen: iteration > 0,
+                certify: None,
             };
             let solution = interior::solve(&sub, &z_hat, settings).unwrap();
             let all = inequalities.b.len();
@@ -1025,12 +1057,28 @@ mod tests {
             } else {
                 assert!(solution.rows < all / 2, "{} of {all} rows", solution.rows);
             }
-            let z = solution.v;
+            let z = solution.v.clone();
             let ours = interior::duration(&time, &z);
             // From a start far inside (x and u at a quarter, still on E v = e from rest
             // to rest), the rows near it are not those at the solution: the ones it
             // breaks join, and the result is the same.
             if iteration > 0 {
+                // A bound 1e-4 below the optimum is certified before the end; one above
+                // it never is.
+                let below = interior::Settings {
+                    certify: Some(ours * (1.0 - 1e-4)),
+                    ..settings
+                };
+                let early = interior::solve(&sub, &z_hat, below).unwrap();
+                assert!(early.certified, "iteration {iteration}");
+                assert!(early.iterations < solution.iterations);
+                let above = interior::Settings {
+                    certify: Some(ours * (1.0 + 1e-6)),
+                    ..settings
+                };
+                let full = interior::solve(&sub, &z_hat, above).unwrap();
+                assert!(!full.certified, "iteration {iteration}");
+                assert_eq!(full.v, z);
                 let far: Vec<f64> = z_hat.iter().map(|v| 0.25 * v).collect();
                 let again = interior::solve(&sub, &far, settings).unwrap();
                 let from_far = interior::duration(&time, &again.v);

@@ -32,7 +32,8 @@
 //! second-order term. A step is kept in a wide neighbourhood of the central path
 //! ([`NEIGHBOURHOOD`]). It stops once E v = e holds, the
 //! complementarity gap lambda^T s is below [`Settings::gap`] times F, and so is what the
-//! dual residual could change F by. Every row of the jerk-limited problem touches the
+//! dual residual could change F by, or (with [`Settings::certify`]) once the lower bound
+//! these give on the optimum reaches a given duration. Every row of the jerk-limited problem touches the
 //! variables of one segment (two neighbouring grid points), and F couples neighbours
 //! only, so with the variables and the equality multipliers ordered along the path the
 //! Newton (KKT) matrix is banded with a half-bandwidth of a few entries: it is factored
@@ -71,6 +72,10 @@ pub struct Settings {
     /// Solve on the rows near the start first ([`solve`]): for a start near the solution,
     /// as the last iterate of the sequential programme is from its second subproblem on.
     pub screen: bool,
+    /// Stop as soon as the optimum is shown to be at least this duration (s): the lower
+    /// bound F - lambda^T s, less what the dual residual could change F by, reaches it
+    /// ([`Solution::certified`]). `None`: solve to [`Settings::gap`].
+    pub certify: Option<f64>,
 }
 
 /// A solved subproblem.
@@ -83,6 +88,9 @@ pub struct Solution {
     pub iterations: usize,
     /// The inequality rows the last solve took part with (module docs: screening).
     pub rows: usize,
+    /// Whether the solve stopped at [`Settings::certify`]: `v` is then an interior point
+    /// of the rows that took part, not the minimizer (and, screened, it may break others).
+    pub certified: bool,
 }
 
 /// Most iterations (Newton matrices factored) of one solve.
@@ -381,29 +389,11 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
         Vec::new()
     };
     let inside = settings.screen && rows.iter().all(|&r| at_start[r] > 0.0);
-    let mut taking = vec![!inside; setup.ineq.len()];
-    if inside {
-        // Per free variable, the nearest row with a positive and with a negative
-        // coefficient on it.
-        let mut nearest = vec![[(f64::INFINITY, usize::MAX); 2]; nv];
-        for &r in &rows {
-            let c_r = at_start[r];
-            let mut free_columns = 0;
-            for (c, a) in setup.ineq.row(r).filter(|&(c, _)| setup.fixed[c].is_none()) {
-                free_columns += 1;
-                let side = &mut nearest[c][usize::from(a > 0.0)];
-                if c_r < side.0 {
-                    *side = (c_r, r);
-                }
-            }
-            taking[r] = free_columns == 1 || c_r <= SCREEN;
-        }
-        for &(_, r) in nearest.iter().flatten() {
-            if r != usize::MAX {
-                taking[r] = true;
-            }
-        }
-    }
+    let mut taking = if inside {
+        near_rows(&setup, &rows, &at_start)
+    } else {
+        vec![true; setup.ineq.len()]
+    };
     let mut iterations = 0;
     loop {
         let kept: Vec<usize> = rows.iter().copied().filter(|&r| taking[r]).collect();
@@ -416,12 +406,16 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
             solved => solved?,
         };
         iterations += solution.iterations;
-        let at_solution = if kept.len() < rows.len() {
+        let at_solution = if kept.len() < rows.len() && !solution.certified {
             closeness(&solution.v)
         } else {
             Vec::new()
         };
-        if kept.len() == rows.len() || rows.iter().all(|&r| taking[r] || at_solution[r] > 0.0) {
+        // Fewer rows bound the optimum from below too: a certificate holds for all.
+        if solution.certified
+            || kept.len() == rows.len()
+            || rows.iter().all(|&r| taking[r] || at_solution[r] > 0.0)
+        {
             return Ok(Solution {
                 iterations,
                 ..solution
@@ -432,6 +426,33 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
             taking[r] |= at_solution[r] <= SCREEN;
         }
     }
+}
+
+/// The rows a screened solve starts with (module docs), by row: those of one free
+/// variable, those whose relative slack `closeness` at the start is at most [`SCREEN`],
+/// and per free variable the nearest row with a positive and with a negative coefficient
+/// on it.
+fn near_rows(setup: &Setup, rows: &[usize], closeness: &[f64]) -> Vec<bool> {
+    let mut taking = vec![false; setup.ineq.len()];
+    let mut nearest = vec![[(f64::INFINITY, usize::MAX); 2]; setup.fixed.len()];
+    for &r in rows {
+        let c_r = closeness[r];
+        let mut free_columns = 0;
+        for (c, a) in setup.ineq.row(r).filter(|&(c, _)| setup.fixed[c].is_none()) {
+            free_columns += 1;
+            let side = &mut nearest[c][usize::from(a > 0.0)];
+            if c_r < side.0 {
+                *side = (c_r, r);
+            }
+        }
+        taking[r] = free_columns == 1 || c_r <= SCREEN;
+    }
+    for &(_, r) in nearest.iter().flatten() {
+        if r != usize::MAX {
+            taking[r] = true;
+        }
+    }
+    taking
 }
 
 /// What [`solve`] sets up once for the solves on screened rows ([`solve_on`]).
@@ -663,30 +684,34 @@ fn solve_on(
         }
         newton.factor()?;
 
-        // The directions for a complementarity target tau (lambda_k s_k -> tau_k):
+        // The directions for a complementarity target tau (lambda_k s_k -> tau_k, `None`:
+        // tau = 0, the affine direction):
         // (hess F + G^T D G) dv + E^T dw = -(grad F + E^T w + G^T (tau / s)),
         // E dv = -(E v - e); ds = -G dv, dlambda = (tau - lambda s - lambda ds) / s.
-        let mut directions = |target: &[f64], ds: &mut [f64], dl: &mut [f64], dv: &mut [f64]| {
-            rhs.copy_from_slice(&newton_rhs);
-            for ((y, tk), sk) in scaled.iter_mut().zip(target).zip(&s) {
-                *y = -tk / sk;
-            }
-            active.add_transposed(&groups, pos_var, &scaled, &mut rhs, &mut buf);
-            newton.solve(&rhs, &mut step);
-            for (c, d) in dv.iter_mut().enumerate() {
-                *d = if free(c) { step[pos_var[c]] } else { 0.0 };
-            }
-            active.products(&groups, dv, ds, &mut buf);
-            for k in 0..m {
-                ds[k] = -ds[k];
-                dl[k] = (target[k] - lambda[k] * (s[k] + ds[k])) / s[k];
-            }
-        };
+        let mut directions =
+            |target: Option<&[f64]>, ds: &mut [f64], dl: &mut [f64], dv: &mut [f64]| {
+                rhs.copy_from_slice(&newton_rhs);
+                if let Some(target) = target {
+                    for ((y, tk), sk) in scaled.iter_mut().zip(target).zip(&s) {
+                        *y = -tk / sk;
+                    }
+                    active.add_transposed(&groups, pos_var, &scaled, &mut rhs, &mut buf);
+                }
+                newton.solve(&rhs, &mut step);
+                for (c, d) in dv.iter_mut().enumerate() {
+                    *d = if free(c) { step[pos_var[c]] } else { 0.0 };
+                }
+                active.products(&groups, dv, ds, &mut buf);
+                for k in 0..m {
+                    ds[k] = -ds[k];
+                    let tau = target.map_or(0.0, |t| t[k]);
+                    dl[k] = (tau - lambda[k] * (s[k] + ds[k])) / s[k];
+                }
+            };
         // Mehrotra's predictor: the affine direction (tau = 0) and how far it could go
         // sets the centering sigma; the corrector aims at sigma mu with the predictor's
         // second-order term.
-        target.fill(0.0);
-        directions(&target, &mut ds_affine, &mut dl_affine, &mut dv);
+        directions(None, &mut ds_affine, &mut dl_affine, &mut dv);
         // What the dual residual changes F by along the affine step, the step to the
         // solution: optimal when that, and the complementarity gap lambda^T s (the
         // duality gap at a dual feasible point), are below the goal and E v = e.
@@ -694,11 +719,16 @@ fn solve_on(
             .filter(|&c| free(c))
             .map(|c| (dual[pos_var[c]] * dv[c]).abs())
             .sum();
-        if primal_ok && gap <= goal && dual_error <= goal {
+        let certified = primal_ok
+            && settings
+                .certify
+                .is_some_and(|bound| duration(sub.time, &v) - gap - dual_error >= bound);
+        if certified || (primal_ok && gap <= goal && dual_error <= goal) {
             return Ok(Solution {
                 v,
                 iterations: iteration + 1,
                 rows: rows.len(),
+                certified,
             });
         }
         let alpha_p = to_boundary(&s, &ds_affine).min(1.0);
@@ -719,7 +749,7 @@ fn solve_on(
         for k in 0..m {
             target[k] = sigma * mu - ds_affine[k] * dl_affine[k];
         }
-        directions(&target, &mut ds, &mut dl, &mut dv);
+        directions(Some(&target), &mut ds, &mut dl, &mut dv);
         let mut alpha_p = (BOUNDARY_FRACTION * to_boundary(&s, &ds)).min(1.0);
         let mut alpha_d = (BOUNDARY_FRACTION * to_boundary(&lambda, &dl)).min(1.0);
         // Kept in the wide neighbourhood of the central path: no product lambda_k s_k
