@@ -118,8 +118,12 @@ const NEIGHBOURHOOD_HALVINGS: usize = 30;
 const START_SCALE: f64 = 0.9;
 /// Relative regularization of the two diagonal blocks of the KKT matrix.
 const REGULARIZATION: f64 = 1e-13;
-/// Iterative-refinement sweeps per Newton step.
-const REFINEMENTS: usize = 2;
+/// Iterative-refinement sweeps per Newton step. On the convex references of the corpus's
+/// tuning half (`jerk::convex::solve` on each of its 162 cases, 2026-12-24), against 2:
+/// with 1 the Newton iterations summed are 0.4% more, every duration the same to 3e-7,
+/// and the whole run 0.90x the time (five alternating runs); with none, one subproblem
+/// does not converge in [`MAX_ITERATIONS`].
+const REFINEMENTS: usize = 1;
 /// Screening (module docs) takes a row when its slack at the start is at most this
 /// fraction of its scale |h_k| + sum_c |g_kc v_c|. Chosen on the convex references of the
 /// corpus's tuning half (`jerk::convex::solve` on each of its 162 cases, 2026-12-24), by
