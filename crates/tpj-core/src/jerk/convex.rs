@@ -183,6 +183,26 @@ impl Default for ConvexJerkOptions {
     }
 }
 
+impl ConvexJerkOptions {
+    /// The error of options out of range (named "options").
+    fn check(&self) -> Result<()> {
+        if self.max_iterations == 0
+            || self.tolerance.is_nan()
+            || self.tolerance < 0.0
+            || !(self.gap.is_finite() && self.gap > 0.0)
+        {
+            return Err(Error::invalid(
+                "options",
+                format!(
+                    "max_iterations must be >= 1, tolerance >= 0 and gap finite and > 0, got \
+                     {self:?}"
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The result of the sequential convex programme.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConvexJerk {
@@ -286,8 +306,36 @@ pub fn solve_with(
     x_end: f64,
     options: &ConvexJerkOptions,
 ) -> Result<ConvexJerk> {
-    check_arguments(pc, path, jerk_max, x_start, x_end, options)?;
     let n = pc.num_points();
+    let dof = pc.dof();
+    if path.dof() != dof {
+        return Err(Error::invalid(
+            "path",
+            format!("has {} joints, the constraints {dof}", path.dof()),
+        ));
+    }
+    crate::validate::length("jerk_max", jerk_max, dof)?;
+    if let Some(j) = jerk_max.iter().position(|v| v.is_nan() || *v <= 0.0) {
+        return Err(Error::invalid(
+            format!("jerk_max[{j}]"),
+            format!("must be > 0, got {}", jerk_max[j]),
+        ));
+    }
+    for (name, v) in [("x_start", x_start), ("x_end", x_end)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(Error::invalid(
+                name,
+                format!("must be finite and >= 0, got {v}"),
+            ));
+        }
+    }
+    if n < 4 {
+        return Err(Error::invalid(
+            "grid_points",
+            format!("the jerk-limited convex reference needs >= 4, got {n}"),
+        ));
+    }
+    options.check()?;
     let base = topp::reachability(pc, x_start, x_end)?;
     let torque_duration = base.duration();
     let ends = end_kinds(pc, path, x_start, x_end, options.cubic_rest_ends);
@@ -353,62 +401,6 @@ pub fn solve_with(
             model.segment(n - 2) != Segment::Linear,
         ],
     })
-}
-
-/// The argument errors of [`solve_with`].
-fn check_arguments(
-    pc: &PathConstraints,
-    path: &Path,
-    jerk_max: &[f64],
-    x_start: f64,
-    x_end: f64,
-    options: &ConvexJerkOptions,
-) -> Result<()> {
-    let dof = pc.dof();
-    if path.dof() != dof {
-        return Err(Error::invalid(
-            "path",
-            format!("has {} joints, the constraints {dof}", path.dof()),
-        ));
-    }
-    crate::validate::length("jerk_max", jerk_max, dof)?;
-    if let Some(j) = jerk_max.iter().position(|v| v.is_nan() || *v <= 0.0) {
-        return Err(Error::invalid(
-            format!("jerk_max[{j}]"),
-            format!("must be > 0, got {}", jerk_max[j]),
-        ));
-    }
-    for (name, v) in [("x_start", x_start), ("x_end", x_end)] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(Error::invalid(
-                name,
-                format!("must be finite and >= 0, got {v}"),
-            ));
-        }
-    }
-    if pc.num_points() < 4 {
-        return Err(Error::invalid(
-            "grid_points",
-            format!(
-                "the jerk-limited convex reference needs >= 4, got {}",
-                pc.num_points()
-            ),
-        ));
-    }
-    if options.max_iterations == 0
-        || options.tolerance.is_nan()
-        || options.tolerance < 0.0
-        || !(options.gap.is_finite() && options.gap > 0.0)
-    {
-        return Err(Error::invalid(
-            "options",
-            format!(
-                "max_iterations must be >= 1, tolerance >= 0 and gap finite and > 0, got \
-                 {options:?}"
-            ),
-        ));
-    }
-    Ok(())
 }
 
 /// Variables per grid point, interleaved so the Newton systems are banded: x_i, u_i
