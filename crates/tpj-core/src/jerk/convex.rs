@@ -220,7 +220,9 @@ pub struct ConvexJerk {
     /// Iterations (Newton matrices factored) of the interior-point method in each
     /// subproblem.
     pub newton_iterations: Vec<usize>,
-    /// Whether the last relative change of the duration was within the tolerance.
+    /// Whether the sequence converged: its last subproblem could not shorten the last
+    /// iterate by more than the tolerance (relative), shown by its lower bound or by its
+    /// solution.
     pub converged: bool,
     /// Duration of the torque-limited reachability profile, s.
     pub torque_duration: f64,
