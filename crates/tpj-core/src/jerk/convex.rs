@@ -102,9 +102,12 @@
 //! 5.5 ms, two with the cap). x̂ is floored at [`X_HAT_FLOOR`] times its maximum. The
 //! iteration stops once the next subproblem cannot shorten the duration by more than
 //! [`ConvexJerkOptions::tolerance`] (relative): from the second subproblem on, its
-//! interior-point solve stops as soon as its lower bound on the optimum (the duality gap
-//! subtracted) shows that, and the last iterate is the result; a subproblem solved to
-//! the end within the tolerance of the last iterate also ends the iteration.
+//! interior-point solve stops as soon as its lower bound on the optimum (by convexity:
+//! the duality gap and the dual residual over the range the rows allow each variable)
+//! shows that, and the last iterate is the result; a subproblem solved to the end within
+//! the tolerance of the last iterate also ends the iteration. The first subproblem is
+//! solved loosely ([`ConvexJerkOptions::first_gap`]): its optimum is only the next
+//! linearization point.
 //!
 //! # Objective
 //!
@@ -163,12 +166,27 @@ pub struct ConvexJerkOptions {
     /// everywhere else.
     pub cubic_rest_ends: bool,
     /// How far each subproblem is solved: its duality gap relative to its duration. The
-    /// default, 1e-6, is a hundredth of the default `tolerance`. Against 1e-8, with
-    /// `solve_with` on each of the 162 cases of the corpus's tuning half (2026-12-24), the
-    /// Newton iterations summed and the largest change of a duration read: 1e-7 0.946 and
-    /// 8e-8, 1e-6 0.897 and 6e-7, 1e-5 0.842 and 1e-4 (a case that took one subproblem
-    /// more).
+    /// default, 1e-6, is a hundredth of the default `tolerance`. Measured with
+    /// `solve_with` on each of the 162 cases of the corpus's tuning half (2026-12-24),
+    /// `first_gap` equal to it: the Newton iterations summed read 12,912 with 1e-8,
+    /// 12,111 with 1e-7, 11,406 with 1e-6 and 10,626 with 1e-5, the durations within 2e-5,
+    /// 5e-7 and 5e-6 above those of 1e-8 (and up to 1e-4 below: a stop one subproblem
+    /// later).
     pub gap: f64,
+    /// How far the first subproblem is solved (its duality gap relative to its duration,
+    /// at least `gap`): its optimum is no result, only the point the next linearization
+    /// is taken at. The default, 1e-3, is ten times the default `tolerance`. In the same
+    /// runs, with `gap` 1e-6, the first subproblems' Newton iterations summed 4,484 with
+    /// 1e-6, 3,942 with 1e-4, 3,636 with 1e-3 and 3,180 with 1e-2 (on every row; the later
+    /// ones, on about 40% of the rows, 6,922, 6,879, 6,891 and 7,207), the durations within
+    /// 2e-5, 8e-5 and 5e-3 above those of 1e-6.
+    pub first_gap: f64,
+    /// Stop a subproblem as soon as its lower bound shows that it cannot shorten the last
+    /// iterate by more than `tolerance` (module docs); `false`: every subproblem is solved
+    /// to `gap`, and the sequence stops when two solved iterates differ by less than
+    /// `tolerance`. In the same runs (1e-6, 1e-3) 42 of the 162 sequences ended at a
+    /// certificate.
+    pub certify: bool,
 }
 
 impl Default for ConvexJerkOptions {
@@ -179,6 +197,8 @@ impl Default for ConvexJerkOptions {
             jerk_points: JerkPoints::default(),
             cubic_rest_ends: true,
             gap: 1e-6,
+            first_gap: 1e-3,
+            certify: true,
         }
     }
 }
@@ -190,12 +210,13 @@ impl ConvexJerkOptions {
             || self.tolerance.is_nan()
             || self.tolerance < 0.0
             || !(self.gap.is_finite() && self.gap > 0.0)
+            || !(self.first_gap.is_finite() && self.first_gap > 0.0)
         {
             return Err(Error::invalid(
                 "options",
                 format!(
-                    "max_iterations must be >= 1, tolerance >= 0 and gap finite and > 0, got \
-                     {self:?}"
+                    "max_iterations must be >= 1, tolerance >= 0 and gap and first_gap finite \
+                     and > 0, got {self:?}"
                 ),
             ));
         }
@@ -270,7 +291,7 @@ impl ConvexJerk {
 }
 
 /// [`solve_with`] with the default options (at most 30 iterations, 1e-4 relative, gap 1e-6,
-/// [`JerkPoints::Segments`], cubic rest ends).
+/// the first subproblem's 1e-3, [`JerkPoints::Segments`], cubic rest ends).
 pub fn solve(
     pc: &PathConstraints,
     path: &Path,
@@ -364,9 +385,16 @@ pub fn solve_with(
         // From the second iteration on the start is the last iterate, feasible for this
         // subproblem (module docs).
         let settings = interior::Settings {
-            gap: options.gap,
+            gap: if durations.is_empty() {
+                options.gap.max(options.first_gap)
+            } else {
+                options.gap
+            },
             screen: !durations.is_empty(),
-            certify: durations.last().map(|t| t * (1.0 - options.tolerance)),
+            certify: durations
+                .last()
+                .filter(|_| options.certify)
+                .map(|t| t * (1.0 - options.tolerance)),
         };
         let solution = interior::solve(&subproblem, &z_hat, settings)
             .map_err(|f| subproblem_failed(pc, &static_rows, &f))?;

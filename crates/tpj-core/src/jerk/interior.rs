@@ -32,8 +32,8 @@
 //! second-order term. A step is kept in a wide neighbourhood of the central path
 //! ([`NEIGHBOURHOOD`]). It stops once E v = e holds, the
 //! complementarity gap lambda^T s is below [`Settings::gap`] times F, and so is what the
-//! dual residual could change F by, or (with [`Settings::certify`]) once the lower bound
-//! these give on the optimum reaches a given duration. Every row of the jerk-limited
+//! dual residual could change F by, or (with [`Settings::certify`]) once a lower bound
+//! on the optimum reaches a given duration. Every row of the jerk-limited
 //! problem touches the variables of one segment (two neighbouring grid points), and F
 //! couples neighbours only, so with the variables and the equality multipliers ordered along the path the
 //! Newton (KKT) matrix is banded with a half-bandwidth of a few entries: it is factored
@@ -72,9 +72,10 @@ pub struct Settings {
     /// Solve on the rows near the start first ([`solve`]): for a start near the solution,
     /// as the last iterate of the sequential programme is from its second subproblem on.
     pub screen: bool,
-    /// Stop as soon as the optimum is shown to be at least this duration (s): the lower
-    /// bound F - lambda^T s, less what the dual residual could change F by, reaches it
-    /// ([`Solution::certified`]). `None`: solve to [`Settings::gap`].
+    /// Stop as soon as the optimum over every row is shown to be at least this duration
+    /// (s): a lower bound from convexity (`lower_bound`: the duality gap and what the
+    /// dual residual could change F by within the range each variable's rows allow)
+    /// reaches it ([`Solution::certified`]). `None`: solve to [`Settings::gap`].
     pub certify: Option<f64>,
 }
 
@@ -120,9 +121,10 @@ const START_SCALE: f64 = 0.9;
 const REGULARIZATION: f64 = 1e-13;
 /// Iterative-refinement sweeps per Newton step. On the convex references of the corpus's
 /// tuning half (`jerk::convex::solve` on each of its 162 cases, 2026-12-24), against 2:
-/// with 1 the Newton iterations summed are 0.4% more, every duration the same to 3e-7,
-/// and the whole run 0.90x the time (five alternating runs); with none, one subproblem
-/// does not converge in [`MAX_ITERATIONS`].
+/// with 1 the Newton iterations summed are 0.2% more, every duration the same to 6e-6
+/// but one whose sequence stopped a subproblem apart (8e-5), and the whole run 0.90x the
+/// time (five alternating runs, measured before the certificate took the variables'
+/// ranges); with none, one subproblem does not converge in [`MAX_ITERATIONS`].
 const REFINEMENTS: usize = 1;
 /// Screening (module docs) takes a row when its slack at the start is at most this
 /// fraction of its scale |h_k| + sum_c |g_kc v_c|. Chosen on the convex references of the
@@ -367,6 +369,11 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
         }
     }
     let layout = Layout::new(nv, &eq, &linked, &ineq_all, &rows);
+    let bounds = if settings.certify.is_some() {
+        variable_box(&ineq_all, &rows, &fixed)
+    } else {
+        Vec::new()
+    };
     let setup = Setup {
         sub,
         eq,
@@ -374,6 +381,7 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
         fixed,
         linked,
         layout,
+        bounds,
     };
     // Screening (module docs): the relative slack of every row at v (indexed by row),
     // at most 0 where v breaks it.
@@ -467,6 +475,53 @@ struct Setup<'a> {
     fixed: Vec<Option<f64>>,
     linked: Vec<usize>,
     layout: Layout,
+    /// Per variable, an interval that holds it at every feasible point ([`variable_box`]).
+    bounds: Vec<(f64, f64)>,
+}
+
+/// Per variable, an interval that holds it at every point of the inequality rows `rows`:
+/// from the rows of one free variable (x >= 0 and the velocity bounds), then from the
+/// rows of two (the torque and acceleration rows, over the other's interval); infinite
+/// where no row bounds it. A fixed variable's interval is its value.
+fn variable_box(ineq: &Compressed, rows: &[usize], fixed: &[Option<f64>]) -> Vec<(f64, f64)> {
+    let mut bounds: Vec<(f64, f64)> = fixed
+        .iter()
+        .map(|f| f.map_or((f64::NEG_INFINITY, f64::INFINITY), |v| (v, v)))
+        .collect();
+    for width in [1, 2] {
+        for &r in rows {
+            let terms: Vec<(usize, f64)> = ineq.row(r).collect();
+            let free: Vec<usize> = (0..terms.len())
+                .filter(|&t| fixed[terms[t].0].is_none())
+                .collect();
+            if free.len() != width {
+                continue;
+            }
+            for &t in &free {
+                let (c, a) = terms[t];
+                // a v_c <= h - sum of the others, at most h - their least value.
+                let rest: f64 = (0..terms.len())
+                    .filter(|&o| o != t)
+                    .map(|o| {
+                        let (k, b) = terms[o];
+                        let (lo, hi) = bounds[k];
+                        (b * lo).min(b * hi)
+                    })
+                    .sum();
+                let limit = (ineq.rhs[r] - rest) / a;
+                if limit.is_nan() {
+                    continue;
+                }
+                let bound = &mut bounds[c];
+                if a > 0.0 {
+                    bound.1 = bound.1.min(limit);
+                } else if a < 0.0 {
+                    bound.0 = bound.0.max(limit);
+                }
+            }
+        }
+    }
+    bounds
 }
 
 /// The interior-point iteration of [`solve`] on the inequalities `rows` only, from `v`
@@ -488,6 +543,7 @@ fn solve_on(
         ref fixed,
         ref linked,
         ref layout,
+        ref bounds,
     } = *setup;
     let nv = 2 * sub.n;
     let free = |c: usize| fixed[c].is_none();
@@ -635,6 +691,8 @@ fn solve_on(
             newton_rhs[pos_var[c]] = -grad[c];
         }
         let mut primal_ok = true;
+        // w^T (E v - e), a term of the lower bound below.
+        let mut equality_term = 0.0;
         for &r in linked {
             let mut ev = -eq.rhs[r];
             for (c, a) in eq.row(r) {
@@ -644,6 +702,7 @@ fn solve_on(
                 }
             }
             newton_rhs[pos_eq[r]] = -ev;
+            equality_term += w[r] * ev;
             primal_ok &= ev.abs() <= 1e-9 * (1.0 + eq.rhs[r].abs());
         }
         // The dual residual grad F + E^T w + G^T lambda at the free variables.
@@ -723,10 +782,14 @@ fn solve_on(
             .filter(|&c| free(c))
             .map(|c| (dual[pos_var[c]] * dv[c]).abs())
             .sum();
-        let certified = primal_ok
-            && settings
-                .certify
-                .is_some_and(|bound| duration(sub.time, &v) - gap - dual_error >= bound);
+        let certified = settings.certify.is_some_and(|bound| {
+            lower_bound(
+                duration(sub.time, &v) - gap + equality_term,
+                &v,
+                bounds,
+                |c| free(c).then(|| dual[pos_var[c]]),
+            ) >= bound
+        });
         if certified || (primal_ok && gap <= goal && dual_error <= goal) {
             return Ok(Solution {
                 v,
@@ -786,6 +849,30 @@ fn solve_on(
     Err(Failure::Numerical {
         detail: format!("the primal-dual method did not converge in {MAX_ITERATIONS} iterations"),
     })
+}
+
+/// A lower bound on the optimum over every row (the screened ones too). F is convex, so
+/// at the optimum v*, F(v*) >= F(v) + grad F(v)^T (v* - v), and grad F = r - E^T w -
+/// G^T lambda with r the dual residual; with E v* = e and G v* <= h (and lambda >= 0,
+/// zero on the rows left out) that is at least F(v) - lambda^T s + w^T (E v - e) + r^T
+/// (v* - v), whose last term is bounded below over the interval of each variable
+/// (`bounds`). `base` is the sum of the first three terms; `residual` gives r at a free
+/// variable.
+fn lower_bound(
+    base: f64,
+    v: &[f64],
+    bounds: &[(f64, f64)],
+    residual: impl Fn(usize) -> Option<f64>,
+) -> f64 {
+    let mut bound = base;
+    for (c, (&vc, &(lo, hi))) in v.iter().zip(bounds).enumerate() {
+        match residual(c) {
+            Some(r) if r > 0.0 => bound += r * (lo - vc),
+            Some(r) if r < 0.0 => bound += r * (hi - vc),
+            _ => {}
+        }
+    }
+    bound
 }
 
 /// The largest step alpha with x + alpha dx >= 0 (infinite when dx >= 0).

@@ -527,6 +527,8 @@ fn coarse_convex_profile(
         tolerance: tuning.convex_guide_tolerance,
         jerk_points: tuning.convex_guide_rows,
         gap: tuning.convex_guide_gap,
+        first_gap: tuning.convex_guide_gap,
+        certify: false,
         ..Default::default()
     };
     let (x0, x1) = (options.sdot_start.powi(2), options.sdot_end.powi(2));

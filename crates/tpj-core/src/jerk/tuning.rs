@@ -99,19 +99,16 @@ pub struct Tuning {
     /// 1.0305 against 1.0269, pick and place 1.0029 against 1.0018 at the median); with
     /// `Midpoints`, blind to the jumps of du/ds, one dense polyline fails.
     pub convex_guide_rows: JerkPoints,
-    /// Its sequential subproblems stop once the next cannot shorten the duration by more
-    /// than this (relative; a guide needs the shape, not the last 1e-4). On the corpus's
-    /// tuning half (`cargo bench -p tpj-corpus --bench corpus -- --half tuning
-    /// --reference-csv F --tune convex_guide_tolerance=V`, one run each, 2026-12-24),
-    /// against the jerk plans with 1e-2 from before that stop (which solved one
-    /// subproblem more), more than 1e-4 longer / shorter were: with 1e-2 33 / 14 cases
-    /// (mean +0.032%), with 3e-3 17 / 11 (+0.002%), with 1e-3 12 / 8 (-0.009%, with the
-    /// gap below). The coarse convex profiles took 1.96 s summed with 1e-3, 2.36 s before.
+    /// The relative change of duration between two solved iterates at which its
+    /// sequential subproblems stop (a guide needs the shape, not the last 1e-4); its
+    /// subproblems are solved to the end, without the reference's certificate
+    /// ([`super::convex::ConvexJerkOptions::certify`]). With the certificate, the guides of
+    /// the corpus's tuning half changed, and on ur5e/dense-polyline/2 at N = 2000 both
+    /// their trackings failed, leaving a plan 15% longer (`cargo bench -p tpj-corpus
+    /// --bench corpus -- --reference`, 2026-12-24).
     pub convex_guide_tolerance: f64,
-    /// The duality gap each subproblem is solved to: a hundredth of
-    /// [`Tuning::convex_guide_tolerance`], as the reference's is of its tolerance
-    /// ([`super::convex::ConvexJerkOptions::gap`]). With 1e-7 instead (same runs): 9 / 7
-    /// cases (-0.007%), 2.17 s.
+    /// The duality gap each subproblem is solved to (the same guide duration to 1e-6 as
+    /// with 1e-10).
     pub convex_guide_gap: f64,
     /// Share of the braking rate the lookahead plans with on the torque-limited baseline,
     /// whose torque switches are corners no jerk-limited profile
@@ -215,8 +212,8 @@ impl Tuning {
         convex_guide_points: 200,
         convex_guide_points_per_piece: 3,
         convex_guide_rows: JerkPoints::Segments,
-        convex_guide_tolerance: 1e-3,
-        convex_guide_gap: 1e-5,
+        convex_guide_tolerance: 1e-2,
+        convex_guide_gap: 1e-7,
         braking_cornered: 0.5,
         braking_jerk_limited: 0.7,
         max_depth: 0.6,
