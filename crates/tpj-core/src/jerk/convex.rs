@@ -1081,9 +1081,6 @@ mod tests {
             }
             let z = solution.v.clone();
             let ours = interior::duration(&time, &z);
-            // From a start far inside (x and u at a quarter, still on E v = e from rest
-            // to rest), the rows near it are not those at the solution: the ones it
-            // breaks join, and the result is the same.
             if iteration > 0 {
                 // A bound 1e-4 below the optimum is certified before the end; one above
                 // it never is.
@@ -1101,6 +1098,9 @@ mod tests {
                 let full = interior::solve(&sub, &z_hat, above).unwrap();
                 assert!(!full.certified, "iteration {iteration}");
                 assert_eq!(full.v, z);
+                // From a start far inside (x and u at a quarter, still on E v = e from
+                // rest to rest), the rows near it are not those at the solution: the ones
+                // it breaks join, and the result is the same.
                 let far: Vec<f64> = z_hat.iter().map(|v| 0.25 * v).collect();
                 let again = interior::solve(&sub, &far, settings).unwrap();
                 let from_far = interior::duration(&time, &again.v);

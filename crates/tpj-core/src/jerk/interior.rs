@@ -33,10 +33,10 @@
 //! ([`NEIGHBOURHOOD`]). It stops once E v = e holds, the
 //! complementarity gap lambda^T s is below [`Settings::gap`] times F, and so is what the
 //! dual residual could change F by, or (with [`Settings::certify`]) once a lower bound
-//! on the optimum reaches a given duration. Every row of the jerk-limited
-//! problem touches the variables of one segment (two neighbouring grid points), and F
-//! couples neighbours only, so with the variables and the equality multipliers ordered along the path the
-//! Newton (KKT) matrix is banded with a half-bandwidth of a few entries: it is factored
+//! on the optimum reaches a given duration. Every row of the jerk-limited problem
+//! touches the variables of one segment (two neighbouring grid points), and F couples
+//! neighbours only, so with the variables and the equality multipliers ordered along the
+//! path the Newton (KKT) matrix is banded with a half-bandwidth of a few entries: it is factored
 //! by a banded LDL^T in O(N) (`crate::banded`). The KKT matrix is quasi-definite after a
 //! small regularization of both diagonal blocks, so the factorization needs no pivoting;
 //! iterative refinement against the unregularized matrix removes the regularization from
