@@ -815,7 +815,12 @@ fn dent(
             target.pop();
             ok.then_some(trial)
         };
-        let Some(mut best) = attempt(target, problem.tuning.max_depth) else {
+        let tuning = problem.tuning;
+        let Some((depth, best)) =
+            shallowest_depth(tuning.max_depth, tuning.depth_bisections, |d| {
+                attempt(target, d)
+            })
+        else {
             // A dent twice as wide as the path lowers all of it nearly uniformly: wider
             // ones are the global scales' business ([`Tuning::global_scales`]).
             if width >= 2.0 * (problem.path.s_end() - problem.path.s_start()) {
@@ -824,21 +829,10 @@ fn dent(
             width *= 2.0;
             continue;
         };
-        let (mut lo, mut hi) = (0.0, problem.tuning.max_depth);
-        for _ in 0..problem.tuning.depth_bisections {
-            let mid = 0.5 * (lo + hi);
-            match attempt(target, mid) {
-                Some(trial) => {
-                    hi = mid;
-                    best = trial;
-                }
-                None => lo = mid,
-            }
-        }
         target.push(Dent {
             center: failure.s,
             width,
-            depth: hi,
+            depth,
         });
         samples.truncate(keep - 1);
         samples.extend(best);
@@ -855,6 +849,40 @@ fn dent(
     ))
 }
 
+/// The shallowest depth in (0, `max_depth`] on the grid of `max_depth / 2^halvings` at
+/// which `passes` returns a trial, with that trial; `None` when even `max_depth` does not
+/// pass (tried first: it says whether any depth can). Then the depths are tried from the
+/// shallow end, doubling, and bisected between the last that failed and the first that
+/// passed: where passing is monotone in the depth this finds what a bisection of
+/// [0, max_depth] finds, in one trial more when the dent is the shallowest (most are) and
+/// up to `halvings - 1` more for the deepest.
+fn shallowest_depth<T>(
+    max_depth: f64,
+    halvings: usize,
+    mut passes: impl FnMut(f64) -> Option<T>,
+) -> Option<(f64, T)> {
+    let mut best = passes(max_depth)?;
+    let resolution = max_depth / f64::from(1u32 << halvings);
+    let (mut lo, mut hi) = (0.0, max_depth);
+    let mut depth = resolution;
+    while depth < max_depth {
+        if let Some(trial) = passes(depth) {
+            (hi, best) = (depth, trial);
+            break;
+        }
+        lo = depth;
+        depth *= 2.0;
+    }
+    while hi - lo > 1.5 * resolution {
+        let mid = 0.5 * (lo + hi);
+        match passes(mid) {
+            Some(trial) => (hi, best) = (mid, trial),
+            None => lo = mid,
+        }
+    }
+    Some((hi, best))
+}
+
 fn failure_error(baseline: &Profile, failure: &Failure, why: &str) -> Error {
     let (joint, limit, what) = match failure.cause {
         Cause::Limit(v) => (Some(v.joint), Some(v.kind), "a joint limit"),
@@ -868,4 +896,54 @@ fn failure_error(baseline: &Profile, failure: &Failure, why: &str) -> Error {
         limit,
         format!("jerk-limited integration meets {what}: {why}"),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shallowest_depth;
+
+    /// The bisection of [0, max_depth] that the search replaces, on the same predicate.
+    fn bisected(max_depth: f64, halvings: usize, threshold: f64) -> Option<f64> {
+        if max_depth < threshold {
+            return None;
+        }
+        let (mut lo, mut hi) = (0.0, max_depth);
+        for _ in 0..halvings {
+            let mid = 0.5 * (lo + hi);
+            if mid >= threshold { hi = mid } else { lo = mid }
+        }
+        Some(hi)
+    }
+
+    #[test]
+    fn the_depth_search_finds_what_bisection_finds_in_fewer_trials_for_shallow_dents() {
+        let (max_depth, halvings) = (0.6, 5);
+        let resolution = max_depth / 32.0;
+        for k in 0..=700 {
+            let threshold = 1e-4 + k as f64 * 1e-3;
+            let mut trials = 0;
+            let found = shallowest_depth(max_depth, halvings, |d| {
+                trials += 1;
+                (d >= threshold).then_some(d)
+            });
+            assert_eq!(
+                found.map(|(d, _)| d),
+                bisected(max_depth, halvings, threshold),
+                "threshold {threshold}"
+            );
+            if let Some((depth, trial)) = found {
+                assert_eq!(depth, trial, "the trial returned is the one at the depth");
+                assert!(depth - threshold < resolution && depth >= threshold);
+                // One trial at the deepest, at most `halvings` doublings and
+                // `halvings - 1` bisections; the bisection of [0, max_depth] takes
+                // `halvings + 1`.
+                assert!(trials <= 2 * halvings, "{trials} trials");
+                if threshold <= resolution {
+                    assert_eq!(trials, 2);
+                }
+            } else {
+                assert_eq!(trials, 1, "only the deepest is tried when it fails");
+            }
+        }
+    }
 }

@@ -124,7 +124,8 @@ pub struct Tuning {
     // ---- the dents
     /// Deepest dent tried (relative lowering of x).
     pub max_depth: f64,
-    /// Bisection steps on a dent's depth.
+    /// A dent's depth is found to `max_depth / 2^depth_bisections` (the shallowest depth on
+    /// that grid under which the sweep passes).
     pub depth_bisections: usize,
     /// Times a dent is widened (x2) before the stretch is declared infeasible.
     pub max_widenings: usize,
@@ -146,8 +147,8 @@ pub struct Tuning {
     pub step_budget: usize,
     /// Longest sweep, in sweeps over the path.
     pub max_sweep_length: usize,
-    /// Most integration steps a sweep over the path may take (1000 s of trajectory at
-    /// the default step of 0.25 ms): time and memory grow with the duration over the
+    /// Most integration steps a sweep over the path may take (4000 s of trajectory at
+    /// the default step, the servo period of 1 ms): time and memory grow with the duration over the
     /// step, and a longer plan is refused up front rather than left to run for hours and
     /// exhaust memory.
     pub max_sweep_steps: f64,
