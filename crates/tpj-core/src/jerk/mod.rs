@@ -817,7 +817,7 @@ fn dent(
         };
         let tuning = problem.tuning;
         let Some((depth, best)) =
-            shallowest_depth(tuning.max_depth, tuning.depth_bisections, |d| {
+            shallowest_depth(tuning.max_depth, tuning.depth_resolution, |d| {
                 attempt(target, d)
             })
         else {
@@ -849,20 +849,22 @@ fn dent(
     ))
 }
 
-/// The shallowest depth in (0, `max_depth`] on the grid of `max_depth / 2^halvings` at
-/// which `passes` returns a trial, with that trial; `None` when even `max_depth` does not
-/// pass (tried first: it says whether any depth can). Then the depths are tried from the
-/// shallow end, doubling, and bisected between the last that failed and the first that
-/// passed: where passing is monotone in the depth this finds what a bisection of
-/// [0, max_depth] finds, in one trial more when the dent is the shallowest (most are) and
-/// up to `halvings - 1` more for the deepest.
+/// The shallowest depth in (0, `max_depth`] at which `passes` returns a trial, to
+/// `resolution`, with that trial; `None` when even `max_depth` does not pass (tried
+/// first: it says whether any depth can at this width). Then the depths are tried from
+/// the shallow end, `resolution` doubling up to `max_depth`, and bisected between the last
+/// that failed and the first that passed until they are within 1.5 `resolution`: where
+/// passing is monotone in the depth and `max_depth` is `resolution` times a power of 2,
+/// this is the depth a bisection of [0, max_depth] finds, in 2 trials when the dent is
+/// the shallowest (most are) where the bisection takes 1 + log2(max_depth / resolution).
 fn shallowest_depth<T>(
     max_depth: f64,
-    halvings: usize,
+    resolution: f64,
     mut passes: impl FnMut(f64) -> Option<T>,
 ) -> Option<(f64, T)> {
     let mut best = passes(max_depth)?;
-    let resolution = max_depth / f64::from(1u32 << halvings);
+    // At least 1e-12 of the deepest: one that is not positive cannot hang the search.
+    let resolution = resolution.max(1e-12 * max_depth);
     let (mut lo, mut hi) = (0.0, max_depth);
     let mut depth = resolution;
     while depth < max_depth {
@@ -902,7 +904,7 @@ fn failure_error(baseline: &Profile, failure: &Failure, why: &str) -> Error {
 mod tests {
     use super::shallowest_depth;
 
-    /// The bisection of [0, max_depth] that the search replaces, on the same predicate.
+    /// The bisection of [0, max_depth] in `halvings` steps, on the same predicate.
     fn bisected(max_depth: f64, halvings: usize, threshold: f64) -> Option<f64> {
         if max_depth < threshold {
             return None;
@@ -915,34 +917,49 @@ mod tests {
         Some(hi)
     }
 
+    /// The depth found and the trials taken for a dent that passes from `threshold` on.
+    fn search(max_depth: f64, resolution: f64, threshold: f64) -> (Option<f64>, usize) {
+        let mut trials = 0;
+        let found = shallowest_depth(max_depth, resolution, |d| {
+            trials += 1;
+            (d >= threshold).then_some(d)
+        });
+        if let Some((depth, trial)) = found {
+            assert_eq!(depth, trial, "the trial returned is the one at the depth");
+        }
+        (found.map(|(d, _)| d), trials)
+    }
+
     #[test]
     fn the_depth_search_finds_what_bisection_finds_in_fewer_trials_for_shallow_dents() {
-        let (max_depth, halvings) = (0.6, 5);
-        let resolution = max_depth / 32.0;
+        let resolution = 0.6 / 32.0;
         for k in 0..=700 {
-            let threshold = 1e-4 + k as f64 * 1e-3;
-            let mut trials = 0;
-            let found = shallowest_depth(max_depth, halvings, |d| {
-                trials += 1;
-                (d >= threshold).then_some(d)
-            });
-            assert_eq!(
-                found.map(|(d, _)| d),
-                bisected(max_depth, halvings, threshold),
-                "threshold {threshold}"
-            );
-            if let Some((depth, trial)) = found {
-                assert_eq!(depth, trial, "the trial returned is the one at the depth");
-                assert!(depth - threshold < resolution && depth >= threshold);
-                // One trial at the deepest, at most `halvings` doublings and
-                // `halvings - 1` bisections; the bisection of [0, max_depth] takes
-                // `halvings + 1`.
-                assert!(trials <= 2 * halvings, "{trials} trials");
-                if threshold <= resolution {
-                    assert_eq!(trials, 2);
+            let threshold = 1e-4 + f64::from(k) * 1e-3;
+            // On a grid of `resolution` times a power of 2: the bisection's depth.
+            let (found, trials) = search(0.6, resolution, threshold);
+            assert_eq!(found, bisected(0.6, 5, threshold), "threshold {threshold}");
+            match found {
+                None => assert_eq!(trials, 1, "only the deepest is tried when it fails"),
+                Some(_) if threshold <= resolution => assert_eq!(trials, 2),
+                // One trial at the deepest, at most 5 doublings and 4 bisections.
+                Some(_) => assert!(trials <= 10, "{trials} trials"),
+            }
+            // A resolution that is not positive neither hangs nor misses the threshold.
+            for bad in [0.0, -1.0, f64::NAN] {
+                let (found, _) = search(0.6, bad, threshold);
+                assert!(found.is_none_or(|d| d >= threshold && d - threshold < 1e-11));
+            }
+            // Deeper than the grid reaches: within the resolution above the threshold.
+            let (found, trials) = search(0.8, resolution, threshold);
+            match found {
+                None => assert!(threshold > 0.8 && trials == 1),
+                Some(depth) => {
+                    assert!(depth >= threshold && depth - threshold < 1.5 * resolution);
+                    assert!(trials <= 12, "{trials} trials");
+                    if threshold <= 0.6 {
+                        assert_eq!(found, bisected(0.6, 5, threshold));
+                    }
                 }
-            } else {
-                assert_eq!(trials, 1, "only the deepest is tried when it fails");
             }
         }
     }

@@ -122,11 +122,24 @@ pub struct Tuning {
     pub braking_jerk_limited: f64,
 
     // ---- the dents
-    /// Deepest dent tried (relative lowering of x).
+    /// Deepest dent tried (relative lowering of x). On the corpus's tuning half (one run
+    /// each against the same reference, 2026-12-25, `depth_resolution` 0.01875), the first
+    /// guide (the baseline) failed on 26 of 162 cases with 0.6, 21 with 0.7, 12 with 0.8
+    /// and 3 with 0.9, nearly all at a joint's jerk where the joint reverses (the state
+    /// terms 3 q'' sdot sddot + q''' sdot^3 alone exceed its limit unless sdot is low); T
+    /// over the reference's median / p95 / max read 1.0005 / 1.0079 / 1.0150 with 0.6, 0.7
+    /// and 0.8 (6 and 9 plans changed, by -0.03% to +0.13%), 1.0005 / 1.0082 / 1.0157 with
+    /// 0.9 (30 changed) and 1.0009 / 1.0086 / 1.1358 with 0.95. The planning time over the
+    /// torque-only plan's median read 24.1x, 25.4x, 24.1x and 28.9x: the other guides are
+    /// still planned where the dents cost much. 0.8 takes 12% more integration steps than
+    /// 0.6 (3.93 M against 3.51 M summed over the tuning half) for the same plans: not
+    /// taken.
     pub max_depth: f64,
-    /// A dent's depth is found to `max_depth / 2^depth_bisections` (the shallowest depth on
-    /// that grid under which the sweep passes).
-    pub depth_bisections: usize,
+    /// A dent's depth is found to this resolution (relative lowering of x): the
+    /// shallowest depth on its grid, doubling from it, under which the sweep passes, or
+    /// bisected above the largest grid depth below `max_depth`. 62% of the tuning half's
+    /// dents are the shallowest (0.01875 = 0.6 / 32).
+    pub depth_resolution: f64,
     /// Times a dent is widened (x2) before the stretch is declared infeasible.
     pub max_widenings: usize,
     /// A dent of width w passes when the sweep gets this far beyond the failure it
@@ -218,7 +231,7 @@ impl Tuning {
         braking_cornered: 0.5,
         braking_jerk_limited: 0.7,
         max_depth: 0.6,
-        depth_bisections: 5,
+        depth_resolution: 0.01875,
         max_widenings: 8,
         pass_margin: 0.25,
         max_rounds: 8,
@@ -269,7 +282,7 @@ impl Tuning {
             "braking_cornered" => self.braking_cornered = parse(name, value)?,
             "braking_jerk_limited" => self.braking_jerk_limited = parse(name, value)?,
             "max_depth" => self.max_depth = parse(name, value)?,
-            "depth_bisections" => self.depth_bisections = parse(name, value)?,
+            "depth_resolution" => self.depth_resolution = parse(name, value)?,
             "max_widenings" => self.max_widenings = parse(name, value)?,
             "pass_margin" => self.pass_margin = parse(name, value)?,
             "max_rounds" => self.max_rounds = parse(name, value)?,
