@@ -161,9 +161,9 @@ pub struct Tuning {
     /// Longest sweep, in sweeps over the path.
     pub max_sweep_length: usize,
     /// Most integration steps a sweep over the path may take (4000 s of trajectory at
-    /// the default step, the servo period of 1 ms): time and memory grow with the duration over the
-    /// step, and a longer plan is refused up front rather than left to run for hours and
-    /// exhaust memory.
+    /// the default step, the servo period of 1 ms): time and memory grow with the
+    /// duration over the step, and a longer plan is refused up front rather than left to
+    /// run for hours and exhaust memory.
     pub max_sweep_steps: f64,
     /// Largest |path jerk| a step uses, in units of the path jerk of a uniform motion at
     /// the jerk limits (`Problem::jerk_cap` of the sweeps): where q' vanishes the jerk
