@@ -475,10 +475,12 @@ fn shooting_is_near_the_convex_reference_at_500_rad_s3() {
 
 /// A plan that starts and ends moving (sdot = 1.3) on a 3-point grid of the 2-joint arm
 /// of the fuzz corpus, found by the fuzzer: the forward sweep cannot land on the backward
-/// one, and no slow-down helps. It is refused as infeasible naming the joint and limit
-/// that bind (joint 1's velocity), not the step budget or a scaled target failing at the
-/// start; it once took 14 s, each dent trial running to the end of the path without
-/// landing and counting as passed. On 50 grid points the same plan succeeds.
+/// one, and no slow-down helps. It is refused as infeasible naming where and what binds,
+/// not the step budget or a scaled target failing at the start; it once took 14 s, each
+/// dent trial running to the end of the path without landing and counting as passed. A
+/// dent two grid spacings (the path's length) on either side repairs joint 1's velocity
+/// mid-path (s = 3.97), and what binds is the landing at the end, under the
+/// torque-limited profile (grid point 2). On 50 grid points the same plan succeeds.
 #[test]
 fn a_sweep_that_cannot_land_names_the_binding_limit() {
     let root = FsPath::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
@@ -501,10 +503,13 @@ fn a_sweep_that_cannot_land_names_the_binding_limit() {
         ..PlanOptions::default()
     };
     match tpj_core::plan(&robot, &path, &options(3)) {
-        Err(Error::Infeasible { joint, limit, .. }) => {
-            assert_eq!(
-                (joint, limit),
-                (Some(1), Some(tpj_core::LimitKind::Velocity))
+        Err(Error::Infeasible {
+            grid_point, detail, ..
+        }) => {
+            assert_eq!(grid_point, 2);
+            assert!(
+                detail.contains("meets the torque-limited velocity profile"),
+                "{detail}"
             );
         }
         other => panic!("expected infeasible, got {other:?}"),

@@ -756,9 +756,10 @@ fn sweep_with_repair(
 }
 
 /// Adds the shallowest dent under which the sweep passes the stretch around `failure`,
-/// leaving in `samples` the sweep integrated to the end of that stretch; the dent's width
-/// doubles up to `widenings - 1` times when no depth works, and not beyond twice the
-/// path's length.
+/// leaving in `samples` the sweep integrated to the end of that stretch. The dent is
+/// [`Tuning::dent_width_time`] of travel at the failure's sdot wide, and at least
+/// [`Tuning::dent_width_spacings`] grid spacings; its width doubles up to `widenings - 1`
+/// times when no depth works, and not beyond twice the path's length.
 #[allow(clippy::too_many_arguments)]
 fn dent(
     problem: &Problem,
@@ -772,7 +773,9 @@ fn dent(
     widenings: usize,
 ) -> Result<()> {
     let v_f = samples.last().map_or(0.0, |z| z.v);
-    let mut width = (0.05 * v_f).max(4.0 * grid_spacing(baseline));
+    let tuning = problem.tuning;
+    let mut width =
+        (tuning.dent_width_time * v_f).max(tuning.dent_width_spacings * grid_spacing(baseline));
     for _ in 0..widenings {
         let sigma_f = Sweep {
             problem,
@@ -815,7 +818,6 @@ fn dent(
             target.pop();
             ok.then_some(trial)
         };
-        let tuning = problem.tuning;
         let Some((depth, best)) =
             shallowest_depth(tuning.max_depth, tuning.depth_resolution, |d| {
                 attempt(target, d)

@@ -123,7 +123,8 @@ pub struct Tuning {
 
     // ---- the dents
     /// Deepest dent tried (relative lowering of x). On the corpus's tuning half (one run
-    /// each against the same reference, 2026-12-25, `depth_resolution` 0.01875), the first
+    /// each against the same reference, 2026-12-25, `depth_resolution` 0.01875 and
+    /// `dent_width_spacings` 4), the first
     /// guide (the baseline) failed on 26 of 162 cases with 0.6, 21 with 0.7, 12 with 0.8
     /// and 3 with 0.9, nearly all at a joint's jerk where the joint reverses (the state
     /// terms 3 q'' sdot sddot + q''' sdot^3 alone exceed its limit unless sdot is low); T
@@ -140,6 +141,18 @@ pub struct Tuning {
     /// bisected above the largest grid depth below `max_depth`. 62% of the tuning half's
     /// dents are the shallowest (0.01875 = 0.6 / 32).
     pub depth_resolution: f64,
+    /// A dent's half-width (path units) is first the path distance travelled in this
+    /// time (s) at the failure's sdot ...
+    pub dent_width_time: f64,
+    /// ... and at least this many grid spacings (the target is resolved on the grid).
+    /// On the corpus's tuning half (one run each against the same reference,
+    /// 2026-12-25), against 4 spacings: with 2 the integration steps summed 3.51 M ->
+    /// 2.84 M, 49 plans changed (33 shorter and 10 longer by more than 1e-4, -2.2% ..
+    /// +0.22%, mean -0.07%), T over the reference's median / p95 / max 1.0004 / 1.0076 /
+    /// 1.0150 against 1.0005 / 1.0079 / 1.0150, 48 cases planned more guides against 51;
+    /// with 1, 2.75 M steps, the same durations' statistics and more chatter (5.9 jerk
+    /// swings a second at the median against 5.6).
+    pub dent_width_spacings: f64,
     /// Times a dent is widened (x2) before the stretch is declared infeasible.
     pub max_widenings: usize,
     /// A dent of width w passes when the sweep gets this far beyond the failure it
@@ -232,6 +245,8 @@ impl Tuning {
         braking_jerk_limited: 0.7,
         max_depth: 0.6,
         depth_resolution: 0.01875,
+        dent_width_time: 0.05,
+        dent_width_spacings: 2.0,
         max_widenings: 8,
         pass_margin: 0.25,
         max_rounds: 8,
@@ -283,6 +298,8 @@ impl Tuning {
             "braking_jerk_limited" => self.braking_jerk_limited = parse(name, value)?,
             "max_depth" => self.max_depth = parse(name, value)?,
             "depth_resolution" => self.depth_resolution = parse(name, value)?,
+            "dent_width_time" => self.dent_width_time = parse(name, value)?,
+            "dent_width_spacings" => self.dent_width_spacings = parse(name, value)?,
             "max_widenings" => self.max_widenings = parse(name, value)?,
             "pass_margin" => self.pass_margin = parse(name, value)?,
             "max_rounds" => self.max_rounds = parse(name, value)?,
