@@ -806,7 +806,7 @@ fn dent(
             };
             // A forward trial that runs to the end of the path without landing has not
             // passed: that is the failure `sweep_with_repair` repairs there.
-            let ok = match sweep.run(&mut trial, sigma_f + problem.tuning.pass_margin * width) {
+            let ok = match sweep.run(&mut trial, sigma_f + tuning.pass_margin * width) {
                 Ok(Outcome::Reached) => {
                     direction == Direction::Backward
                         || trial.last().is_some_and(|z| z.sigma < sweep.length())
