@@ -480,15 +480,17 @@ fn refine_target(
         last = Some(first);
         let mut last_s = f64::NEG_INFINITY;
         for v in &found {
-            let width = (v.sd * 0.02).max(2.0 * grid_spacing(baseline));
-            if v.s - last_s < 0.5 * width {
+            let width = (v.sd * tuning.repair_width_time)
+                .max(tuning.dent_width_spacings * grid_spacing(baseline));
+            if v.s - last_s < width {
                 continue;
             }
             last_s = v.s;
+            let depth = tuning.repair_depth_gain * (v.ratio - 1.0) + tuning.depth_resolution;
             target.push(Dent {
                 center: v.s,
                 width,
-                depth: (4.0 * (v.ratio - 1.0) + 1e-3).min(0.2),
+                depth: depth.min(tuning.max_depth),
             });
         }
     }

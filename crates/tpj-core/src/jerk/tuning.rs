@@ -160,6 +160,24 @@ pub struct Tuning {
     pub pass_margin: f64,
     /// Verification rounds before giving up.
     pub max_rounds: usize,
+    /// A violation that the verification finds at 1 kHz (the sweeps check the limits
+    /// only at their steps) is repaired by a dent centred on it, of half-width the path
+    /// distance travelled in this time (s) at its sdot, at least `dent_width_spacings`
+    /// grid spacings. On the corpus's tuning half (one run each against the same
+    /// reference, 2026-12-25, with the depths below; 6 of its 162 plans take a second
+    /// round), 0.02 reads T over the reference (median / p95 / max) 1.0006 / 1.0079 /
+    /// 1.0141, 0.01 1.0006 / 1.0080 / 1.0141, and `dent_width_time` (0.05 s) 1.0006 /
+    /// 1.0080 / 1.0141: the tuning half does not tell them apart, so 0.02 stays (a
+    /// violation between two steps is local; on the held-out half, reported only, 0.05 s
+    /// made erd-xarm7/pick-place/1 0.55% longer) ...
+    pub repair_width_time: f64,
+    /// ... and of depth this many times its excess (ratio to the limit - 1) plus
+    /// `depth_resolution`, at most `max_depth`; a violation inside the last repaired
+    /// one's dent is left to it. Against a depth floor of 1e-3, at most 0.2 and
+    /// violations half a width apart, on the tuning half: 6 plans changed (3 shorter, 2
+    /// longer by more than 1e-4, -1.2% .. +0.06%), T over the reference 1.0006 / 1.0079
+    /// / 1.0141 against 1.0007 / 1.0086 / 1.0150; gains of 2, 4 and 8 read the same.
+    pub repair_depth_gain: f64,
     /// Total dents before giving up.
     pub max_dents: usize,
     /// The last resort: when no dent makes the integration pass, the whole target is
@@ -250,6 +268,8 @@ impl Tuning {
         max_widenings: 8,
         pass_margin: 0.25,
         max_rounds: 8,
+        repair_width_time: 0.02,
+        repair_depth_gain: 4.0,
         max_dents: 2000,
         global_scales: [1.0, 0.9, 0.75, 0.5, 0.25, 0.1],
         step_budget: 60,
@@ -303,6 +323,8 @@ impl Tuning {
             "max_widenings" => self.max_widenings = parse(name, value)?,
             "pass_margin" => self.pass_margin = parse(name, value)?,
             "max_rounds" => self.max_rounds = parse(name, value)?,
+            "repair_width_time" => self.repair_width_time = parse(name, value)?,
+            "repair_depth_gain" => self.repair_depth_gain = parse(name, value)?,
             "max_dents" => self.max_dents = parse(name, value)?,
             "step_budget" => self.step_budget = parse(name, value)?,
             "max_sweep_length" => self.max_sweep_length = parse(name, value)?,
