@@ -42,6 +42,10 @@ pub struct Tuning {
     /// / 1.0076 / 1.0129, 26.1x; (0.7, inf) 1.0007 / 1.0076 / 1.0129, 25.0x; (inf, 0.5)
     /// 1.0005 / 1.0081 / 1.1524, 25.8x; (0.85, 0.6) 1.0012 / 1.0114 / 1.0254; (0.9, 0.7)
     /// 1.0009 / 1.0098 / 1.0236. With (inf, 0.7) the second wins on 3 cases of 162.
+    /// Without the third (2026-12-25, planned on 37 of the 162) one plan of the tuning
+    /// half changes (+0.036%) and none of the held-out half, but the shipped Fig. 6 path
+    /// on cubic splines comes out 1.4% longer (3.8672 -> 3.9220 s at 250 rad/s^3): the
+    /// corpus does not decide it, so it stays.
     pub guides: [Guide; 3],
     /// The guides after the first are planned only when the first comes out more than
     /// this factor slower than the baseline (from rest to rest, than the longer of the
@@ -182,7 +186,7 @@ pub struct Tuning {
     pub max_dents: usize,
     /// The last resort: when no dent makes the integration pass, the whole target is
     /// lowered to these fractions of the guide's x in turn and the refinement starts
-    /// again (the corpus reaches the second on one case of 324).
+    /// again (the corpus reaches the second on none of its 324 cases, 2026-12-25).
     pub global_scales: [f64; 6],
 
     // ---- budgets (they bound the work, not the result of a plan that succeeds)
