@@ -339,7 +339,7 @@ fn fig6_jerk_does_not_chatter() {
 /// On the Fig. 6 path the first guide plans within 15% of the torque-only plan (no other
 /// guide would be tried for that), but its dents lower the baseline by more than
 /// `Tuning::dent_cost` of its duration: the coarse convex guide is planned too, and it
-/// is shorter (3.8386 s against 3.8642 s, measured 2026-12-24). Without the rule the
+/// is shorter (3.8397 s against 3.8642 s, measured 2026-12-25). Without the rule the
 /// baseline's plan is kept alone.
 #[test]
 fn deep_dents_plan_the_coarse_convex_guide() {
