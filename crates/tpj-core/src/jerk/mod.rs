@@ -28,7 +28,8 @@
 //!    close to the baseline as the limits allow. Dents widen when no depth works.
 //! 4. **Verification and repair** (`verify`): the assembled trajectory is checked at
 //!    every servo sample, at every knot and at every path breakpoint, with RNEA for the
-//!    torque; every violation gets a dent of its own and the plan is integrated again,
+//!    torque; every violation gets a dent (one inside the last repair's dent is left to
+//!    it, [`Tuning::repair_depth_gain`]) and the plan is integrated again,
 //!    until nothing is violated. Should some stretch admit no dent at all, the whole
 //!    target is lowered uniformly ([`Tuning::global_scales`]) and the refinement starts over; only
 //!    when that fails too is the plan infeasible.
