@@ -481,8 +481,7 @@ fn refine_target(
         last = Some(first);
         let mut last_s = f64::NEG_INFINITY;
         for v in &found {
-            let width = (v.sd * tuning.repair_width_time)
-                .max(tuning.dent_width_spacings * grid_spacing(baseline));
+            let width = dent_width(tuning, tuning.repair_width_time, v.sd, baseline);
             if v.s - last_s < width {
                 continue;
             }
@@ -549,6 +548,12 @@ fn convex_guide(coarse: &convex::ConvexJerk, baseline: &Profile, braking: f64) -
         .map(|(&p, &xb)| coarse.at(p).0.min(xb))
         .collect();
     Target::with_guide(baseline, guide, braking)
+}
+
+/// A dent's first half-width (path units): the path travelled in `time` (s) at `sdot`,
+/// and at least [`Tuning::dent_width_spacings`] grid spacings of `baseline`.
+fn dent_width(tuning: &Tuning, time: f64, sdot: f64, baseline: &Profile) -> f64 {
+    (time * sdot).max(tuning.dent_width_spacings * grid_spacing(baseline))
 }
 
 fn grid_spacing(baseline: &Profile) -> f64 {
@@ -777,8 +782,7 @@ fn dent(
 ) -> Result<()> {
     let v_f = samples.last().map_or(0.0, |z| z.v);
     let tuning = problem.tuning;
-    let mut width =
-        (tuning.dent_width_time * v_f).max(tuning.dent_width_spacings * grid_spacing(baseline));
+    let mut width = dent_width(tuning, tuning.dent_width_time, v_f, baseline);
     for _ in 0..widenings {
         let sigma_f = Sweep {
             problem,
