@@ -169,10 +169,12 @@ if(TPJ_VALGRIND)
   set_tests_properties(${_tpj_heavy} PROPERTIES DISABLED TRUE)
 endif()
 if(TPJ_SANITIZE OR TPJ_VALGRIND)
-  # The examples that run a 1 ms servo loop on emulated drives, each alone: beside the
+  # The programs that run a 1 ms servo loop on emulated drives, each alone: beside the
   # other instrumented tests on two cores the loop missed 7 of its first 21 cycles under
-  # valgrind once, and the drives left Operation enabled, as they would on a real bus.
+  # valgrind once, and the drives left Operation enabled, as they would on a real bus;
+  # and `executor`, whose one-in-25 dropped frames must stay within 10 per 100 cycles,
+  # lost 11 in one window under valgrind (the frames of late cycles time out too).
   set_tests_properties(example_execute example_own_master example_own_master_stop
-    PROPERTIES RUN_SERIAL TRUE)
+    executor struct_sizes PROPERTIES RUN_SERIAL TRUE)
 endif()
 # ==== end of the sanitizer and valgrind runs ==========================================
