@@ -20,7 +20,9 @@ pub const DEFAULT_SERVO_PERIOD: f64 = 1e-3;
 /// Default step of the jerk-limited integration: 0, which means the servo period (one
 /// constant path jerk per servo cycle). Finer steps were measured not to shorten plans
 /// (56 random paths: median gap to the convex reference +0.28% at 0.25 ms and at 1 ms)
-/// while costing time in proportion.
+/// while costing time in proportion; longer ones (2 ms, 4 ms) slow down 3 and 11 of the
+/// dense polylines of the corpus's tuning half (docs/jerk-tuning.md), and the step stays
+/// at most the servo period.
 pub const DEFAULT_INTEGRATION_STEP: f64 = 0.0;
 
 /// Largest number of grid points a plan accepts (about 1 GB of coefficients on a 7-axis
