@@ -157,7 +157,11 @@ pub struct Tuning {
     /// with 1, 2.75 M steps, the same durations' statistics and more chatter (5.9 jerk
     /// swings a second at the median against 5.6).
     pub dent_width_spacings: f64,
-    /// Times a dent is widened (x2) before the stretch is declared infeasible.
+    /// Times a dent is widened (x2) before the stretch is declared infeasible. On the
+    /// corpus's tuning half (2026-12-25, against the same reference) 4, 5 and 6 give the
+    /// same 162 plans as 8, with 6%, 4% and 2.5% fewer integration steps (2.80 M -> 2.63,
+    /// 2.69, 2.73 M: the first guides that fail give up sooner); 3 changes 7 plans (up to
+    /// +4.2%) and slows one down. 8 keeps the margin from that edge.
     pub max_widenings: usize,
     /// A dent of width w passes when the sweep gets this far beyond the failure it
     /// repairs, in units of w (a failure further on is repaired by a dent of its own).
