@@ -4,8 +4,9 @@
 //! analytic joint jerk) against its limits. Reports distributions per half (median, p95,
 //! max), per path kind, the fallbacks taken (a uniform slow-down; guides beyond the
 //! first, the coarse convex guide among them) and the worst cases, the dense polylines'
-//! planning time against that of the sparse path through their corners, and writes one
-//! CSV row per case.
+//! planning time against that of the sparse path through their corners, what RNEA at
+//! every 1 kHz sample of the jerk-limited result costs against the torque-only plan (the
+//! floor of any planner that verifies that way), and writes one CSV row per case.
 //!
 //!     cargo bench -p tpj-corpus --bench corpus                        # jerk vs torque
 //!     cargo bench -p tpj-corpus --bench corpus -- --reference         # and the reference
@@ -105,6 +106,9 @@ struct JerkRun {
     /// Jerk chatter of the plan at 1 kHz ([`tpj_core::metrics::jerk_swings`]) per second
     /// of its duration.
     swings_per_second: f64,
+    /// Wall time of RNEA alone at every 1 kHz sample of the plan, s (median of 3): what
+    /// its verification cannot do without.
+    rnea_seconds: f64,
 }
 
 struct Row<'a> {
@@ -251,6 +255,9 @@ fn run_case<'a>(
         jerk.convex_iterations = stats.convex_iterations;
         jerk.convex_seconds = stats.convex_seconds;
     }
+    jerk.rnea_seconds = r
+        .as_ref()
+        .map_or(f64::NAN, |d| rnea_at_servo_rate(robot, &d.trajectory));
     jerk.swings_per_second = r.as_ref().map_or(f64::NAN, |d| {
         let jerk_max = vec![tpj_corpus::JERK_MAX; robot.dof()];
         tpj_core::metrics::jerk_swings(&d.trajectory, &jerk_max, SERVO)
@@ -283,6 +290,30 @@ fn run_case<'a>(
         reference,
         sparse,
     }
+}
+
+/// Wall time of RNEA (gravity and friction included, as the verification computes it) at
+/// every 1 kHz sample of `trajectory`, s: the median of 3 timings over states sampled
+/// beforehand.
+fn rnea_at_servo_rate(robot: &tpj_core::Robot, trajectory: &tpj_core::Trajectory) -> f64 {
+    let dof = robot.dof();
+    let samples = (trajectory.duration() / SERVO).floor() as usize + 1;
+    let mut states = vec![0.0; 3 * dof * samples];
+    for (k, state) in states.chunks_exact_mut(3 * dof).enumerate() {
+        let (q, rest) = state.split_at_mut(dof);
+        let (qd, qdd) = rest.split_at_mut(dof);
+        trajectory.sample(k as f64 * SERVO, Some(q), Some(qd), Some(qdd), None);
+    }
+    let mut tau = vec![0.0; dof];
+    timed(3, || {
+        for state in states.chunks_exact(3 * dof) {
+            let (q, rest) = state.split_at(dof);
+            let (qd, qdd) = rest.split_at(dof);
+            robot.inverse_dynamics(q, qd, qdd, &mut tau);
+            std::hint::black_box(&tau);
+        }
+    })
+    .0
 }
 
 /// (median, p95, max) of `v` (NaN for none).
@@ -398,6 +429,7 @@ fn write_csv(path: &std::path::Path, rows: &[Row]) -> Result<(), csv::Error> {
         "guide_outcomes",
         "convex_iterations",
         "convex_s",
+        "jerk_rnea_s",
         "reference_ok",
         "reference_s",
         "reference_T",
@@ -439,6 +471,7 @@ fn write_csv(path: &std::path::Path, rows: &[Row]) -> Result<(), csv::Error> {
             r.jerk.outcomes.clone(),
             r.jerk.convex_iterations.to_string(),
             format!("{:.6e}", r.jerk.convex_seconds),
+            format!("{:.6e}", r.jerk.rnea_seconds),
             reference.ok.to_string(),
             format!("{:.6e}", reference.seconds),
             format!("{:.6}", reference.duration),
@@ -578,6 +611,43 @@ fn dense_against_sparse(rows: &[Row]) {
     }
 }
 
+/// The issue's largest planning time over the torque-only plan.
+const MAX_TIME_RATIO: f64 = 20.0;
+
+/// Per half, RNEA at every 1 kHz sample of the jerk-limited plan over the torque-only
+/// plan, and the cases where that alone is above [`MAX_TIME_RATIO`].
+fn verification_floor(rows: &[Row]) {
+    println!(
+        "\nRNEA at every 1 kHz sample of the jerk-limited plan (what its verification cannot do \
+         without) against the torque-only plan:\n"
+    );
+    println!(
+        "| half | cases | RNEA at 1 kHz, ms | over the torque-only plan | above {MAX_TIME_RATIO}x |"
+    );
+    println!("|---|---:|---:|---:|---:|");
+    for half in [Half::Tuning, Half::HeldOut] {
+        let of: Vec<&Row> = rows
+            .iter()
+            .filter(|r| r.case.half == half && r.jerk.run.ok && r.torque.ok)
+            .collect();
+        if of.is_empty() {
+            continue;
+        }
+        let ratio = |r: &Row| r.jerk.rnea_seconds / r.torque.seconds;
+        println!(
+            "| {} | {} | {} | {} | {} |",
+            half.name(),
+            of.len(),
+            fmt3(
+                spread(of.iter().map(|r| r.jerk.rnea_seconds * 1e3).collect()),
+                2
+            ),
+            fmt3(spread(of.iter().map(|r| ratio(r)).collect()), 1),
+            of.iter().filter(|r| ratio(r) > MAX_TIME_RATIO).count(),
+        );
+    }
+}
+
 /// The tables on stdout: per half, per path kind, per grid size, and the worst cases.
 fn report(rows: &[Row], seconds: f64, tune: &[String]) {
     let (today, machine) = tpj_corpus::run_stamp();
@@ -616,6 +686,7 @@ fn report(rows: &[Row], seconds: f64, tune: &[String]) {
         }
     }
     dense_against_sparse(rows);
+    verification_floor(rows);
     let mut worst: Vec<&Row> = rows.iter().collect();
     worst.sort_by(|a, b| {
         let key = |r: &Row| {
