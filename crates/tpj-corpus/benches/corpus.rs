@@ -21,8 +21,8 @@
 //! study of the constants: the reference of the shipped ones).
 //!
 //! Timing: the torque-only plan is the median of 5 calls, the jerk-limited plan the
-//! lower of 2 (1 above 2 s), the reference one call, single-threaded, one case after
-//! the other.
+//! lower of 2 (1 above 2 s), the reference one call, RNEA at the jerk plan's samples the
+//! median of 3, single-threaded, one case after the other.
 //! Duration ratios are against the reference where it was run and converged, and against
 //! the torque-only plan (the lower bound of every jerk-limited plan) always.
 
@@ -611,7 +611,7 @@ fn dense_against_sparse(rows: &[Row]) {
     }
 }
 
-/// The largest planning time over the torque-only plan.
+/// The largest planning time over the torque-only plan that the jerk method aims at.
 const MAX_TIME_RATIO: f64 = 20.0;
 
 /// Per half, RNEA at every 1 kHz sample of the jerk-limited plan over the torque-only
