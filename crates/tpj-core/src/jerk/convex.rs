@@ -124,6 +124,7 @@ use crate::path::BREAK_NUDGE;
 use crate::topp::convex::Rows;
 use crate::topp::{self, DEG_TOL, Profile};
 
+use super::bounding_rows::bounding_rows;
 use super::interior::{self, Subproblem};
 use super::rest_to_rest::RestToRest;
 
@@ -833,6 +834,7 @@ impl StaticRows {
         }
         let mut nonneg = Rows::default();
         let mut nonneg_point = Vec::new();
+        let mut point_rows = Vec::new();
         for (i, &s) in grid.iter().enumerate() {
             nonneg.push(&[(col_x(i), -1.0)], 0.0);
             // As a coefficient, not a right-hand side: x_max may reach 1e30 where q' -> 0.
@@ -840,6 +842,9 @@ impl StaticRows {
             if xm.is_finite() {
                 nonneg.push(&[(col_x(i), 1.0 / xm)], 1.0);
             }
+            // The torque and acceleration rows a u_i + b x_i <= r, of which only those that
+            // bound the point's region take part (`bounding_rows`).
+            point_rows.clear();
             for (k, row) in pc.rows().iter().enumerate() {
                 // Velocity rows at the grid points are x_i <= x_max_i.
                 if row.kind == LimitKind::Velocity {
@@ -867,12 +872,17 @@ impl StaticRows {
                     }
                     continue;
                 }
-                let (xi, ui) = (col_x(i), col_u(i));
                 if row.hi.is_finite() {
-                    nonneg.push(&[(ui, a), (xi, b)], row.hi - c);
+                    point_rows.push([a, b, row.hi - c]);
                 }
                 if row.lo.is_finite() {
-                    nonneg.push(&[(ui, -a), (xi, -b)], c - row.lo);
+                    point_rows.push([-a, -b, c - row.lo]);
+                }
+            }
+            let (xi, ui) = (col_x(i), col_u(i));
+            for (&[a, b, r], keep) in point_rows.iter().zip(bounding_rows(&point_rows, xm)) {
+                if keep {
+                    nonneg.push(&[(ui, a), (xi, b)], r);
                 }
             }
             nonneg_point.resize(nonneg.b.len(), i);
@@ -1027,14 +1037,70 @@ mod tests {
         interior::duration(sub.time, &v)
     }
 
-    /// The shipped short move on `industrial6` with its default limits.
-    fn short_move() -> (Robot, Path, crate::constraints::Limits) {
+    /// A shipped move (`robots/paths/<name>.csv`) on `industrial6` with its default limits.
+    fn shipped_move(name: &str) -> (Robot, Path, crate::constraints::Limits) {
         let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots"));
         let robot = Robot::from_urdf_file(&root.join("industrial6.urdf"), None, None).unwrap();
-        let w = crate::io::read_waypoints_csv(&root.join("paths/industrial6_short.csv")).unwrap();
+        let w = crate::io::read_waypoints_csv(&root.join(format!("paths/{name}.csv"))).unwrap();
         let path = Path::from_waypoints(&w.values, w.n, w.dof).unwrap();
         let limits = PlanOptions::default().limits(&robot).unwrap();
         (robot, path, limits)
+    }
+
+    /// The shipped short move on `industrial6` with its default limits.
+    fn short_move() -> (Robot, Path, crate::constraints::Limits) {
+        shipped_move("industrial6_short")
+    }
+
+    /// On the shipped pick-and-place move, where the torque limits bind, the subproblems
+    /// keep about a fifth of the torque rows (`bounding_rows`), and every row they leave
+    /// out holds at the converged reference all the same: it is the optimum of the
+    /// problem with every row.
+    #[test]
+    fn the_torque_rows_left_out_hold_at_the_reference() {
+        let (robot, path, limits) = shipped_move("industrial6_pick");
+        let n = 200;
+        let pc = PathConstraints::build(&robot, &path, &limits, n).unwrap();
+        let reference = solve(&pc, &path, &vec![250.0; pc.dof()], 0.0, 0.0).unwrap();
+        let model = Model {
+            ends: end_kinds(&pc, &path, 0.0, 0.0, true),
+            n,
+        };
+        let kept = StaticRows::new(&pc, &model, 0.0, 0.0)
+            .unwrap()
+            .nonneg
+            .b
+            .len();
+        let (mut every, mut near_limit) = (0, 0);
+        for i in 0..n {
+            let (x, u) = (reference.profile.x[i], reference.u_grid[i]);
+            for (k, row) in pc.rows().iter().enumerate() {
+                if row.kind == LimitKind::Velocity {
+                    continue;
+                }
+                every += usize::from(row.lo.is_finite()) + usize::from(row.hi.is_finite());
+                let [a, b, c] = pc.abc(i, k);
+                let value = a * u + b * x + c;
+                let scale = row.lo.abs().max(row.hi.abs());
+                assert!(
+                    value <= row.hi + 1e-9 * scale && value >= row.lo - 1e-9 * scale,
+                    "grid point {i}, joint {} {}: {value} outside [{}, {}]",
+                    row.joint,
+                    row.kind,
+                    row.lo,
+                    row.hi
+                );
+                near_limit += usize::from((row.hi - value).min(value - row.lo) <= 1e-3 * scale);
+            }
+        }
+        // The rows of one variable (x >= 0, x <= x_max) are kept besides; 466 of the 2,400
+        // torque rows remain, and 11 of them are within 1e-3 of their limit.
+        let kept_torque = kept.saturating_sub(2 * n);
+        assert!(
+            kept_torque * 4 < every,
+            "{kept_torque} of {every} rows kept"
+        );
+        assert!(near_limit > 0, "no torque row near its limit");
     }
 
     /// Three iterations of the sequential programme on the shipped short move, each
@@ -1074,10 +1140,17 @@ mod tests {
             let solution = interior::solve(&sub, &z_hat, settings).unwrap();
             let all = inequalities.b.len();
             println!("iteration {iteration}: {} of {all} rows", solution.rows);
+            // The screen keeps fewer than 5/8 of the rows (2,696 of 4,764 on the second
+            // subproblem), half of what the subproblem would have with every torque row
+            // (5,964): the rows that cannot bind are gone already.
             if iteration == 0 {
                 assert!(solution.rows > all / 2, "{} of {all} rows", solution.rows);
             } else {
-                assert!(solution.rows < all / 2, "{} of {all} rows", solution.rows);
+                assert!(
+                    solution.rows * 8 < all * 5,
+                    "{} of {all} rows",
+                    solution.rows
+                );
             }
             let z = solution.v.clone();
             let ours = interior::duration(&time, &z);

@@ -48,7 +48,7 @@
 //!
 //! # Screening
 //!
-//! Most rows are far from binding: of the 25,000 of a 6-axis arm at N = 500, about 540
+//! Most rows are far from binding: of the 20,000 of a 6-axis arm at N = 500, about 540
 //! bind at the optimum. From a start inside every row that is near the solution (the
 //! last iterate of the sequential programme, [`Settings::screen`]) only some take part:
 //! those whose slack at the start is at most [`SCREEN`] of their scale, the rows of one

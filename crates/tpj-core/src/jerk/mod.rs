@@ -39,6 +39,7 @@
 //! instead tracks the backward one and joins it at equal s, sdot and sddot, so no blending
 //! is needed and the bounds hold by construction at every step.
 
+mod bounding_rows;
 pub mod convex;
 mod interior;
 mod rest_to_rest;
