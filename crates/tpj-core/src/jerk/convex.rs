@@ -330,6 +330,94 @@ pub fn solve_with(
     x_end: f64,
     options: &ConvexJerkOptions,
 ) -> Result<ConvexJerk> {
+    check_inputs(pc, path, jerk_max, x_start, x_end)?;
+    let n = pc.num_points();
+    options.check()?;
+    let base = topp::reachability(pc, x_start, x_end)?;
+    let torque_duration = base.duration();
+    let ends = end_kinds(pc, path, x_start, x_end, options.cubic_rest_ends);
+    let model = Model { ends, n };
+    let static_rows = StaticRows::new(pc, &model, x_start, x_end)?;
+    let samples = jerk_samples(pc, path, &model, options.jerk_points);
+    let time = model.segment_times(pc.grid());
+    let rest_to_rest = (x_start == 0.0 && x_end == 0.0)
+        .then(|| RestToRest::along(path, pc.grid(), jerk_max))
+        .filter(|motion| motion.duration() > 0.0 && motion.duration().is_finite());
+    let mut z_hat = first_point(&base, rest_to_rest.as_ref());
+    let mut durations: Vec<f64> = Vec::new();
+    let mut newton_iterations = Vec::new();
+    let mut converged = false;
+    let mut last = None;
+    // The last subproblem's multipliers: the next one's start with the last iterate.
+    let mut multipliers = None;
+    for _ in 0..options.max_iterations {
+        let inequalities = static_rows.with_jerk(&samples, jerk_max, &z_hat);
+        let subproblem = Subproblem {
+            n,
+            time: &time,
+            equalities: &static_rows.zero,
+            inequalities: &inequalities,
+        };
+        // From the second iteration on the start is the last iterate, feasible for this
+        // subproblem (module docs).
+        let settings = interior::Settings {
+            gap: if durations.is_empty() {
+                options.gap.max(options.first_gap)
+            } else {
+                options.gap
+            },
+            screen: !durations.is_empty(),
+            certify: durations
+                .last()
+                .filter(|_| options.certify)
+                .map(|t| t * (1.0 - options.tolerance)),
+        };
+        let solution = interior::solve(&subproblem, &z_hat, multipliers.as_ref(), settings)
+            .map_err(|f| subproblem_failed(pc, &static_rows, &f))?;
+        newton_iterations.push(solution.iterations);
+        if solution.certified {
+            converged = true;
+            break;
+        }
+        multipliers = Some(solution.multipliers);
+        let z = solution.v;
+        let (profile, u_grid, duration) = extract(pc, &model, &z, x_start, x_end);
+        if let Some(&prev) = durations.last() {
+            converged = (duration - prev).abs() <= options.tolerance * duration;
+        }
+        durations.push(duration);
+        z_hat = z;
+        last = Some((profile, u_grid));
+        if converged {
+            break;
+        }
+    }
+    let (profile, u_grid) = last.expect("max_iterations >= 1");
+    let rest_jerk_ratio = rest_jerk_ratios(pc, path, &model, jerk_max, &profile.x, &u_grid);
+    Ok(ConvexJerk {
+        profile,
+        u_grid,
+        iterations: newton_iterations.len(),
+        durations,
+        newton_iterations,
+        converged,
+        torque_duration,
+        rest_jerk_ratio,
+        cubic_ends: [
+            model.segment(0) != Segment::Linear,
+            model.segment(n - 2) != Segment::Linear,
+        ],
+    })
+}
+
+/// The argument errors of [`solve_with`] (lengths, limits, end values, grid points).
+fn check_inputs(
+    pc: &PathConstraints,
+    path: &Path,
+    jerk_max: &[f64],
+    x_start: f64,
+    x_end: f64,
+) -> Result<()> {
     let n = pc.num_points();
     let dof = pc.dof();
     if path.dof() != dof {
@@ -359,79 +447,7 @@ pub fn solve_with(
             format!("the jerk-limited convex reference needs >= 4, got {n}"),
         ));
     }
-    options.check()?;
-    let base = topp::reachability(pc, x_start, x_end)?;
-    let torque_duration = base.duration();
-    let ends = end_kinds(pc, path, x_start, x_end, options.cubic_rest_ends);
-    let model = Model { ends, n };
-    let static_rows = StaticRows::new(pc, &model, x_start, x_end)?;
-    let samples = jerk_samples(pc, path, &model, options.jerk_points);
-    let time = model.segment_times(pc.grid());
-    let rest_to_rest = (x_start == 0.0 && x_end == 0.0)
-        .then(|| RestToRest::along(path, pc.grid(), jerk_max))
-        .filter(|motion| motion.duration() > 0.0 && motion.duration().is_finite());
-    let mut z_hat = first_point(&base, rest_to_rest.as_ref());
-    let mut durations: Vec<f64> = Vec::new();
-    let mut newton_iterations = Vec::new();
-    let mut converged = false;
-    let mut last = None;
-    for _ in 0..options.max_iterations {
-        let inequalities = static_rows.with_jerk(&samples, jerk_max, &z_hat);
-        let subproblem = Subproblem {
-            n,
-            time: &time,
-            equalities: &static_rows.zero,
-            inequalities: &inequalities,
-        };
-        // From the second iteration on the start is the last iterate, feasible for this
-        // subproblem (module docs).
-        let settings = interior::Settings {
-            gap: if durations.is_empty() {
-                options.gap.max(options.first_gap)
-            } else {
-                options.gap
-            },
-            screen: !durations.is_empty(),
-            certify: durations
-                .last()
-                .filter(|_| options.certify)
-                .map(|t| t * (1.0 - options.tolerance)),
-        };
-        let solution = interior::solve(&subproblem, &z_hat, settings)
-            .map_err(|f| subproblem_failed(pc, &static_rows, &f))?;
-        newton_iterations.push(solution.iterations);
-        if solution.certified {
-            converged = true;
-            break;
-        }
-        let z = solution.v;
-        let (profile, u_grid, duration) = extract(pc, &model, &z, x_start, x_end);
-        if let Some(&prev) = durations.last() {
-            converged = (duration - prev).abs() <= options.tolerance * duration;
-        }
-        durations.push(duration);
-        z_hat = z;
-        last = Some((profile, u_grid));
-        if converged {
-            break;
-        }
-    }
-    let (profile, u_grid) = last.expect("max_iterations >= 1");
-    let rest_jerk_ratio = rest_jerk_ratios(pc, path, &model, jerk_max, &profile.x, &u_grid);
-    Ok(ConvexJerk {
-        profile,
-        u_grid,
-        iterations: newton_iterations.len(),
-        durations,
-        newton_iterations,
-        converged,
-        torque_duration,
-        rest_jerk_ratio,
-        cubic_ends: [
-            model.segment(0) != Segment::Linear,
-            model.segment(n - 2) != Segment::Linear,
-        ],
-    })
+    Ok(())
 }
 
 /// Variables per grid point, interleaved so the Newton systems are banded: x_i, u_i
@@ -1107,7 +1123,9 @@ mod tests {
     /// subproblem solved by the interior-point method and, independently, by clarabel:
     /// the optimal durations agree to 1e-9, the second and third solved on a part of
     /// their rows (screening from the last iterate) and the first on all of them. A
-    /// lower bound just below their optimum is certified early, one above it never.
+    /// lower bound just below their optimum is certified early, one above it never. With
+    /// the last subproblem's multipliers as a warm start, the second and third reach the
+    /// same optimum.
     #[test]
     fn the_interior_point_method_agrees_with_clarabel() {
         let (robot, path, limits) = short_move();
@@ -1124,6 +1142,7 @@ mod tests {
         let time = model.segment_times(pc.grid());
         // From the reachability profile: the first subproblems, far from the solution.
         let mut z_hat = first_point(&base, None);
+        let mut multipliers = None;
         for iteration in 0..3 {
             let inequalities = static_rows.with_jerk(&samples, &jerk, &z_hat);
             let sub = Subproblem {
@@ -1137,7 +1156,7 @@ mod tests {
                 screen: iteration > 0,
                 certify: None,
             };
-            let solution = interior::solve(&sub, &z_hat, settings).unwrap();
+            let solution = interior::solve(&sub, &z_hat, None, settings).unwrap();
             let all = inequalities.b.len();
             println!("iteration {iteration}: {} of {all} rows", solution.rows);
             // The screen keeps fewer than 5/8 of the rows (2,696 of 4,764 on the second
@@ -1161,25 +1180,37 @@ mod tests {
                     certify: Some(ours * (1.0 - 1e-4)),
                     ..settings
                 };
-                let early = interior::solve(&sub, &z_hat, below).unwrap();
+                let early = interior::solve(&sub, &z_hat, None, below).unwrap();
                 assert!(early.certified, "iteration {iteration}");
                 assert!(early.iterations < solution.iterations);
                 let above = interior::Settings {
                     certify: Some(ours * (1.0 + 1e-6)),
                     ..settings
                 };
-                let full = interior::solve(&sub, &z_hat, above).unwrap();
+                let full = interior::solve(&sub, &z_hat, None, above).unwrap();
                 assert!(!full.certified, "iteration {iteration}");
                 assert_eq!(full.v, z);
                 // From a start far inside (x and u at a quarter, still on E v = e from
                 // rest to rest), the rows near it are not those at the solution: the ones
                 // it breaks join, and the result is the same.
                 let far: Vec<f64> = z_hat.iter().map(|v| 0.25 * v).collect();
-                let again = interior::solve(&sub, &far, settings).unwrap();
+                let again = interior::solve(&sub, &far, None, settings).unwrap();
                 let from_far = interior::duration(&time, &again.v);
                 assert!(
                     (from_far - ours).abs() <= 1e-9 * ours,
                     "{from_far} against {ours}"
+                );
+            }
+            if let Some(warm) = &multipliers {
+                let warm = interior::solve(&sub, &z_hat, Some(warm), settings).unwrap();
+                let from_warm = interior::duration(&time, &warm.v);
+                println!(
+                    "iteration {iteration}: {} Newton iterations cold, {} warm",
+                    solution.iterations, warm.iterations
+                );
+                assert!(
+                    (from_warm - ours).abs() <= 1e-9 * ours,
+                    "iteration {iteration}: {from_warm} warm against {ours}"
                 );
             }
             let theirs = clarabel_duration(&sub);
@@ -1188,6 +1219,7 @@ mod tests {
                 "iteration {iteration}: {ours} s against clarabel's {theirs} s"
             );
             z_hat = z;
+            multipliers = Some(solution.multipliers);
         }
     }
 

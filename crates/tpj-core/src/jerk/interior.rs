@@ -42,6 +42,12 @@
 //! iterative refinement against the unregularized matrix removes the regularization from
 //! the step.
 //!
+//! The start is a primal point scaled into the interior and multipliers on the central
+//! path of its own duration (lambda_k s_k = F / m), or, warm, those of the last
+//! subproblem of the sequential programme (whose rows are the same, the jerk rows
+//! relinearized), each kept within [[`WARM_FLOOR`], 1] of that central value
+//! ([`Multipliers`]): from the second subproblem on, about a fifth fewer iterations.
+//!
 //! Variables fixed by an equality of one term (the end values) are held at their value
 //! and leave the Newton system; rows that then involve no free variable are checked and
 //! dropped.
@@ -92,6 +98,19 @@ pub struct Solution {
     /// Whether the solve stopped at [`Settings::certify`]: `v` is then an interior point
     /// of the rows that took part, not the minimizer (and, screened, it may break others).
     pub certified: bool,
+    /// The multipliers at `v`: the start of a neighbouring subproblem with the same rows.
+    pub multipliers: Multipliers,
+}
+
+/// The multipliers of a solved subproblem, by row of its [`Subproblem`]: a warm start for
+/// the next subproblem of the sequential programme, whose rows are the same ones (the
+/// jerk rows relinearized).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Multipliers {
+    /// lambda of every inequality row (0 on the rows that took no part).
+    pub inequalities: Vec<f64>,
+    /// w of every equality row.
+    pub equalities: Vec<f64>,
 }
 
 /// Most iterations (Newton matrices factored) of one solve.
@@ -108,15 +127,36 @@ const NEIGHBOURHOOD: f64 = 1e-3;
 /// At most this many halvings of a step for [`NEIGHBOURHOOD`] (a step of 1e-9 of the
 /// Newton direction).
 const NEIGHBOURHOOD_HALVINGS: usize = 30;
-/// The start is first scaled toward rest by this factor (then halved until strictly
-/// inside): a feasible start, such as the last iterate of the sequential programme,
-/// loses only 5% of its speed. Against a factor of 0.5, on the corpus's tuning half
+/// A start without multipliers is first scaled toward rest by this factor (then halved
+/// until strictly inside): a feasible start loses only 5% of its speed. Measured before
+/// the warm starts ([`WARM_START_SCALE`]), when the last iterate of the sequential
+/// programme was such a start: against a factor of 0.5, on the corpus's tuning half
 /// (`cargo bench -p tpj-corpus --bench corpus -- --half tuning --reference`, one run
 /// each, 2026-12-24) the reference's median time is 0.202 s against 0.232 s, its total
 /// 66.3 s against 71.7 s and the coarse convex guides' 5.9 s against 6.3 s, with all 162
 /// converged either way; on the shipped short and Fig. 6 paths at N = 500 it saves 8-14%
 /// of the iterations (90-120 per plan against 98-132).
 const START_SCALE: f64 = 0.9;
+/// With the multipliers of the last subproblem ([`solve`]'s `warm`), the start is scaled
+/// toward rest by this factor instead of [`START_SCALE`]: its slacks and multipliers are
+/// then near the last optimum's, which the relinearized jerk rows move little from the
+/// second subproblem on. Chosen with [`WARM_FLOOR`] on the convex references of the
+/// corpus's tuning half at every grid (`jerk::convex::solve` on each of its 162 cases,
+/// 2026-12-25), by the Newton iterations summed, 10,464 with cold starts (3,474 of them in
+/// the first subproblems, which have no multipliers to start from): with the floors
+/// 1e-3 / 1e-2 / 1e-1, 0.97 reads 10,429 / 9,580 / 9,335, 0.99 9,559 / 8,947 / 9,095 and
+/// 0.999 8,856 / 8,897 / 9,096. 0.99, the textbook fraction of [`BOUNDARY_FRACTION`], is
+/// within 1% of the fewest and keeps ten times 0.999's room to the boundary. Every
+/// duration is that of the cold starts to 7e-5.
+const WARM_START_SCALE: f64 = 0.99;
+/// A warm start's multipliers are those of the last subproblem, each held between this
+/// fraction of and the cold start's own lambda_k = F / (m s_k), so that no product
+/// lambda_k s_k exceeds the cold start's (a row that bound the last optimum and whose
+/// tangent moved, as after the first subproblem, has a large multiplier and now a large
+/// slack: uncapped, a start of erd-ur10/long/2 at N = 100 has a gap of 55 F and takes no
+/// step) nor falls below this fraction of it. See [`WARM_START_SCALE`] for the
+/// measurement.
+const WARM_FLOOR: f64 = 1e-2;
 /// Relative regularization of the two diagonal blocks of the KKT matrix.
 const REGULARIZATION: f64 = 1e-13;
 /// Iterative-refinement sweeps per Newton step. On the convex references of the corpus's
@@ -337,7 +377,12 @@ impl Layout {
 /// need not be feasible: it is projected onto E v = e and then scaled toward v = 0
 /// (keeping the fixed variables) until it is strictly inside every inequality. The
 /// solution is returned in the same layout.
-pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solution, Failure> {
+pub fn solve(
+    sub: &Subproblem,
+    start: &[f64],
+    warm: Option<&Multipliers>,
+    settings: Settings,
+) -> Result<Solution, Failure> {
     let nv = 2 * sub.n;
     let eq = Compressed::of(sub.equalities);
     let ineq_all = Compressed::of(sub.inequalities);
@@ -409,7 +454,7 @@ pub fn solve(sub: &Subproblem, start: &[f64], settings: Settings) -> Result<Solu
     let mut iterations = 0;
     loop {
         let kept: Vec<usize> = rows.iter().copied().filter(|&r| taking[r]).collect();
-        let solution = match solve_on(&setup, &kept, v.clone(), settings) {
+        let solution = match solve_on(&setup, &kept, v.clone(), warm, settings) {
             // A part of the rows the method cannot solve says nothing of all of them.
             Err(_) if kept.len() < rows.len() => {
                 taking.fill(true);
@@ -534,6 +579,7 @@ fn solve_on(
     setup: &Setup,
     rows: &[usize],
     mut v: Vec<f64>,
+    warm: Option<&Multipliers>,
     settings: Settings,
 ) -> Result<Solution, Failure> {
     let Setup {
@@ -607,11 +653,15 @@ fn solve_on(
             }
         }
     }
-    // Scaled toward rest by START_SCALE, then halved until strictly inside: a slack is
-    // then at least 1 - scale of its value at v = 0 whatever the start's own, so even a
-    // start on the boundary (the last iterate) begins inside.
+    // Scaled toward rest by START_SCALE (WARM_START_SCALE), then halved until strictly
+    // inside: a slack is then at least 1 - scale of its value at v = 0 whatever the
+    // start's own, so even a start on the boundary (the last iterate) begins inside.
     let base = v.clone();
-    let mut scale = START_SCALE;
+    let mut scale = if warm.is_some() {
+        WARM_START_SCALE
+    } else {
+        START_SCALE
+    };
     loop {
         for c in (0..nv).filter(|&c| free(c)) {
             v[c] = scale * base[c];
@@ -672,8 +722,16 @@ fn solve_on(
     // The start on the central path of its own duration: lambda_k s_k = F / m (where a
     // barrier method with t = m / F would centre first).
     let mu_start = duration(sub.time, &v).max(f64::MIN_POSITIVE) / m.max(1) as f64;
-    let mut lambda: Vec<f64> = s.iter().map(|&sk| mu_start / sk).collect();
-    let mut w = vec![0.0; eq.len()];
+    // Warm: the last subproblem's multipliers, each within [WARM_FLOOR, 1] of that.
+    let mut lambda: Vec<f64> = match warm {
+        Some(warm) => rows
+            .iter()
+            .zip(&s)
+            .map(|(&r, &sk)| warm.inequalities[r].clamp(WARM_FLOOR * mu_start / sk, mu_start / sk))
+            .collect(),
+        None => s.iter().map(|&sk| mu_start / sk).collect(),
+    };
+    let mut w = warm.map_or_else(|| vec![0.0; eq.len()], |warm| warm.equalities.clone());
     let mut grad = vec![0.0; nv];
     let mut newton_rhs = vec![0.0; size];
     let mut dual = vec![0.0; size];
@@ -791,11 +849,19 @@ fn solve_on(
             ) >= bound
         });
         if certified || (primal_ok && gap <= goal && dual_error <= goal) {
+            let mut inequalities = vec![0.0; ineq_all.len()];
+            for (&r, &l) in rows.iter().zip(&lambda) {
+                inequalities[r] = l;
+            }
             return Ok(Solution {
                 v,
                 iterations: iteration + 1,
                 rows: rows.len(),
                 certified,
+                multipliers: Multipliers {
+                    inequalities,
+                    equalities: w,
+                },
             });
         }
         let alpha_p = to_boundary(&s, &ds_affine).min(1.0);
