@@ -889,8 +889,9 @@ fn solve_on(
         // below NEIGHBOURHOOD times their mean after the step.
         for _ in 0..NEIGHBOURHOOD_HALVINGS {
             let products = (0..m).map(|k| (s[k] + alpha_p * ds[k]) * (lambda[k] + alpha_d * dl[k]));
-            let (least, sum) =
-                products.fold((f64::INFINITY, 0.0), |(lo, sum), p| (lo.min(p), sum + p));
+            let (least, sum) = products.fold((f64::INFINITY, 0.0), |(lo, sum), p| {
+                (if p < lo { p } else { lo }, sum + p)
+            });
             if least >= NEIGHBOURHOOD * sum / m.max(1) as f64 {
                 break;
             }
@@ -941,13 +942,14 @@ fn lower_bound(
     bound
 }
 
-/// The largest step alpha with x + alpha dx >= 0 (infinite when dx >= 0).
+/// The largest step alpha with x + alpha dx >= 0 (infinite when dx >= 0). Without
+/// branches on the signs of dx and without `f64::min`'s NaN handling (x > 0, dx finite),
+/// so that the loop vectorizes.
 fn to_boundary(x: &[f64], dx: &[f64]) -> f64 {
     x.iter()
         .zip(dx)
-        .filter(|&(_, &d)| d < 0.0)
-        .map(|(&xk, &d)| -xk / d)
-        .fold(f64::INFINITY, f64::min)
+        .map(|(&xk, &d)| if d < 0.0 { -xk / d } else { f64::INFINITY })
+        .fold(f64::INFINITY, |least, t| if t < least { t } else { least })
 }
 
 /// The Newton (KKT) system in the order of a [`Layout`]. The caller fills the variables'
