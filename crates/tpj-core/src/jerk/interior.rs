@@ -942,9 +942,10 @@ fn lower_bound(
     bound
 }
 
-/// The largest step alpha with x + alpha dx >= 0 (infinite when dx >= 0). Without
-/// branches on the signs of dx and without `f64::min`'s NaN handling (x > 0, dx finite),
-/// so that the loop vectorizes.
+/// The largest step alpha with x + alpha dx >= 0 (infinite when dx >= 0). A select
+/// rather than a branch on the sign of each dx, and a plain comparison rather than
+/// `f64::min`'s NaN handling (x > 0, dx finite): the same result, without a
+/// data-dependent branch per row.
 fn to_boundary(x: &[f64], dx: &[f64]) -> f64 {
     x.iter()
         .zip(dx)
