@@ -167,13 +167,17 @@ if(TPJ_VALGRIND)
   add_test(NAME kdl_crosscheck_ur5e_payload_valgrind COMMAND 02_kdl_crosscheck ${R}/ur5e.urdf --samples 300
     --payload 3.5,0.01,-0.02,0.08,0.02,0.001,-0.002,0.03,0.0005,0.015)
   set_tests_properties(${_tpj_heavy} PROPERTIES DISABLED TRUE)
+  # `executor` asserts the lost-frame window's limit only where the servo loop runs in
+  # real time (tests/c/executor.c, fault_criteria).
+  set_tests_properties(executor PROPERTIES ENVIRONMENT TPJ_TEST_MEMCHECK=1)
 endif()
 if(TPJ_SANITIZE OR TPJ_VALGRIND)
   # The programs that run a 1 ms servo loop on emulated drives, each alone: beside the
   # other instrumented tests on two cores the loop missed 7 of its first 21 cycles under
   # valgrind once, and the drives left Operation enabled, as they would on a real bus;
   # and `executor`, whose one-in-25 dropped frames must stay within 10 per 100 cycles,
-  # lost 11 in one window under valgrind (the frames of late cycles time out too).
+  # lost 11 in one window under valgrind (the frames of late cycles time out too; that
+  # limit is no longer asserted there, see above).
   set_tests_properties(example_execute example_own_master example_own_master_stop
     executor struct_sizes PROPERTIES RUN_SERIAL TRUE)
 endif()

@@ -10,6 +10,7 @@
  */
 #include <pthread.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <time.h>
 
 #include "fixtures.h"
@@ -215,13 +216,32 @@ static TpjStatus execute_dropping(const Fixture *f, int every, TpjExecReport *r)
 /* Lost frames are judged by run and by window: one in 25 over the whole motion (as many
  * in all as the old per-execution budget of 10 never allowed) completes; every other one
  * (gaps of one, 11 of them within 21 cycles) stops, the message naming the window, the
- * report the runs and windows. */
+ * report the runs and windows.
+ *
+ * Under valgrind memcheck (its run sets TPJ_TEST_MEMCHECK) the servo loop runs many
+ * times slower than real time, and the frames of late cycles time out as well: there the
+ * one-in-25 motion lost 11 in one window once. That run checks only what lateness cannot
+ * undo: the injected losses are counted, and a stop names a window over the limit; that
+ * the motion completes within the limit is the plain and the sanitizer runs' to check. */
 static void fault_criteria(const Fixture *f) {
     TpjExecReport r;
-    CHECK_OK(execute_dropping(f, 25, &r));
-    CHECK(r.lost_frames >= 16 && r.lost_frames_worst_window >= 4 && r.lost_frames_worst_window <= 10,
-          "one in 25: %llu lost, longest run %llu, worst window %llu", (unsigned long long)r.lost_frames,
-          (unsigned long long)r.lost_frames_longest_run, (unsigned long long)r.lost_frames_worst_window);
+    if (getenv("TPJ_TEST_MEMCHECK")) {
+        TpjStatus status = execute_dropping(f, 25, &r);
+        CHECK(status == TPJ_OK || status == TPJ_ERR_LOST_FRAMES, "one in 25: %s",
+              tpj_status_name(status));
+        CHECK(r.lost_frames_worst_window >= 4 &&
+                  (status == TPJ_OK ? r.lost_frames >= 16 : r.lost_frames_worst_window > 10),
+              "one in 25 under memcheck: %s, %llu lost, worst window %llu",
+              tpj_status_name(status), (unsigned long long)r.lost_frames,
+              (unsigned long long)r.lost_frames_worst_window);
+    } else {
+        CHECK_OK(execute_dropping(f, 25, &r));
+        CHECK(r.lost_frames >= 16 && r.lost_frames_worst_window >= 4 &&
+                  r.lost_frames_worst_window <= 10,
+              "one in 25: %llu lost, longest run %llu, worst window %llu",
+              (unsigned long long)r.lost_frames, (unsigned long long)r.lost_frames_longest_run,
+              (unsigned long long)r.lost_frames_worst_window);
+    }
     CHECK_ERROR(execute_dropping(f, 2, &r), TPJ_ERR_LOST_FRAMES,
                 "times within 100 ms, more often than the 10 tolerated");
     CHECK(r.stop_status == TPJ_ERR_LOST_FRAMES && r.lost_frames_worst_window > 10,
