@@ -172,12 +172,13 @@ if(TPJ_VALGRIND)
   set_tests_properties(executor PROPERTIES ENVIRONMENT TPJ_TEST_MEMCHECK=1)
 endif()
 if(TPJ_SANITIZE OR TPJ_VALGRIND)
-  # The programs that run a 1 ms servo loop on emulated drives, each alone: beside the
-  # other instrumented tests on two cores the loop missed 7 of its first 21 cycles under
-  # valgrind once, and the drives left Operation enabled, as they would on a real bus;
-  # and `executor`, whose one-in-25 dropped frames must stay within 10 per 100 cycles,
-  # lost 11 in one window under valgrind (the frames of late cycles time out too; that
-  # limit is no longer asserted there, see above).
+  # The programs that run a 1 ms servo loop on emulated drives, each alone: under the
+  # instrumentation their cycles come late and lose replies (the examples tolerate that:
+  # they count lost frames and overruns but do not stop on them), and beside the other
+  # instrumented tests on two cores twenty cycles in a row can go without a reply, which
+  # is a lost link; and `executor`, whose one-in-25 dropped frames must stay within 10
+  # per 100 cycles, lost 11 in one window under valgrind (the frames of late cycles time
+  # out too; that limit is no longer asserted there, see above).
   set_tests_properties(example_execute example_own_master example_own_master_stop
     executor struct_sizes PROPERTIES RUN_SERIAL TRUE)
 endif()

@@ -10,6 +10,9 @@
  *    calls of its own);
  *  - a stop requested from another thread while moving ends in the stop ramp with the
  *    drives disabled and TPJ_ERR_STOPPED; a host that loses every frame loses the link;
+ *  - a lost reply (the drives took the frame, the host has no fresh inputs) at any step
+ *    of the enabling sequence never sends a drive back along it, with a command buffer
+ *    poisoned before every step, and the motion still completes;
  *  - bad arguments are named.
  *
  *   cycle robots/industrial6.urdf
@@ -17,6 +20,7 @@
 #define _GNU_SOURCE /* RTLD_NEXT */
 #include <linux/seccomp.h>
 #include <pthread.h>
+#include <string.h>
 #include <sys/mman.h>
 #include <sys/prctl.h>
 #include <sys/syscall.h>
@@ -195,6 +199,57 @@ static void stop_from_another_thread(const Fixture *f) {
     tpj_cycle_free(cycle);
 }
 
+/* Where a statusword is along the enabling sequence: Switch on disabled 0, Ready to
+ * switch on 1, Switched on 2, Operation enabled 3; -1 for any other state. */
+static int enabling_rank(uint16_t statusword) {
+    switch (statusword & 0x6F) {
+    case 0x40: case 0x60: return 0;
+    case 0x21: return 1;
+    case 0x23: return 2;
+    case 0x27: return 3;
+    default: return -1;
+    }
+}
+
+static void lost_replies_while_enabling(const Fixture *f) {
+    TpjExecutorConfig c = quick();
+    /* One reply in 12 lost (within the default budget of 10 per 100 cycles), at each of
+     * the 12 offsets: every step of the enabling sequence meets a lost reply once. */
+    for (int offset = 0; offset < 12; ++offset) {
+        TpjCycle *cycle = NULL;
+        CHECK_OK(tpj_cycle_new(f->traj, &c, N, &cycle));
+        if (!cycle) return;
+        Drive drives[N];
+        drives_at_start(f->traj, drives);
+        TpjDriveFeedback fb[N];
+        feedback_of(drives, fb);
+        TpjDriveCommand cmd[N];
+        TpjCycleState s = {TPJ_PHASE_START_CHECK, 0.0, TPJ_OK};
+        int rank[N] = {0}, backwards = -1;
+        for (int k = 0; k < STEPS && s.phase != TPJ_PHASE_DONE; ++k) {
+            const int fresh = k % 12 != offset;
+            if (fresh) feedback_of(drives, fb);
+            memset(cmd, 0xA5, sizeof cmd); /* nothing of the last cycle's is left */
+            CHECK_OK(tpj_cycle_step(cycle, fresh, 0, fb, cmd, &s));
+            for (int j = 0; j < N; ++j) {
+                drive_apply(&drives[j], &cmd[j]);
+                const int now = enabling_rank(drives[j].statusword);
+                if (s.phase == TPJ_PHASE_ENABLING && now < rank[j] && backwards < 0) backwards = k;
+                rank[j] = now;
+            }
+        }
+        CHECK(backwards < 0, "offset %d: a drive went back along the enabling sequence in cycle %d", offset,
+              backwards);
+        CHECK(s.phase == TPJ_PHASE_DONE && s.stop_status == TPJ_OK, "offset %d: phase %d, %s", offset,
+              (int)s.phase, tpj_status_name(s.stop_status));
+        CHECK(fabs(s.time - f->duration) < 1e-9, "offset %d: time %.9f of %.9f", offset, s.time, f->duration);
+        for (int j = 0; j < N; ++j)
+            CHECK((drives[j].statusword & 0x4F) == 0x40, "offset %d: drive %d ends with statusword %#x", offset, j,
+                  drives[j].statusword);
+        tpj_cycle_free(cycle);
+    }
+}
+
 static void lost_link_and_bad_arguments(const Fixture *f) {
     TpjExecutorConfig c = quick();
     TpjCycle *cycle = POISON(TpjCycle);
@@ -233,7 +288,8 @@ int main(int argc, char **argv) {
     Fixture f = fixture_make(argv[1]);
     completes_without_allocation_or_system_call(&f);
     stop_from_another_thread(&f);
+    lost_replies_while_enabling(&f);
     lost_link_and_bad_arguments(&f);
     fixture_free(&f);
-    return finish("tpj_cycle_step: enables, streams, stops and reports without allocating or a system call");
+    return finish("tpj_cycle_step: enables (also through lost replies), streams, stops and reports without allocating or a system call");
 }

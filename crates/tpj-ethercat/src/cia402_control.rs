@@ -70,6 +70,12 @@ impl DriveControl {
         (self.state, cycle.saturating_sub(self.since_cycle))
     }
 
+    /// The controlword of the last step (0 before the first): what a cycle without fresh
+    /// feedback sends again.
+    pub fn last_controlword(&self) -> u16 {
+        self.last_controlword
+    }
+
     /// One cycle toward `goal` given the drive's `statusword`; returns the controlword to
     /// send and the progress. `timeout_cycles` bounds each state's dwell; `fault_reset`
     /// allows leaving Fault on the way to Operation enabled.

@@ -208,20 +208,45 @@ mod tests {
             .collect()
     }
 
-    /// Steps until done (at most `limit` cycles); `stop_at`: request a stop then.
-    fn run(config: &ExecutorConfig, stop_at: Option<u64>) -> (Vec<CycleState>, ExecReport) {
+    /// What a step must overwrite: no drive is ever sent this.
+    const UNWRITTEN: DriveCommand = DriveCommand {
+        controlword: 0xFFFF,
+        target: i32::MIN,
+        velocity_offset: i32::MIN,
+        torque_offset: i16::MIN,
+    };
+
+    /// Steps until done (at most 5000 cycles); `stop_at`: request a stop then; `lost`:
+    /// the cycles whose reply is lost (the drives took the frame's commands, the host
+    /// has no fresh feedback). The host's command buffer holds [`UNWRITTEN`] before each
+    /// step, as the C face's does, and every step must fill it.
+    fn run(
+        config: &ExecutorConfig,
+        stop_at: Option<u64>,
+        lost: &dyn Fn(u64) -> bool,
+    ) -> (Vec<CycleState>, ExecReport) {
         let t = test_trajectory::short();
         let mut cycle = Cycle::new(t, config, t.dof()).unwrap();
         let stop = cycle.stop_handle();
         let mut drives = at_start(config);
-        let mut commands = vec![DriveCommand::default(); drives.len()];
+        let mut commands = vec![UNWRITTEN; drives.len()];
         let mut states = Vec::new();
+        let mut feedback: Vec<DriveFeedback> = drives.iter().map(Drive::feedback).collect();
         for k in 0..5000u64 {
             if Some(k) == stop_at {
                 stop.request();
             }
-            let feedback: Vec<DriveFeedback> = drives.iter().map(Drive::feedback).collect();
-            let state = cycle.step(true, 0, &feedback, &mut commands);
+            let fresh = !lost(k);
+            if fresh {
+                feedback = drives.iter().map(Drive::feedback).collect();
+            }
+            commands.fill(UNWRITTEN);
+            let state = cycle.step(fresh, 0, &feedback, &mut commands);
+            assert!(
+                !commands.contains(&UNWRITTEN),
+                "cycle {k} ({:?}, fresh {fresh}) left a command unwritten",
+                state.phase
+            );
             for (d, c) in drives.iter_mut().zip(&commands) {
                 d.apply(c);
             }
@@ -242,7 +267,7 @@ mod tests {
 
     #[test]
     fn a_host_stepped_execution_enables_moves_and_completes() {
-        let (states, report) = run(&config(), None);
+        let (states, report) = run(&config(), None, &|_| false);
         let phases: Vec<ExecutionPhase> = states.iter().map(|s| s.phase).collect();
         // The start check passes within the first step (its feedback is fresh).
         assert_eq!(phases[0], ExecutionPhase::Enabling);
@@ -284,7 +309,7 @@ mod tests {
 
     #[test]
     fn a_stop_request_ends_in_the_ramp_with_the_drives_disabled() {
-        let (states, report) = run(&config(), Some(150));
+        let (states, report) = run(&config(), Some(150), &|_| false);
         assert!(states.iter().any(|s| s.phase == ExecutionPhase::Stopping));
         assert_eq!(
             report.stop_reason,
@@ -298,6 +323,59 @@ mod tests {
                 .iter()
                 .all(|&sw| State::from_statusword(sw) == State::SwitchOnDisabled)
         );
+    }
+
+    /// The enabling sequence's states, in order: a drive that goes back along it was
+    /// sent a command that undid a step.
+    fn rank(state: State) -> u8 {
+        match state {
+            State::SwitchOnDisabled => 0,
+            State::ReadyToSwitchOn => 1,
+            State::SwitchedOn => 2,
+            State::OperationEnabled => 3,
+            other => panic!("{other:?} while enabling"),
+        }
+    }
+
+    #[test]
+    fn a_lost_reply_while_enabling_repeats_the_last_command() {
+        // One reply in 12 lost (within the default budget of 10 per 100 cycles), at each
+        // offset, so that every step of the CiA-402 sequence meets a lost reply once.
+        for offset in 0..12 {
+            let lost = move |k: u64| k % 12 == offset;
+            let t = test_trajectory::short();
+            let config = config();
+            let mut cycle = Cycle::new(t, &config, t.dof()).unwrap();
+            let mut drives = at_start(&config);
+            let mut feedback: Vec<DriveFeedback> = drives.iter().map(Drive::feedback).collect();
+            let mut commands = vec![UNWRITTEN; t.dof()];
+            let mut reached = vec![0u8; t.dof()];
+            for k in 0..200u64 {
+                if !lost(k) {
+                    feedback = drives.iter().map(Drive::feedback).collect();
+                }
+                commands.fill(UNWRITTEN);
+                let s = cycle.step(!lost(k), 0, &feedback, &mut commands);
+                if s.phase != ExecutionPhase::StartCheck && s.phase != ExecutionPhase::Enabling {
+                    break;
+                }
+                for ((d, c), r) in drives.iter_mut().zip(&commands).zip(&mut reached) {
+                    assert_ne!(*c, UNWRITTEN, "offset {offset}, cycle {k}");
+                    d.apply(c);
+                    let now = rank(d.state);
+                    assert!(now >= *r, "offset {offset}, cycle {k}: {:?}", d.state);
+                    *r = now;
+                }
+            }
+            assert!(reached.iter().all(|&r| r == 3), "offset {offset}");
+            let (_, report) = run(&config, None, &lost);
+            assert_eq!(
+                report.stop_reason,
+                StopReason::Completed,
+                "offset {offset}: {}",
+                report.detail
+            );
+        }
     }
 
     #[test]

@@ -585,7 +585,9 @@ impl Execution {
     }
 
     /// Advances one cycle: `feedback` holds every drive's latest inputs (refreshed when
-    /// `st.fresh`), `commands` receives the outputs of the next frame. Returns true once
+    /// `st.fresh`), `commands` receives the outputs of the next frame, every drive's in
+    /// every cycle (a cycle without fresh feedback repeats the last enabling command or
+    /// steps the motion on; nothing is left to what the buffer held). Returns true once
     /// the execution has ended (see [`Execution::finish`]).
     pub fn step(
         &mut self,
@@ -602,9 +604,8 @@ impl Execution {
         }
         match self.phase {
             Phase::Check if st.fresh => self.check_start(st.cycle, feedback, commands),
-            Phase::Check => {}
             Phase::Enable if st.fresh => self.enable(st, feedback, commands),
-            Phase::Enable => {}
+            Phase::Enable => self.repeat_enabling(commands),
             Phase::Stream => self.stream(st, feedback, commands),
             Phase::Ramp { since, ramp } => self.ramp(st, since, ramp, feedback, commands),
             Phase::QuickStop { streamed } => {
@@ -613,13 +614,29 @@ impl Execution {
             Phase::Disable { streamed } => {
                 self.wind_down(st, Goal::Disabled, streamed, feedback, commands);
             }
-            Phase::Done => {
+            Phase::Check | Phase::Done => {
                 for (c, fb) in commands.iter_mut().zip(feedback) {
                     *c = DriveCommand::idle(fb);
                 }
             }
         }
         self.phase == Phase::Done
+    }
+
+    /// An enabling cycle without fresh feedback: every joint drive gets its last
+    /// controlword and held target again, so that a lost frame neither undoes a step of
+    /// the CiA-402 sequence nor moves a target.
+    fn repeat_enabling(&self, commands: &mut [DriveCommand]) {
+        for (d, c) in commands.iter_mut().enumerate() {
+            if self.drives[d].joint.is_some() {
+                *c = DriveCommand {
+                    controlword: self.controls[d].last_controlword(),
+                    target: self.held[d],
+                    velocity_offset: 0,
+                    torque_offset: 0,
+                };
+            }
+        }
     }
 
     fn actual_position(&self, joint: usize, feedback: &[DriveFeedback]) -> f64 {
