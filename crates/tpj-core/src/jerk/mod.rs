@@ -9,9 +9,8 @@
 //!    dominated by the jerk limit, capped by the rest-to-rest motion under the uniform
 //!    path jerk, `rest_to_rest`). Where the jerk limit costs much
 //!    ([`Tuning::guide_penalty`]) the convex reference solved on a coarse grid is
-//!    planned as a guide too ([`Guide::CoarseConvex`]), tracked with two braking
-//!    shares; each gives up when it falls behind the best one so far, the shortest
-//!    result is kept.
+//!    planned as a guide too ([`Guide::CoarseConvex`]), tracked without a lookahead;
+//!    it gives up when it falls behind the first, the shorter result is kept.
 //! 2. **Bounded-jerk integration** (`sweep`): in time, with a constant path jerk on
 //!    every step of `dt` (by default the servo period), each step tracking the target
 //!    as closely as the torque interval [beta, alpha] and the jerk interval [eta, gamma]

@@ -31,22 +31,23 @@ pub struct Tuning {
     /// half, once the forward sweep lands wherever a bridge can reach the landing
     /// profile, they won on no case, and without them every plan there is the same
     /// (T / reference 1.0014 / 1.0151 / 1.0420). The coarse convex profile is tracked
-    /// twice (its subproblems solved once for both): first without a lookahead (braking
-    /// infinite), since a jerk-limited profile anticipates its own corners and the
-    /// lookahead, planning with a share of the braking rate, brakes before every one of
-    /// them; then with the lookahead at 0.7 of the braking rate, which wins where the
-    /// guide, feasible on its coarse grid only, needs many dents. On the corpus's tuning
-    /// half (one run each against the same reference, 2026-12-24) T over the reference's
-    /// median / p95 / max and the planning time over the torque-only plan's median read,
-    /// with the brakings (0.7, 0.5) 1.0012 / 1.0081 / 1.0236 and 24.1x; (inf, 0.7) 1.0005
-    /// / 1.0076 / 1.0129, 26.1x; (0.7, inf) 1.0007 / 1.0076 / 1.0129, 25.0x; (inf, 0.5)
-    /// 1.0005 / 1.0081 / 1.1524, 25.8x; (0.85, 0.6) 1.0012 / 1.0114 / 1.0254; (0.9, 0.7)
-    /// 1.0009 / 1.0098 / 1.0236. With (inf, 0.7) the second wins on 3 cases of 162.
-    /// Without the third (2026-12-25, planned on 37 of the 162) one plan of the tuning
-    /// half changes (+0.036%) and none of the held-out half, but the shipped Fig. 6 path
-    /// on cubic splines comes out 1.4% longer (3.8672 -> 3.9220 s at 250 rad/s^3): the
-    /// corpus does not decide it, so it stays.
-    pub guides: [Guide; 3],
+    /// without a lookahead (braking infinite): a jerk-limited profile anticipates its own
+    /// corners, and the lookahead, planning with a share of the braking rate, brakes
+    /// before every one of them. On the corpus's tuning half (one run each against the
+    /// same reference, 2026-12-24) T over the reference's median / p95 / max and the
+    /// planning time over the torque-only plan's median read, with the convex guide
+    /// tracked twice at the brakings (0.7, 0.5) 1.0012 / 1.0081 / 1.0236 and 24.1x;
+    /// (inf, 0.7) 1.0005 / 1.0076 / 1.0129, 26.1x; (0.7, inf) 1.0007 / 1.0076 / 1.0129,
+    /// 25.0x; (inf, 0.5) 1.0005 / 1.0081 / 1.1524, 25.8x; (0.85, 0.6) 1.0012 / 1.0114 /
+    /// 1.0254; (0.9, 0.7) 1.0009 / 1.0098 / 1.0236. A second tracking at 0.7 after the
+    /// one without a lookahead (2026-12-25, planned on 37 of the tuning half's 162 cases)
+    /// won on one of them, by 0.036%; without it the same T / reference (1.0007 / 1.0078
+    /// / 1.0145; held-out half: every plan the same) and 0.79 of the planning time on the
+    /// cases that planned it (p95 of time over the torque-only plan 164x against 190x),
+    /// so it is not tried. The shipped Fig. 6 path on cubic splines is one it won on
+    /// (3.8672 s against 3.9220 s at 250 rad/s^3, 1.4%); a shipped path alone chooses no
+    /// constant.
+    pub guides: [Guide; 2],
     /// The guides after the first are planned only when the first comes out more than
     /// this factor slower than the baseline (from rest to rest, than the longer of the
     /// baseline and the rest-to-rest motion under the uniform path jerk, which is what a
@@ -257,7 +258,6 @@ impl Tuning {
             Guide::CoarseConvex {
                 braking: f64::INFINITY,
             },
-            Guide::CoarseConvex { braking: 0.7 },
         ],
         guide_penalty: 1.15,
         dent_cost: 0.02,
@@ -301,8 +301,7 @@ impl Tuning {
 
     /// Sets the field `name` (as spelled in this struct) to `value`, parsed as its type:
     /// how a study of the planner overrides one constant (the corpus bench's `--tune`).
-    /// The guides are set as a whole by `guides=baseline,coarse-convex:inf,coarse-convex:0.7`
-    /// (exactly three), `convex_guide_rows` by `segments`, `midpoints` or `segment-ends`.
+    /// The guides are set as a whole by `guides=baseline,coarse-convex:inf` (exactly two), `convex_guide_rows` by `segments`, `midpoints` or `segment-ends`.
     /// Errors name the field or the value.
     pub fn set(&mut self, name: &str, value: &str) -> Result<(), String> {
         fn parse<T: std::str::FromStr>(name: &str, value: &str) -> Result<T, String> {
@@ -377,8 +376,8 @@ impl Default for Tuning {
     }
 }
 
-/// Three guides from `baseline` and `coarse-convex:BRAKING`, comma-separated.
-fn parse_guides(value: &str) -> Result<[Guide; 3], String> {
+/// Two guides from `baseline` and `coarse-convex:BRAKING`, comma-separated.
+fn parse_guides(value: &str) -> Result<[Guide; 2], String> {
     let guide = |item: &str| -> Result<Guide, String> {
         let number = |text: &str| {
             text.parse::<f64>()
@@ -398,7 +397,7 @@ fn parse_guides(value: &str) -> Result<[Guide; 3], String> {
     let count = guides.len();
     guides
         .try_into()
-        .map_err(|_| format!("--tune guides: {count} guides given, exactly 3 needed"))
+        .map_err(|_| format!("--tune guides: {count} guides given, exactly 2 needed"))
 }
 
 #[cfg(test)]
@@ -419,23 +418,16 @@ mod tests {
             },
             Tuning::DEFAULT
         );
-        t.set("guides", "coarse-convex:inf,baseline,coarse-convex:0.4")
-            .unwrap();
-        assert_eq!(
-            t.guides[0],
-            Guide::CoarseConvex {
-                braking: f64::INFINITY
-            }
-        );
+        t.set("guides", "coarse-convex:0.4,baseline").unwrap();
+        assert_eq!(t.guides[0], Guide::CoarseConvex { braking: 0.4 });
         assert_eq!(t.guides[1], Guide::Baseline);
-        assert_eq!(t.guides[2], Guide::CoarseConvex { braking: 0.4 });
         let error = |name: &str, value: &str| Tuning::DEFAULT.clone().set(name, value).unwrap_err();
         assert!(error("kapa", "1").contains("no such constant"));
         assert!(error("lookahead", "1.5").contains("lookahead"));
-        assert!(error("guides", "baseline").contains("exactly 3"));
+        assert!(error("guides", "baseline").contains("exactly 2"));
         t.set("convex_guide_rows", "midpoints").unwrap();
         assert_eq!(t.convex_guide_rows, super::JerkPoints::Midpoints);
         assert!(error("convex_guide_rows", "ends").contains("segment-ends"));
-        assert!(error("guides", "baseline,fast,coarse-convex:1").contains("fast"));
+        assert!(error("guides", "baseline,fast").contains("fast"));
     }
 }
