@@ -612,7 +612,7 @@ enum TpjStatus tpj_cycle_new(const struct TpjTrajectory *trajectory,
 
 // One servo cycle of the host: `feedback` (one per drive) is this cycle's inputs,
 // `fresh` nonzero when they came back with the expected working counter (0: the frame
-// was lost; `feedback` is then not read), `overruns` the deadlines the host missed since
+// was lost; `feedback` is then not read at all), `overruns` the deadlines the host missed since
 // the last step. Writes this cycle's outputs to `commands` (one per drive, every entry
 // in every cycle: without fresh feedback the enabling sequence sends its last
 // controlword and target again and the motion steps on, so `commands` need not keep
@@ -623,8 +623,8 @@ enum TpjStatus tpj_cycle_new(const struct TpjTrajectory *trajectory,
 //
 // # Safety
 // `cycle` is NULL or a live handle no other thread steps at the same time; `feedback`
-// is NULL or `n_drives` readable entries, `commands` NULL or `n_drives` writable ones;
-// `state` is NULL or writable.
+// is NULL or `n_drives` entries, readable when `fresh` is nonzero; `commands` NULL or
+// `n_drives` writable entries; `state` is NULL or writable.
 enum TpjStatus tpj_cycle_step(struct TpjCycle *cycle,
                               int32_t fresh,
                               uint32_t overruns,

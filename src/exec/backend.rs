@@ -328,17 +328,17 @@ pub(super) unsafe fn cycle_new(
     Ok((cycle, stop))
 }
 
-/// One step with the host's feedback and commands (one per drive); no allocation.
+/// One step with the host's commands (one per drive) and its feedback, `None` when the
+/// frame was lost; no allocation.
 pub(super) fn cycle_step(
     cycle: &mut Cycle,
-    fresh: bool,
+    fresh_feedback: Option<&[TpjDriveFeedback]>,
     overruns: u32,
-    feedback: &[TpjDriveFeedback],
     commands: &mut [TpjDriveCommand],
 ) -> TpjCycleState {
-    let n = feedback.len().min(TPJ_CYCLE_MAX_DRIVES);
+    let n = commands.len().min(TPJ_CYCLE_MAX_DRIVES);
     let mut ours = [DriveFeedback::default(); TPJ_CYCLE_MAX_DRIVES];
-    for (o, f) in ours.iter_mut().zip(feedback) {
+    for (o, f) in ours.iter_mut().zip(fresh_feedback.unwrap_or_default()) {
         let has = |bit: u32| f.mapped & bit != 0;
         *o = DriveFeedback {
             statusword: f.statusword,
@@ -349,6 +349,7 @@ pub(super) fn cycle_step(
         };
     }
     let mut out = [DriveCommand::default(); TPJ_CYCLE_MAX_DRIVES];
+    let fresh = fresh_feedback.is_some();
     let state = cycle.step(fresh, overruns, &ours[..n], &mut out[..n]);
     for (c, o) in commands.iter_mut().zip(&out[..n]) {
         *c = TpjDriveCommand {

@@ -150,7 +150,7 @@ pub unsafe extern "C" fn tpj_cycle_new(
 
 /// One servo cycle of the host: `feedback` (one per drive) is this cycle's inputs,
 /// `fresh` nonzero when they came back with the expected working counter (0: the frame
-/// was lost; `feedback` is then not read), `overruns` the deadlines the host missed since
+/// was lost; `feedback` is then not read at all), `overruns` the deadlines the host missed since
 /// the last step. Writes this cycle's outputs to `commands` (one per drive, every entry
 /// in every cycle: without fresh feedback the enabling sequence sends its last
 /// controlword and target again and the motion steps on, so `commands` need not keep
@@ -161,8 +161,8 @@ pub unsafe extern "C" fn tpj_cycle_new(
 ///
 /// # Safety
 /// `cycle` is NULL or a live handle no other thread steps at the same time; `feedback`
-/// is NULL or `n_drives` readable entries, `commands` NULL or `n_drives` writable ones;
-/// `state` is NULL or writable.
+/// is NULL or `n_drives` entries, readable when `fresh` is nonzero; `commands` NULL or
+/// `n_drives` writable entries; `state` is NULL or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn tpj_cycle_step(
     cycle: *mut TpjCycle,
@@ -183,15 +183,11 @@ pub unsafe extern "C" fn tpj_cycle_step(
                 return Err(Failure::Null("commands"));
             }
             let state = crate::boundary::reference_mut(state, "state")?;
-            let feedback = std::slice::from_raw_parts(feedback, cycle.drives);
+            // A lost frame's feedback is not even referenced: the host need not have
+            // written it, nor be able to read it.
+            let feedback = (fresh != 0).then(|| std::slice::from_raw_parts(feedback, cycle.drives));
             let commands = std::slice::from_raw_parts_mut(commands, cycle.drives);
-            *state = backend::cycle_step(
-                &mut *cycle.inner.get(),
-                fresh != 0,
-                overruns,
-                feedback,
-                commands,
-            );
+            *state = backend::cycle_step(&mut *cycle.inner.get(), feedback, overruns, commands);
         }
         Ok(TpjStatus::TPJ_OK)
     })

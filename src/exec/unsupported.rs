@@ -60,9 +60,8 @@ pub(super) unsafe fn cycle_new(
 
 pub(super) fn cycle_step(
     cycle: &mut Cycle,
-    _: bool,
+    _: Option<&[super::cycle::TpjDriveFeedback]>,
     _: u32,
-    _: &[super::cycle::TpjDriveFeedback],
     _: &mut [super::cycle::TpjDriveCommand],
 ) -> super::cycle::TpjCycleState {
     match *cycle {}

@@ -12,7 +12,8 @@
  *    drives disabled and TPJ_ERR_STOPPED; a host that loses every frame loses the link;
  *  - a lost reply (the drives took the frame, the host has no fresh inputs) at any step
  *    of the enabling sequence never sends a drive back along it, with a command buffer
- *    poisoned before every step, and the motion still completes;
+ *    poisoned before every step, and the motion still completes; a lost reply's
+ *    feedback is not read at all (it is given as a page that may not be read);
  *  - bad arguments are named.
  *
  *   cycle robots/industrial6.urdf
@@ -213,16 +214,19 @@ static int enabling_rank(uint16_t statusword) {
 
 static void lost_replies_while_enabling(const Fixture *f) {
     TpjExecutorConfig c = quick();
+    /* A lost frame's feedback: reading it is a segmentation fault. */
+    const TpjDriveFeedback *unreadable = mmap(NULL, 4096, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    CHECK(unreadable != MAP_FAILED, "mmap of a PROT_NONE page");
+    if (unreadable == MAP_FAILED) return;
     /* One reply in 12 lost (within the default budget of 10 per 100 cycles), at each of
      * the 12 offsets: every step of the enabling sequence meets a lost reply once. */
     for (int offset = 0; offset < 12; ++offset) {
         TpjCycle *cycle = NULL;
         CHECK_OK(tpj_cycle_new(f->traj, &c, N, &cycle));
-        if (!cycle) return;
+        if (!cycle) break;
         Drive drives[N];
         drives_at_start(f->traj, drives);
         TpjDriveFeedback fb[N];
-        feedback_of(drives, fb);
         TpjDriveCommand cmd[N];
         TpjCycleState s = {TPJ_PHASE_START_CHECK, 0.0, TPJ_OK};
         int rank[N] = {0}, backwards = -1;
@@ -230,7 +234,7 @@ static void lost_replies_while_enabling(const Fixture *f) {
             const int fresh = k % 12 != offset;
             if (fresh) feedback_of(drives, fb);
             memset(cmd, 0xA5, sizeof cmd); /* nothing of the last cycle's is left */
-            CHECK_OK(tpj_cycle_step(cycle, fresh, 0, fb, cmd, &s));
+            CHECK_OK(tpj_cycle_step(cycle, fresh, 0, fresh ? fb : unreadable, cmd, &s));
             for (int j = 0; j < N; ++j) {
                 drive_apply(&drives[j], &cmd[j]);
                 const int now = enabling_rank(drives[j].statusword);
@@ -248,6 +252,7 @@ static void lost_replies_while_enabling(const Fixture *f) {
                   drives[j].statusword);
         tpj_cycle_free(cycle);
     }
+    munmap((void *)unreadable, 4096);
 }
 
 static void lost_link_and_bad_arguments(const Fixture *f) {
