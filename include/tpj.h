@@ -612,12 +612,13 @@ enum TpjStatus tpj_cycle_new(const struct TpjTrajectory *trajectory,
 
 // One servo cycle of the host: `feedback` (one per drive) is this cycle's inputs,
 // `fresh` nonzero when they came back with the expected working counter (0: the frame
-// was lost; `feedback` is then not read at all), `overruns` the deadlines the host missed since
-// the last step. Writes this cycle's outputs to `commands` (one per drive, every entry
-// in every cycle: without fresh feedback the enabling sequence sends its last
-// controlword and target again and the motion steps on, so `commands` need not keep
-// anything between cycles) and where the execution is to `*state`. Call it every servo period until `state->phase` is
-// `TPJ_PHASE_DONE`; after that it keeps the drives disabled where they stand.
+// was lost; `feedback` is then not read at all), `overruns` the deadlines the host
+// missed since the last step. Writes this cycle's outputs to `commands` (one per drive,
+// every entry in every cycle: without fresh feedback the enabling sequence sends its
+// last controlword and target again and the motion steps on, so `commands` need not
+// keep anything between cycles) and where the execution is to `*state`. Call it every
+// servo period until `state->phase` is `TPJ_PHASE_DONE`; after that it keeps the
+// drives disabled where they stand.
 // Real-time safe: no allocation, lock or system call (a Xenomai primary-mode thread may
 // call it).
 //

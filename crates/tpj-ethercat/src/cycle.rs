@@ -216,21 +216,25 @@ mod tests {
         torque_offset: i16::MIN,
     };
 
+    /// What [`run`] saw: per step the cycle's state and the drives' states after they
+    /// took the step's commands, and the report.
+    struct Run {
+        states: Vec<CycleState>,
+        drive_states: Vec<Vec<State>>,
+        report: ExecReport,
+    }
+
     /// Steps until done (at most 5000 cycles); `stop_at`: request a stop then; `lost`:
     /// the cycles whose reply is lost (the drives took the frame's commands, the host
     /// has no fresh feedback). The host's command buffer holds [`UNWRITTEN`] before each
     /// step, as the C face's does, and every step must fill it.
-    fn run(
-        config: &ExecutorConfig,
-        stop_at: Option<u64>,
-        lost: &dyn Fn(u64) -> bool,
-    ) -> (Vec<CycleState>, ExecReport) {
+    fn run(config: &ExecutorConfig, stop_at: Option<u64>, lost: &dyn Fn(u64) -> bool) -> Run {
         let t = test_trajectory::short();
         let mut cycle = Cycle::new(t, config, t.dof()).unwrap();
         let stop = cycle.stop_handle();
         let mut drives = at_start(config);
         let mut commands = vec![UNWRITTEN; drives.len()];
-        let mut states = Vec::new();
+        let (mut states, mut drive_states) = (Vec::new(), Vec::new());
         let mut feedback: Vec<DriveFeedback> = drives.iter().map(Drive::feedback).collect();
         for k in 0..5000u64 {
             if Some(k) == stop_at {
@@ -251,11 +255,16 @@ mod tests {
                 d.apply(c);
             }
             states.push(state);
+            drive_states.push(drives.iter().map(|d| d.state).collect());
             if state.phase == ExecutionPhase::Done {
                 break;
             }
         }
-        (states, cycle.report().expect("done"))
+        Run {
+            states,
+            drive_states,
+            report: cycle.report().expect("done"),
+        }
     }
 
     fn config() -> ExecutorConfig {
@@ -267,7 +276,7 @@ mod tests {
 
     #[test]
     fn a_host_stepped_execution_enables_moves_and_completes() {
-        let (states, report) = run(&config(), None, &|_| false);
+        let Run { states, report, .. } = run(&config(), None, &|_| false);
         let phases: Vec<ExecutionPhase> = states.iter().map(|s| s.phase).collect();
         // The start check passes within the first step (its feedback is fresh).
         assert_eq!(phases[0], ExecutionPhase::Enabling);
@@ -309,7 +318,7 @@ mod tests {
 
     #[test]
     fn a_stop_request_ends_in_the_ramp_with_the_drives_disabled() {
-        let (states, report) = run(&config(), Some(150), &|_| false);
+        let Run { states, report, .. } = run(&config(), Some(150), &|_| false);
         assert!(states.iter().any(|s| s.phase == ExecutionPhase::Stopping));
         assert_eq!(
             report.stop_reason,
@@ -342,38 +351,27 @@ mod tests {
         // One reply in 12 lost (within the default budget of 10 per 100 cycles), at each
         // offset, so that every step of the CiA-402 sequence meets a lost reply once.
         for offset in 0..12 {
-            let lost = move |k: u64| k % 12 == offset;
-            let t = test_trajectory::short();
-            let config = config();
-            let mut cycle = Cycle::new(t, &config, t.dof()).unwrap();
-            let mut drives = at_start(&config);
-            let mut feedback: Vec<DriveFeedback> = drives.iter().map(Drive::feedback).collect();
-            let mut commands = vec![UNWRITTEN; t.dof()];
-            let mut reached = vec![0u8; t.dof()];
-            for k in 0..200u64 {
-                if !lost(k) {
-                    feedback = drives.iter().map(Drive::feedback).collect();
-                }
-                commands.fill(UNWRITTEN);
-                let s = cycle.step(!lost(k), 0, &feedback, &mut commands);
-                if s.phase != ExecutionPhase::StartCheck && s.phase != ExecutionPhase::Enabling {
-                    break;
-                }
-                for ((d, c), r) in drives.iter_mut().zip(&commands).zip(&mut reached) {
-                    assert_ne!(*c, UNWRITTEN, "offset {offset}, cycle {k}");
-                    d.apply(c);
-                    let now = rank(d.state);
-                    assert!(now >= *r, "offset {offset}, cycle {k}: {:?}", d.state);
+            let run = run(&config(), None, &|k| k % 12 == offset);
+            let enabling = run.states.iter().take_while(|s| {
+                matches!(
+                    s.phase,
+                    ExecutionPhase::StartCheck | ExecutionPhase::Enabling
+                )
+            });
+            let mut reached = vec![0u8; run.drive_states[0].len()];
+            for (k, (_, drives)) in enabling.zip(&run.drive_states).enumerate() {
+                for (&state, r) in drives.iter().zip(&mut reached) {
+                    let now = rank(state);
+                    assert!(now >= *r, "offset {offset}, cycle {k}: {state:?}");
                     *r = now;
                 }
             }
             assert!(reached.iter().all(|&r| r == 3), "offset {offset}");
-            let (_, report) = run(&config, None, &lost);
             assert_eq!(
-                report.stop_reason,
+                run.report.stop_reason,
                 StopReason::Completed,
                 "offset {offset}: {}",
-                report.detail
+                run.report.detail
             );
         }
     }

@@ -386,6 +386,10 @@ pub fn solve(
     let nv = 2 * sub.n;
     let eq = Compressed::of(sub.equalities);
     let ineq_all = Compressed::of(sub.inequalities);
+    // A warm start belongs to a subproblem with the same rows (`Multipliers`).
+    debug_assert!(warm.is_none_or(|w| {
+        w.inequalities.len() == ineq_all.len() && w.equalities.len() == eq.len()
+    }));
 
     // Fixed variables: equalities of one term.
     let mut fixed: Vec<Option<f64>> = vec![None; nv];
